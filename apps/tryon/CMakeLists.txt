@@ -1,0 +1,7 @@
+add_executable(tryon
+  main.cpp
+  cli_common.cpp
+  cmd_info.cpp
+  cmd_convert.cpp)
+target_link_libraries(tryon PRIVATE tryon::io tryon::validate CLI11::CLI11 nlohmann_json::nlohmann_json)
+tryon_warnings(tryon)

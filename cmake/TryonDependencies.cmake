@@ -1,0 +1,46 @@
+# Every dependency comes from a Debian 12 package. A missing one stops the
+# configuration with the package to install, instead of a CMake backtrace.
+
+function(tryon_require found_var what debian_package)
+  if(NOT ${found_var})
+    message(FATAL_ERROR
+      "${what} was not found. Install it with:\n"
+      "    apt-get install -y ${debian_package}\n"
+      "(or run: bash .ci/deps, which installs every package the project needs)")
+  endif()
+endfunction()
+
+# CGAL ships Find modules (FindEigen3, FindOpenMesh) that shadow the packages'
+# own configs, so those two are asked for in config mode before CGAL is loaded.
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+tryon_require(Eigen3_FOUND "Eigen 3.3+" libeigen3-dev)
+
+find_package(OpenMesh QUIET CONFIG)
+tryon_require(OpenMesh_FOUND "OpenMesh" libopenmesh-dev)
+
+find_package(TBB QUIET CONFIG)
+tryon_require(TBB_FOUND "oneTBB" libtbb-dev)
+
+find_package(CGAL 5.5 QUIET CONFIG)
+tryon_require(CGAL_FOUND "CGAL 5.5+" libcgal-dev)
+
+find_package(embree 3 QUIET CONFIG)
+tryon_require(embree_FOUND "Embree 3" libembree-dev)
+
+find_package(nlohmann_json 3.10 QUIET CONFIG)
+tryon_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
+
+find_package(CLI11 2 QUIET CONFIG)
+tryon_require(CLI11_FOUND "CLI11" libcli11-dev)
+
+find_package(spdlog QUIET CONFIG)
+tryon_require(spdlog_FOUND "spdlog" libspdlog-dev)
+
+if(TRYON_BUILD_TESTS)
+  find_package(Catch2 2 QUIET CONFIG)
+  tryon_require(Catch2_FOUND "Catch2 v2" catch2)
+endif()
+if(TRYON_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET CONFIG)
+  tryon_require(benchmark_FOUND "Google Benchmark" libbenchmark-dev)
+endif()

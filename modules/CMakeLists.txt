@@ -1,0 +1,4 @@
+# Bottom to top: a module depends only on modules listed before it.
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(validate)

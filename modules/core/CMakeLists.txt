@@ -1,0 +1,10 @@
+tryon_module(NAME core
+  SOURCES
+    src/errors.cpp
+    src/mesh.cpp
+    src/geometry.cpp
+    src/atomic_file.cpp
+    src/embree_scene.cpp
+    src/cgal_adapter.cpp
+  PUBLIC_DEPS Eigen3::Eigen CGAL::CGAL
+  PRIVATE_DEPS embree)

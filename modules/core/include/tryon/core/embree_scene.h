@@ -1,0 +1,51 @@
+#pragma once
+// Thin RAII adapter from TriangleMesh to an Embree 3 scene (after Embree's
+// minimal tutorial: device, scene and geometry created, committed and released
+// explicitly; errors reported through the device callback become exceptions).
+// Embree works in single precision: its answers are fast candidates, never the
+// final word on an exact question (inside? intersecting?).
+#include "tryon/core/mesh.h"
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <vector>
+
+namespace tryon {
+
+struct RayHit {
+  bool is_hit = false;
+  double t = 0;     ///< ray parameter of the hit: origin + t * direction
+  int face = -1;    ///< index into the mesh's F
+  double u = 0, v = 0;  ///< Embree's barycentrics: point = (1-u-v) x0 + u x1 + v x2
+};
+
+class EmbreeScene {
+ public:
+  /// Builds the BVH over `mesh`'s triangles (copied into float buffers).
+  /// @pre check_mesh(mesh) passes. Throws SolverError if Embree fails.
+  explicit EmbreeScene(const TriangleMesh& mesh);
+  ~EmbreeScene();
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+  /// Nearest hit along origin + t * direction with t in (t_near, t_far).
+  /// Thread-safe: may be called from several threads at once.
+  RayHit first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                   double t_near = 0.0, double t_far = 1e30) const;
+
+  /// Every hit along the ray (t > t_near), sorted by t; hits closer than
+  /// `merge_tolerance` in t are reported once (a ray through a shared edge hits
+  /// both triangles). Thread-safe.
+  std::vector<RayHit> all_hits(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                               double t_near = 0.0, double merge_tolerance = 1e-7) const;
+
+  int num_faces() const { return num_faces_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int num_faces_ = 0;
+};
+
+}  // namespace tryon

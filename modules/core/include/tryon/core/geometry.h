@@ -1,0 +1,42 @@
+#pragma once
+// Small floating-point geometry helpers. These return approximate (double)
+// quantities; decisions that must be exact (intersects? inside?) are made with
+// CGAL's exact predicates elsewhere, never with these.
+#include <Eigen/Core>
+
+namespace tryon {
+
+/// Area of triangle (a, b, c); 0 for a degenerate triangle.
+double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
+/// Unit normal of (a, b, c), oriented by the right-hand rule:
+/// n = (b - a) x (c - b) / |.|, as in the paper's section 4.
+/// Returns the zero vector for a degenerate triangle (no NaN).
+Eigen::Vector3d triangle_normal(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                const Eigen::Vector3d& c);
+
+/// Which part of a triangle a closest point lies on.
+enum class TriangleFeature { Vertex0, Vertex1, Vertex2, Edge01, Edge12, Edge20, Face };
+
+struct ClosestPointOnTriangle {
+  Eigen::Vector3d point;      ///< closest point of the closed triangle
+  double squared_distance;    ///< |p - point|^2
+  /// Barycentric coordinates of `point` (non-negative, sum 1).
+  Eigen::Vector3d barycentric;
+  TriangleFeature feature;
+};
+
+/// Closest point of the closed triangle (a, b, c) to p: the true Euclidean
+/// distance to the triangle, not to its plane (Ericson, Real-Time Collision
+/// Detection, 5.1.5). Robust for degenerate triangles (collinear or coincident
+/// corners): they are treated as the union of their edges, so the result is
+/// always finite for finite input.
+ClosestPointOnTriangle closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                 const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
+/// Closest point of segment [a, b] to p as the parameter t in [0, 1]
+/// (a + t (b - a)); t = 0 for a zero-length segment.
+double closest_point_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                const Eigen::Vector3d& b);
+
+}  // namespace tryon

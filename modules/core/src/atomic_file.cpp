@@ -1,0 +1,98 @@
+#include "tryon/core/atomic_file.h"
+
+#include "tryon/core/errors.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace tryon {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Unique within the process (counter) and across processes (pid).
+fs::path temporary_beside(const fs::path& path) {
+  static std::atomic<unsigned> counter{0};
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::ostringstream name;
+  name << "." << path.stem().string() << ".tmp-" << ::getpid() << "-" << counter++
+       << path.extension().string();
+  return folder / name.str();
+}
+
+void check_folder(const fs::path& path) {
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec))
+    throw IoError("cannot write " + path.string() + ": folder " + folder.string() + " does not exist");
+}
+
+void rename_into_place(const fs::path& tmp, const fs::path& path) {
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw IoError("cannot write " + path.string() + ": rename failed: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void write_file_atomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+  check_folder(path);
+  const fs::path tmp = temporary_beside(path);
+  try {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IoError("cannot write " + path.string() + ": " + std::strerror(errno));
+    write(out);
+    out.flush();
+    if (!out) throw IoError("cannot write " + path.string() + ": write failed (disk full?)");
+    out.close();
+    if (!out) throw IoError("cannot write " + path.string() + ": close failed");
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  rename_into_place(tmp, path);
+}
+
+void write_file_atomically_by_name(const fs::path& path,
+                                   const std::function<void(const fs::path&)>& write) {
+  check_folder(path);
+  const fs::path tmp = temporary_beside(path);
+  try {
+    write(tmp);
+    std::error_code ec;
+    if (!fs::is_regular_file(tmp, ec))
+      throw IoError("cannot write " + path.string() + ": the writer produced no file");
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  rename_into_place(tmp, path);
+}
+
+std::string read_file_to_string(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw IoError(path.string() + ": is a folder, not a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open " + path.string() + ": " + std::strerror(errno));
+  std::string content;
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw IoError("cannot read " + path.string());
+  content.resize(static_cast<std::size_t>(size));
+  in.seekg(0, std::ios::beg);
+  in.read(content.data(), size);
+  if (!in) throw IoError("cannot read " + path.string() + ": read failed");
+  return content;
+}
+
+}  // namespace tryon

@@ -1,0 +1,162 @@
+#include "tryon/core/embree_scene.h"
+
+#include "tryon/core/errors.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <string>
+
+namespace tryon {
+
+struct EmbreeScene::Impl {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::mutex error_mutex;
+  std::string first_error;
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  static void on_error(void* user, RTCError code, const char* message) {
+    auto* self = static_cast<Impl*>(user);
+    std::lock_guard<std::mutex> lock(self->error_mutex);
+    if (self->first_error.empty())
+      self->first_error = "Embree error " + std::to_string(static_cast<int>(code)) + ": " +
+                          (message ? message : "(no message)");
+  }
+
+  void throw_if_failed(const char* step) {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (!first_error.empty()) throw SolverError(std::string(step) + ": " + first_error);
+  }
+};
+
+namespace {
+
+RTCRayHit make_ray(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_near, double t_far) {
+  RTCRayHit rh;
+  rh.ray.org_x = static_cast<float>(o.x());
+  rh.ray.org_y = static_cast<float>(o.y());
+  rh.ray.org_z = static_cast<float>(o.z());
+  rh.ray.dir_x = static_cast<float>(d.x());
+  rh.ray.dir_y = static_cast<float>(d.y());
+  rh.ray.dir_z = static_cast<float>(d.z());
+  rh.ray.tnear = static_cast<float>(t_near);
+  rh.ray.tfar = static_cast<float>(std::min(t_far, static_cast<double>(std::numeric_limits<float>::max())));
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.u = rh.hit.v = 0.0f;
+  rh.hit.Ng_x = rh.hit.Ng_y = rh.hit.Ng_z = 0.0f;
+  return rh;
+}
+
+// Context extended with the list the filter appends to: no global state.
+struct CollectContext {
+  RTCIntersectContext base;
+  std::vector<RayHit>* hits;
+};
+
+void collect_filter(const RTCFilterFunctionNArguments* args) {
+  // Single rays only (rtcIntersect1): N == 1.
+  auto* ctx = reinterpret_cast<CollectContext*>(args->context);
+  const RTCRay* ray = reinterpret_cast<const RTCRay*>(args->ray);
+  const RTCHit* hit = reinterpret_cast<const RTCHit*>(args->hit);
+  RayHit h;
+  h.is_hit = true;
+  h.t = ray->tfar;  // the candidate's distance is in tfar during the filter call
+  h.face = static_cast<int>(hit->primID);
+  h.u = hit->u;
+  h.v = hit->v;
+  ctx->hits->push_back(h);
+  args->valid[0] = 0;  // reject, so traversal goes on to the next hit
+}
+
+}  // namespace
+
+EmbreeScene::EmbreeScene(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+  num_faces_ = mesh.num_faces();
+  impl_->device = rtcNewDevice(nullptr);
+  if (!impl_->device)
+    throw SolverError("Embree: cannot create device (error " +
+                      std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+  rtcSetDeviceErrorFunction(impl_->device, &Impl::on_error, impl_.get());
+
+  impl_->scene = rtcNewScene(impl_->device);
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+
+  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // Buffers owned by Embree (rtcSetNewGeometryBuffer) come with the tail
+  // padding its 16-byte vertex loads need; shared buffers would have to add it.
+  float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                          RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                          static_cast<size_t>(mesh.num_vertices())));
+  unsigned* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0,
+                                                                RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                                                static_cast<size_t>(mesh.num_faces())));
+  if (!vb || !ib) {
+    rtcReleaseGeometry(geom);
+    impl_->throw_if_failed("Embree buffer allocation");
+    throw SolverError("Embree: buffer allocation failed");
+  }
+  for (int i = 0; i < mesh.num_vertices(); ++i)
+    for (int k = 0; k < 3; ++k) vb[3 * i + k] = static_cast<float>(mesh.V(i, k));
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) ib[3 * f + k] = static_cast<unsigned>(mesh.F(f, k));
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(impl_->scene, geom);
+  rtcReleaseGeometry(geom);  // the scene holds its own reference
+  rtcCommitScene(impl_->scene);
+  impl_->throw_if_failed("Embree scene build");
+}
+
+EmbreeScene::~EmbreeScene() = default;
+
+RayHit EmbreeScene::first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                              double t_near, double t_far) const {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh = make_ray(origin, direction, t_near, t_far);
+  rtcIntersect1(impl_->scene, &context, &rh);
+  RayHit out;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return out;
+  out.is_hit = true;
+  out.t = rh.ray.tfar;
+  out.face = static_cast<int>(rh.hit.primID);
+  out.u = rh.hit.u;
+  out.v = rh.hit.v;
+  return out;
+}
+
+std::vector<RayHit> EmbreeScene::all_hits(const Eigen::Vector3d& origin,
+                                          const Eigen::Vector3d& direction, double t_near,
+                                          double merge_tolerance) const {
+  std::vector<RayHit> hits;
+  CollectContext ctx;
+  rtcInitIntersectContext(&ctx.base);
+  ctx.base.filter = &collect_filter;
+  ctx.hits = &hits;
+  RTCRayHit rh = make_ray(origin, direction, t_near, 1e30);
+  rtcIntersect1(impl_->scene, &ctx.base, &rh);
+  std::sort(hits.begin(), hits.end(), [](const RayHit& a, const RayHit& b) {
+    return a.t != b.t ? a.t < b.t : a.face < b.face;
+  });
+  std::vector<RayHit> merged;
+  merged.reserve(hits.size());
+  for (const RayHit& h : hits)
+    if (merged.empty() || h.t - merged.back().t > merge_tolerance) merged.push_back(h);
+  return merged;
+}
+
+}  // namespace tryon

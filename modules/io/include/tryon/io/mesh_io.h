@@ -1,0 +1,46 @@
+#pragma once
+// Mesh files in and out. OBJ is read and written by our own code (we need its
+// groups and exact error lines); PLY, OFF and STL go through OpenMesh.
+#include "tryon/core/mesh.h"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace tryon::io {
+
+struct MeshReadOptions {
+  /// Keep only the faces of these groups (OBJ `g` names), vertices compacted in
+  /// file order. Empty: keep every face and every vertex.
+  std::vector<std::string> groups;
+  /// Every coordinate is multiplied by this on load, e.g. 0.1 for MakeHuman's
+  /// decimetres to metres. Must be finite and > 0.
+  double scale = 1.0;
+};
+
+/// What the file held before triangulation and selection.
+struct MeshReadInfo {
+  int source_vertices = 0;   ///< `v` lines (OBJ) or vertices in the file
+  int source_faces = 0;      ///< polygons in the file, before triangulation
+  int source_triangles = 0;  ///< triangles after fan triangulation, before selection
+  int polygons_triangulated = 0;  ///< faces with more than 3 corners
+  /// Group names in order of first appearance, with their polygon counts.
+  std::vector<std::pair<std::string, int>> groups;
+};
+
+/// Reads OBJ, PLY, OFF or STL (by extension, case-insensitive). Groups exist
+/// for OBJ only: asking for a group in another format is an InvalidInput.
+/// Throws IoError (cannot open) or InvalidInput (malformed: the message names
+/// the file, the line where there is one, and what is wrong).
+TriangleMesh read_mesh(const std::filesystem::path& path, const MeshReadOptions& options = {},
+                       MeshReadInfo* info = nullptr);
+
+/// Writes OBJ or PLY (by extension) atomically: a temporary file, then rename.
+/// Coordinates are written with 17 significant digits (exact round trip).
+/// OBJ keeps the groups; PLY is ASCII through OpenMesh.
+void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh);
+
+/// Lower-case extension without the dot ("obj").
+std::string extension_of(const std::filesystem::path& path);
+
+}  // namespace tryon::io

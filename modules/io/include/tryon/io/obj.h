@@ -1,0 +1,30 @@
+#pragma once
+// Wavefront OBJ, our own reader and writer.
+//
+// Reader: `v x y z [w | r g b]`, `f` with `v`, `v/vt`, `v//vn`, `v/vt/vn`
+// corners, 1-based and negative (relative) indices, polygons of any size fan-
+// triangulated (corner 0, k, k+1), `g` groups (faces before the first `g` are
+// in group "default"), CRLF line ends, `#` comments. `vt`, `vn`, `o`, `s`,
+// `usemtl`, `mtllib` and the free-form statements are read and ignored (their
+// syntax is not checked). Any other statement, a NUL byte, a non-finite or
+// unparsable number, a face with fewer than 3 corners or an index out of range
+// is an InvalidInput naming "file:line".
+#include "tryon/io/mesh_io.h"
+
+#include <iosfwd>
+#include <string_view>
+
+namespace tryon::io {
+
+/// Parses OBJ text; `name` is used in error messages ("name:line: ...").
+TriangleMesh parse_obj(std::string_view text, const std::string& name, const MeshReadOptions& options = {},
+                       MeshReadInfo* info = nullptr);
+
+TriangleMesh read_obj(const std::filesystem::path& path, const MeshReadOptions& options = {},
+                      MeshReadInfo* info = nullptr);
+
+/// Writes `v` lines with shortest round-trip decimals, then faces, with a `g`
+/// line wherever the face group changes.
+void write_obj(std::ostream& out, const TriangleMesh& mesh);
+
+}  // namespace tryon::io

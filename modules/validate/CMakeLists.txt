@@ -1,0 +1,7 @@
+tryon_module(NAME validate
+  SOURCES
+    src/mesh_report.cpp
+    src/intersections.cpp
+    src/repair.cpp
+  PUBLIC_DEPS tryon::core
+  PRIVATE_DEPS TBB::tbb)
