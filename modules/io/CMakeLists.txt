@@ -1,6 +1,7 @@
 tryon_module(NAME io
   SOURCES
     src/obj.cpp
+    src/ply.cpp
     src/mesh_io.cpp
   PUBLIC_DEPS tryon::core
   PRIVATE_DEPS OpenMeshCore)

@@ -3,6 +3,7 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 #include "tryon/io/obj.h"
+#include "tryon/io/ply.h"
 
 // OpenMesh stays inside this file.
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -25,7 +26,7 @@ struct DoubleTraits : public OpenMesh::DefaultTraits {
 };
 using OpenMeshPoly = OpenMesh::PolyMesh_ArrayKernelT<DoubleTraits>;
 
-// OFF and PLY headers declare element counts that readers use to allocate
+// OFF headers declare element counts that readers use to allocate
 // memory: a corrupt count (assimp's OutOfMemory.off declares 353535235358
 // vertices) must be refused before any reader sees it. Every element needs at
 // least two bytes per number, in text or binary form.
@@ -63,23 +64,6 @@ void check_declared_counts(const fs::path& path, const std::string& ext) {
         refuse("expected the vertex and face counts of the OFF header");
       break;
     }
-  } else if (ext == "ply") {
-    while (std::getline(in, line)) {
-      ++line_number;
-      if (line_number == 1 && line.rfind("ply", 0) != 0) refuse("not a PLY file (no 'ply' magic)");
-      std::istringstream tokens(line);
-      std::string word, element;
-      tokens >> word;
-      if (word == "element") {
-        long double count = -1;
-        tokens >> element >> count;
-        if (count < 0) refuse("malformed element count");
-        if (element == "vertex") vertices = count;
-        if (element == "face") faces = count;
-      }
-      if (word == "end_header") break;
-      if (line_number > 10000) refuse("PLY header does not end");
-    }
   } else {
     return;
   }
@@ -109,8 +93,9 @@ TriangleMesh read_with_openmesh(const fs::path& path, const MeshReadOptions& opt
   if (!ok)
     throw InvalidInput(path.string() + ": not a readable " + ext +
                        " file (OpenMesh's reader refused it; see its message above)");
-  if (om.n_vertices() == 0) throw InvalidInput(path.string() + ": no vertices in the file");
-  if (om.n_faces() == 0) throw InvalidInput(path.string() + ": no faces in the file");
+  if (om.n_vertices() == 0)
+    throw InvalidInput(path.string() + ": OpenMesh's " + ext + " reader found no vertices in the file");
+  if (om.n_faces() == 0) throw InvalidInput(path.string() + ": OpenMesh's " + ext + " reader found no faces in the file");
 
   TriangleMesh mesh;
   mesh.V.resize(static_cast<int>(om.n_vertices()), 3);
@@ -147,24 +132,6 @@ TriangleMesh read_with_openmesh(const fs::path& path, const MeshReadOptions& opt
   return mesh;
 }
 
-void write_ply(const fs::path& path, const TriangleMesh& mesh) {
-  OpenMeshPoly om;
-  std::vector<OpenMeshPoly::VertexHandle> handles;
-  handles.reserve(mesh.num_vertices());
-  for (int v = 0; v < mesh.num_vertices(); ++v)
-    handles.push_back(om.add_vertex(OpenMesh::Vec3d(mesh.V(v, 0), mesh.V(v, 1), mesh.V(v, 2))));
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    const auto fh = om.add_face(handles[mesh.F(f, 0)], handles[mesh.F(f, 1)], handles[mesh.F(f, 2)]);
-    if (!fh.is_valid())
-      throw TopologyError("cannot write " + path.string() + " as PLY: face " + std::to_string(f) +
-                          " is non-manifold (OpenMesh's PLY writer needs a manifold mesh; write OBJ instead)");
-  }
-  write_file_atomically_by_name(path, [&](const fs::path& tmp) {
-    if (!OpenMesh::IO::write_mesh(om, tmp.string(), OpenMesh::IO::Options::Default, 17))
-      throw IoError("cannot write " + path.string() + ": OpenMesh's PLY writer failed");
-  });
-}
-
 }  // namespace
 
 std::string extension_of(const fs::path& path) {
@@ -181,7 +148,13 @@ TriangleMesh read_mesh(const fs::path& path, const MeshReadOptions& options, Mes
   if (!fs::exists(path, ec)) throw IoError(path.string() + ": no such file");
   const std::string ext = extension_of(path);
   if (ext == "obj") return read_obj(path, options, info);
-  if (ext == "ply" || ext == "off" || ext == "stl") {
+  if (ext == "ply") {
+    if (!options.groups.empty())
+      throw InvalidInput(path.string() + ": groups exist only in OBJ files; cannot select group '" +
+                         options.groups.front() + "' from a .ply file");
+    return read_ply(path, options, info);
+  }
+  if (ext == "off" || ext == "stl") {
     if (!options.groups.empty())
       throw InvalidInput(path.string() + ": groups exist only in OBJ files; cannot select group '" +
                          options.groups.front() + "' from a ." + ext + " file");
@@ -197,7 +170,7 @@ void write_mesh(const fs::path& path, const TriangleMesh& mesh) {
   if (ext == "obj") {
     write_file_atomically(path, [&](std::ostream& out) { write_obj(out, mesh); });
   } else if (ext == "ply") {
-    write_ply(path, mesh);
+    write_file_atomically(path, [&](std::ostream& out) { write_ply(out, mesh); });
   } else {
     throw InvalidInput(path.string() + ": unsupported output format '." + ext + "' (writable: .obj, .ply)");
   }

@@ -159,11 +159,14 @@ std::vector<std::array<int, 2>> intersecting_face_pairs(const TriangleMesh& A, c
   std::vector<std::array<int, 2>> candidates;
   CGAL::box_intersection_d(pa.begin(), pa.end(), pb.begin(), pb.end(),
                            [&](const Box* a, const Box* b) { candidates.push_back({a->info(), b->info()}); });
-  return filter_pairs(std::move(candidates), [&](const std::array<int, 2>& p) {
-    const Point ta[3] = {cgal::point(A, A.F(p[0], 0)), cgal::point(A, A.F(p[0], 1)), cgal::point(A, A.F(p[0], 2))};
-    const Point tb[3] = {cgal::point(B, B.F(p[1], 0)), cgal::point(B, B.F(p[1], 1)), cgal::point(B, B.F(p[1], 2))};
-    return do_triangles_intersect(ta, tb);
-  });
+  return filter_pairs(std::move(candidates),
+                      [&](const std::array<int, 2>& p) { return do_faces_intersect(A, p[0], B, p[1]); });
+}
+
+bool do_faces_intersect(const TriangleMesh& A, int fa, const TriangleMesh& B, int fb) {
+  const Point ta[3] = {cgal::point(A, A.F(fa, 0)), cgal::point(A, A.F(fa, 1)), cgal::point(A, A.F(fa, 2))};
+  const Point tb[3] = {cgal::point(B, B.F(fb, 0)), cgal::point(B, B.F(fb, 1)), cgal::point(B, B.F(fb, 2))};
+  return do_triangles_intersect(ta, tb);
 }
 
 }  // namespace tryon::validate

@@ -1,6 +1,7 @@
 #pragma once
 // Mesh files in and out. OBJ is read and written by our own code (we need its
-// groups and exact error lines); PLY, OFF and STL go through OpenMesh.
+// groups and exact error lines), PLY too (OpenMesh 9 rounds PLY coordinates to
+// single precision); OFF and STL are read through OpenMesh.
 #include "tryon/core/mesh.h"
 
 #include <filesystem>
@@ -36,8 +37,8 @@ TriangleMesh read_mesh(const std::filesystem::path& path, const MeshReadOptions&
                        MeshReadInfo* info = nullptr);
 
 /// Writes OBJ or PLY (by extension) atomically: a temporary file, then rename.
-/// Coordinates are written with 17 significant digits (exact round trip).
-/// OBJ keeps the groups; PLY is ASCII through OpenMesh.
+/// Coordinates round-trip exactly: OBJ with shortest round-trip decimals
+/// (and its groups), PLY as binary little-endian doubles.
 void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh);
 
 /// Lower-case extension without the dot ("obj").

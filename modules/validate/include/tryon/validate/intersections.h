@@ -21,6 +21,11 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
 /// point (exact). Sorted by (a, b); parallel, deterministic.
 std::vector<std::array<int, 2>> intersecting_face_pairs(const TriangleMesh& A, const TriangleMesh& B);
 
+/// Exact test of one face of `A` against one face of `B` (they share at least
+/// one point); degenerate faces count as their edges or their point. This is
+/// the narrow phase of intersecting_face_pairs.
+bool do_faces_intersect(const TriangleMesh& A, int fa, const TriangleMesh& B, int fb);
+
 /// Exact: the corners of face f are collinear or repeated.
 bool is_degenerate_face(const TriangleMesh& mesh, int f);
 

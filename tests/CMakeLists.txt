@@ -1,0 +1,27 @@
+include(Catch)
+
+add_executable(tryon_tests
+  support/main.cpp
+  support/test_support.cpp
+  core/mesh_test.cpp
+  core/geometry_test.cpp
+  core/atomic_file_test.cpp
+  core/embree_scene_test.cpp
+  io/obj_test.cpp
+  io/mesh_io_test.cpp
+  validate/mesh_report_test.cpp
+  validate/intersections_test.cpp
+  validate/repair_test.cpp
+  apps/cli_test.cpp)
+target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tryon_tests PRIVATE tryon::io tryon::validate Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_compile_definitions(tryon_tests PRIVATE
+  TRYON_DEFAULT_DATA_DIR="${TRYON_DATA_DIR}"
+  TRYON_CLI_PATH="$<TARGET_FILE:tryon>"
+  TRYON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(tryon_tests tryon)
+tryon_warnings(tryon_tests)
+
+# One ctest test per TEST_CASE, so a failure names the case.
+catch_discover_tests(tryon_tests
+  PROPERTIES ENVIRONMENT "TRYON_CLI=$<TARGET_FILE:tryon>")

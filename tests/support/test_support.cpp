@@ -1,0 +1,134 @@
+#include "support/test_support.h"
+
+#include "tryon/io/mesh_io.h"
+
+#include <sys/select.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace tryon::test {
+namespace fs = std::filesystem;
+
+fs::path data_dir() {
+  if (const char* env = std::getenv("TRYON_DATA_DIR"); env && *env) return fs::path(env);
+  return fs::path(TRYON_DEFAULT_DATA_DIR);
+}
+
+bool is_ci() {
+  const char* ci = std::getenv("CI");
+  return ci && std::string(ci) == "true";
+}
+
+std::optional<fs::path> find_data(const std::string& relative) {
+  const fs::path p = data_dir() / relative;
+  std::error_code ec;
+  if (fs::exists(p, ec)) return p;
+  if (is_ci())
+    FAIL("CI=true and the test data " << p
+                                      << " is missing: put ../shared/data beside the repository or set "
+                                         "TRYON_DATA_DIR");
+  WARN("skipped: test data " << p << " not found (set TRYON_DATA_DIR; under CI=true this is a failure)");
+  return std::nullopt;
+}
+
+std::optional<fs::path> find_system_file(const fs::path& path, const std::string& package) {
+  std::error_code ec;
+  if (fs::exists(path, ec)) return path;
+  if (is_ci()) FAIL("CI=true and " << path << " is missing: apt-get install -y " << package);
+  WARN("skipped: " << path << " not found (apt-get install -y " << package << ")");
+  return std::nullopt;
+}
+
+CommandResult run_tryon(const std::vector<std::string>& args) {
+  const char* env = std::getenv("TRYON_CLI");
+  const std::string program = env && *env ? env : TRYON_CLI_PATH;
+  int out_pipe[2], all_pipe[2];
+  REQUIRE(pipe(out_pipe) == 0);
+  REQUIRE(pipe(all_pipe) == 0);
+  // The child's stdout and stderr go to separate pipes, read alternately so
+  // neither can fill up and block the child.
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    dup2(out_pipe[1], STDOUT_FILENO);
+    dup2(all_pipe[1], STDERR_FILENO);
+    close(out_pipe[0]);
+    close(all_pipe[0]);
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(program.c_str()));
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(program.c_str(), argv.data());
+    _exit(127);
+  }
+  close(out_pipe[1]);
+  close(all_pipe[1]);
+  CommandResult result;
+  std::string err;
+  std::array<char, 65536> buffer;
+  bool out_open = true, err_open = true;
+  while (out_open || err_open) {
+    fd_set set;
+    FD_ZERO(&set);
+    if (out_open) FD_SET(out_pipe[0], &set);
+    if (err_open) FD_SET(all_pipe[0], &set);
+    const int nfds = std::max(out_pipe[0], all_pipe[0]) + 1;
+    if (select(nfds, &set, nullptr, nullptr, nullptr) < 0) break;
+    if (out_open && FD_ISSET(out_pipe[0], &set)) {
+      const ssize_t n = read(out_pipe[0], buffer.data(), buffer.size());
+      if (n <= 0) out_open = false; else result.out.append(buffer.data(), n);
+    }
+    if (err_open && FD_ISSET(all_pipe[0], &set)) {
+      const ssize_t n = read(all_pipe[0], buffer.data(), buffer.size());
+      if (n <= 0) err_open = false; else err.append(buffer.data(), n);
+    }
+  }
+  close(out_pipe[0]);
+  close(all_pipe[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  result.output = result.out + err;
+  return result;
+}
+
+ScratchDir::ScratchDir() {
+  std::random_device rd;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const fs::path candidate = fs::temp_directory_path() / ("tryon-test-" + std::to_string(rd()));
+    std::error_code ec;
+    if (fs::create_directory(candidate, ec)) {
+      path_ = candidate;
+      return;
+    }
+  }
+  FAIL("cannot create a scratch folder");
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+void write_text(const fs::path& path, const std::string& content) {
+  std::ofstream out(path, std::ios::binary);
+  out << content;
+  REQUIRE(out.good());
+}
+
+std::optional<TriangleMesh> makehuman_body() {
+  const auto base = find_data("makehuman/base.obj");
+  if (!base) return std::nullopt;
+  io::MeshReadOptions options;
+  options.groups = {"body"};
+  options.scale = 0.1;
+  return io::read_mesh(*base, options);
+}
+
+}  // namespace tryon::test

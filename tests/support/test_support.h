@@ -1,0 +1,64 @@
+#pragma once
+// Shared by the tests: where the third-party data is, how to run the tryon
+// command, scratch folders.
+#include "tryon/core/mesh.h"
+
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tryon::test {
+
+/// $TRYON_DATA_DIR, else the CMake option TRYON_DATA_DIR (default ../shared/data).
+std::filesystem::path data_dir();
+
+/// True when running under CI (CI=true): missing data is then a failure.
+bool is_ci();
+
+/// `relative` under data_dir() if it exists. Otherwise: under CI the test
+/// fails with a message; elsewhere it prints why it skips and returns nullopt.
+std::optional<std::filesystem::path> find_data(const std::string& relative);
+
+/// Same for a file outside the data folder (e.g. Debian's assimp-testmodels).
+std::optional<std::filesystem::path> find_system_file(const std::filesystem::path& path, const std::string& package);
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr together
+  std::string out;     ///< stdout only
+};
+
+/// Runs the tryon program with these arguments (no shell involved in quoting:
+/// each argument is passed as is).
+CommandResult run_tryon(const std::vector<std::string>& args);
+
+/// A fresh empty folder under the system temporary folder, removed on destruction.
+class ScratchDir {
+ public:
+  ScratchDir();
+  ~ScratchDir();
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// Writes `content` to `path` (test fixtures only; not atomic).
+void write_text(const std::filesystem::path& path, const std::string& content);
+
+/// The MakeHuman base mesh's `body` group, in metres; nullopt (or a CI failure) if absent.
+std::optional<TriangleMesh> makehuman_body();
+
+}  // namespace tryon::test
+
+/// Skips (returns from) the current test when the data is missing outside CI.
+#define TRYON_REQUIRE_DATA(var, relative)             \
+  const auto var##_opt = ::tryon::test::find_data(relative); \
+  if (!var##_opt) return;                             \
+  const std::filesystem::path var = *var##_opt
