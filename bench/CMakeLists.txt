@@ -1,0 +1,13 @@
+# Google Benchmark programs, one per concept. Results as JSON:
+#   build/bench/<name> --benchmark_out=<name>.json --benchmark_out_format=json
+# Data paths come from TRYON_DATA_DIR (environment) or the CMake option.
+function(tryon_benchmark name)
+  cmake_parse_arguments(B "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${B_SOURCES})
+  target_link_libraries(${name} PRIVATE ${B_DEPS} benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE TRYON_DEFAULT_DATA_DIR="${TRYON_DATA_DIR}")
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  tryon_warnings(${name})
+endfunction()
+
+tryon_benchmark(mesh_io_bench SOURCES mesh_io_bench.cpp DEPS tryon::io)
