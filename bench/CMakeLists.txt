@@ -11,3 +11,4 @@ function(tryon_benchmark name)
 endfunction()
 
 tryon_benchmark(mesh_io_bench SOURCES mesh_io_bench.cpp DEPS tryon::io)
+tryon_benchmark(verify_bench SOURCES verify_bench.cpp DEPS tryon::io tryon::verify TBB::tbb)

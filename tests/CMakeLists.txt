@@ -12,9 +12,11 @@ add_executable(tryon_tests
   validate/mesh_report_test.cpp
   validate/intersections_test.cpp
   validate/repair_test.cpp
+  verify/point_in_mesh_test.cpp
+  verify/frame_verifier_test.cpp
   apps/cli_test.cpp)
 target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tryon_tests PRIVATE tryon::io tryon::validate Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(tryon_tests PRIVATE TBB::tbb tryon::io tryon::validate tryon::verify Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_compile_definitions(tryon_tests PRIVATE
   TRYON_DEFAULT_DATA_DIR="${TRYON_DATA_DIR}"
   TRYON_CLI_PATH="$<TARGET_FILE:tryon>"

@@ -2,6 +2,8 @@ add_executable(tryon
   main.cpp
   cli_common.cpp
   cmd_info.cpp
-  cmd_convert.cpp)
-target_link_libraries(tryon PRIVATE tryon::io tryon::validate CLI11::CLI11 nlohmann_json::nlohmann_json)
+  cmd_convert.cpp
+  cmd_verify.cpp
+  cmd_mhclo.cpp)
+target_link_libraries(tryon PRIVATE tryon::io tryon::validate tryon::verify CLI11::CLI11 nlohmann_json::nlohmann_json)
 tryon_warnings(tryon)

@@ -44,5 +44,7 @@ struct Subcommand {
 
 Subcommand register_info(CLI::App& app, const GlobalOptions& global);
 Subcommand register_convert(CLI::App& app, const GlobalOptions& global);
+Subcommand register_verify(CLI::App& app, const GlobalOptions& global);
+Subcommand register_mhclo_place(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace tryon::app

@@ -3,6 +3,7 @@ tryon_module(NAME io
     src/obj.cpp
     src/ply.cpp
     src/mesh_io.cpp
+    src/mhclo.cpp
   PUBLIC_DEPS tryon::core
   PRIVATE_DEPS OpenMeshCore)
 # GCC 12 reports a false -Wmaybe-uninitialized inside OpenMesh's property

@@ -1,6 +1,7 @@
 #include "tryon/core/embree_scene.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
 
 #include <embree3/rtcore.h>
 
@@ -13,6 +14,8 @@
 namespace tryon {
 
 struct EmbreeScene::Impl {
+  MatrixX3dR V;  // double copies for exact-as-double distances
+  MatrixX3iR F;
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::mutex error_mutex;
@@ -61,6 +64,31 @@ RTCRayHit make_ray(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_
   return rh;
 }
 
+struct ClosestQuery {
+  const MatrixX3dR* V;
+  const MatrixX3iR* F;
+  Eigen::Vector3d p;
+  float slack;  // error of the float query position, added to every radius
+  ClosestSurfacePoint best;
+};
+
+bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<ClosestQuery*>(args->userPtr);
+  const int f = static_cast<int>(args->primID);
+  const auto& F = *q->F;
+  const auto& V = *q->V;
+  const ClosestPointOnTriangle c = closest_point_on_triangle(q->p, V.row(F(f, 0)).transpose(),
+                                                            V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose());
+  const double d = std::sqrt(c.squared_distance);
+  if (!q->best.is_found || d < q->best.distance || (d == q->best.distance && f < q->best.face)) {
+    q->best = {true, f, c.point, d};
+    // Shrink the search radius, rounded up so float culling never drops a tie.
+    args->query->radius = static_cast<float>(d) * (1.0f + 1e-6f) + q->slack;
+    return true;
+  }
+  return false;
+}
+
 // Context extended with the list the filter appends to: no global state.
 struct CollectContext {
   RTCIntersectContext base;
@@ -86,6 +114,8 @@ void collect_filter(const RTCFilterFunctionNArguments* args) {
 
 EmbreeScene::EmbreeScene(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
   num_faces_ = mesh.num_faces();
+  impl_->V = mesh.V;
+  impl_->F = mesh.F;
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device)
     throw SolverError("Embree: cannot create device (error " +
@@ -94,7 +124,7 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh) : impl_(std::make_unique<Impl
 
   impl_->scene = rtcNewScene(impl_->device);
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
 
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   // Buffers owned by Embree (rtcSetNewGeometryBuffer) come with the tail
@@ -137,6 +167,24 @@ RayHit EmbreeScene::first_hit(const Eigen::Vector3d& origin, const Eigen::Vector
   out.u = rh.hit.u;
   out.v = rh.hit.v;
   return out;
+}
+
+ClosestSurfacePoint EmbreeScene::closest_point(const Eigen::Vector3d& p, double max_distance) const {
+  RTCPointQuery query;
+  query.x = static_cast<float>(p.x());
+  query.y = static_cast<float>(p.y());
+  query.z = static_cast<float>(p.z());
+  query.time = 0.0f;
+  // The float query point is off by up to half an ulp: widen the radius by
+  // that so the true closest face is never culled.
+  const float slack = 4.0f * std::numeric_limits<float>::epsilon() * static_cast<float>(p.cwiseAbs().maxCoeff() + 1.0);
+  query.radius = static_cast<float>(std::min(max_distance, 1e30)) + slack;
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  ClosestQuery q{&impl_->V, &impl_->F, p, slack, {}};
+  rtcPointQuery(impl_->scene, &query, &context, &closest_point_callback, &q);
+  if (q.best.is_found && q.best.distance > max_distance) return {};
+  return q.best;
 }
 
 std::vector<RayHit> EmbreeScene::all_hits(const Eigen::Vector3d& origin,

@@ -1,10 +1,13 @@
-// The exact-predicate intersection tests. CGAL's kernel and box intersection
-// headers stay inside this file.
+// The exact-predicate intersection tests: a uniform-grid broad phase over
+// face boxes, a static floating-point filter that rejects most candidates
+// exactly, and CGAL's exact predicates for the rest. CGAL's kernel headers
+// stay inside this file.
 #include "tryon/validate/intersections.h"
 
 #include "tryon/core/cgal_adapter.h"
+#include "tryon/core/orientation_filter.h"
+#include "face_box_grid.h"
 
-#include <CGAL/box_intersection_d.h>
 #include <CGAL/intersections.h>
 #include <tbb/parallel_for.h>
 
@@ -18,36 +21,6 @@ using cgal::Kernel;
 using cgal::Point;
 using cgal::Segment;
 using cgal::Triangle;
-using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int,
-                                                      CGAL::Box_intersection_d::ID_FROM_BOX_ADDRESS>;
-
-// Closed boxes of double coordinates are exact bounds of the triangles, so
-// the broad phase never drops a touching pair.
-CGAL::Bbox_3 face_box(const TriangleMesh& mesh, int f) {
-  CGAL::Bbox_3 box;
-  for (int k = 0; k < 3; ++k) {
-    const auto row = mesh.V.row(mesh.F(f, k));
-    box += CGAL::Bbox_3(row(0), row(1), row(2), row(0), row(1), row(2));
-  }
-  return box;
-}
-
-// Runs `test(pair)` on every candidate in parallel and keeps those that pass,
-// sorted: the output does not depend on the thread count.
-template <class Test>
-std::vector<std::array<int, 2>> filter_pairs(std::vector<std::array<int, 2>> candidates, const Test& test) {
-  std::sort(candidates.begin(), candidates.end());
-  std::vector<char> keep(candidates.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 256),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i != r.end(); ++i) keep[i] = test(candidates[i]) ? 1 : 0;
-                    });
-  std::vector<std::array<int, 2>> out;
-  for (std::size_t i = 0; i < candidates.size(); ++i)
-    if (keep[i]) out.push_back(candidates[i]);
-  return out;
-}
-
 // Exact test of two faces of one mesh, ignoring what they share by index
 // (the soup version of CGAL PMP's do_faces_intersect).
 bool do_faces_of_soup_intersect(const TriangleMesh& mesh, int f, int g) {
@@ -122,6 +95,43 @@ bool do_triangles_intersect(const Point (&a)[3], const Point (&b)[3]) {
   return false;
 }
 
+// Exact rejection by the static filter: all three corners of one face
+// certainly strictly on one side of the other's plane. Most broad-phase
+// candidates end here; the rest go to CGAL's exact test.
+bool are_faces_certainly_apart(const TriangleMesh& A, int fa, const TriangleMesh& B, int fb) {
+  const double* a[3] = {A.V.row(A.F(fa, 0)).data(), A.V.row(A.F(fa, 1)).data(), A.V.row(A.F(fa, 2)).data()};
+  const double* b[3] = {B.V.row(B.F(fb, 0)).data(), B.V.row(B.F(fb, 1)).data(), B.V.row(B.F(fb, 2)).data()};
+  auto one_side = [](const double* const* plane, const double* const* pts) {
+    const int s0 = orientation_if_certain(plane[0], plane[1], plane[2], pts[0]);
+    if (s0 == 0) return false;
+    return orientation_if_certain(plane[0], plane[1], plane[2], pts[1]) == s0 &&
+           orientation_if_certain(plane[0], plane[1], plane[2], pts[2]) == s0;
+  };
+  return one_side(b, a) || one_side(a, b);
+}
+
+// For each query face q of `Q` (in parallel, in blocks), the faces of the
+// grid's mesh whose boxes overlap q's and that pass `test(q, g)`; results
+// concatenated in query order, each query's hits sorted: deterministic.
+template <class Test>
+std::vector<std::array<int, 2>> grid_pairs(const internal::FaceBoxGrid& grid, const TriangleMesh& Q, const Test& test) {
+  const int n = Q.num_faces();
+  const int block = 256;
+  const int blocks = (n + block - 1) / block;
+  std::vector<std::vector<std::array<int, 2>>> found(blocks);
+  tbb::parallel_for(0, blocks, [&](int b) {
+    std::vector<int> candidates;
+    for (int q = b * block; q < std::min(n, (b + 1) * block); ++q) {
+      grid.overlapping(internal::face_box(Q, q), candidates);
+      for (int g : candidates)
+        if (test(q, g)) found[b].push_back({q, g});
+    }
+  });
+  std::vector<std::array<int, 2>> out;
+  for (const auto& f : found) out.insert(out.end(), f.begin(), f.end());
+  return out;
+}
+
 }  // namespace
 
 bool is_degenerate_face(const TriangleMesh& mesh, int f) {
@@ -130,43 +140,26 @@ bool is_degenerate_face(const TriangleMesh& mesh, int f) {
   return is_degenerate(cgal::point(mesh, a), cgal::point(mesh, b), cgal::point(mesh, c));
 }
 
+bool do_faces_intersect(const TriangleMesh& A, int fa, const TriangleMesh& B, int fb) {
+  if (are_faces_certainly_apart(A, fa, B, fb)) return false;
+  const Point ta[3] = {cgal::point(A, A.F(fa, 0)), cgal::point(A, A.F(fa, 1)), cgal::point(A, A.F(fa, 2))};
+  const Point tb[3] = {cgal::point(B, B.F(fb, 0)), cgal::point(B, B.F(fb, 1)), cgal::point(B, B.F(fb, 2))};
+  return do_triangles_intersect(ta, tb);
+}
+
 std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh& mesh) {
-  std::vector<Box> boxes;
-  boxes.reserve(mesh.num_faces());
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    if (!is_degenerate_face(mesh, f)) boxes.emplace_back(face_box(mesh, f), f);
-  std::vector<const Box*> pointers;
-  pointers.reserve(boxes.size());
-  for (const Box& b : boxes) pointers.push_back(&b);
-  std::vector<std::array<int, 2>> candidates;
-  CGAL::box_self_intersection_d(pointers.begin(), pointers.end(), [&](const Box* a, const Box* b) {
-    candidates.push_back({std::min(a->info(), b->info()), std::max(a->info(), b->info())});
-  });
-  return filter_pairs(std::move(candidates), [&](const std::array<int, 2>& p) {
-    return do_faces_of_soup_intersect(mesh, p[0], p[1]);
+  std::vector<char> degenerate(mesh.num_faces());
+  tbb::parallel_for(0, mesh.num_faces(), [&](int f) { degenerate[f] = is_degenerate_face(mesh, f) ? 1 : 0; });
+  const internal::FaceBoxGrid grid(mesh);
+  return grid_pairs(grid, mesh, [&](int f, int g) {
+    return g > f && !degenerate[f] && !degenerate[g] && !are_faces_certainly_apart(mesh, f, mesh, g) &&
+           do_faces_of_soup_intersect(mesh, f, g);
   });
 }
 
 std::vector<std::array<int, 2>> intersecting_face_pairs(const TriangleMesh& A, const TriangleMesh& B) {
-  std::vector<Box> boxes_a, boxes_b;
-  boxes_a.reserve(A.num_faces());
-  boxes_b.reserve(B.num_faces());
-  for (int f = 0; f < A.num_faces(); ++f) boxes_a.emplace_back(face_box(A, f), f);
-  for (int f = 0; f < B.num_faces(); ++f) boxes_b.emplace_back(face_box(B, f), f);
-  std::vector<const Box*> pa, pb;
-  for (const Box& b : boxes_a) pa.push_back(&b);
-  for (const Box& b : boxes_b) pb.push_back(&b);
-  std::vector<std::array<int, 2>> candidates;
-  CGAL::box_intersection_d(pa.begin(), pa.end(), pb.begin(), pb.end(),
-                           [&](const Box* a, const Box* b) { candidates.push_back({a->info(), b->info()}); });
-  return filter_pairs(std::move(candidates),
-                      [&](const std::array<int, 2>& p) { return do_faces_intersect(A, p[0], B, p[1]); });
-}
-
-bool do_faces_intersect(const TriangleMesh& A, int fa, const TriangleMesh& B, int fb) {
-  const Point ta[3] = {cgal::point(A, A.F(fa, 0)), cgal::point(A, A.F(fa, 1)), cgal::point(A, A.F(fa, 2))};
-  const Point tb[3] = {cgal::point(B, B.F(fb, 0)), cgal::point(B, B.F(fb, 1)), cgal::point(B, B.F(fb, 2))};
-  return do_triangles_intersect(ta, tb);
+  const internal::FaceBoxGrid grid(B);
+  return grid_pairs(grid, A, [&](int a, int b) { return do_faces_intersect(A, a, B, b); });
 }
 
 }  // namespace tryon::validate

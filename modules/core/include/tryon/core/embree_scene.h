@@ -20,6 +20,13 @@ struct RayHit {
   double u = 0, v = 0;  ///< Embree's barycentrics: point = (1-u-v) x0 + u x1 + v x2
 };
 
+struct ClosestSurfacePoint {
+  bool is_found = false;
+  int face = -1;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< on the face, double precision
+  double distance = 0;                              ///< |p - point|, approximate (see below)
+};
+
 class EmbreeScene {
  public:
   /// Builds the BVH over `mesh`'s triangles (copied into float buffers).
@@ -39,6 +46,13 @@ class EmbreeScene {
   /// both triangles). Thread-safe.
   std::vector<RayHit> all_hits(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                double t_near = 0.0, double merge_tolerance = 1e-7) const;
+
+  /// Closest point of the surface to p within `max_distance`, by Embree's
+  /// point query (BVH culling in single precision) with the point-triangle
+  /// distance itself computed in double on the original mesh. The distance
+  /// is accurate to float rounding of the BVH boxes: a label-approximate
+  /// clearance, never an inside/outside decision. Thread-safe.
+  ClosestSurfacePoint closest_point(const Eigen::Vector3d& p, double max_distance = 1e30) const;
 
   int num_faces() const { return num_faces_; }
 

@@ -1,0 +1,45 @@
+#pragma once
+// MakeHuman's garment fitting files (.mhclo): how MakeHuman places each
+// garment vertex on the base mesh. Row k of the `verts` section,
+// `a b c w1 w2 w3 d1 d2 d3`, places garment vertex k at
+//   p = w1 V[a] + w2 V[b] + w3 V[c] + (s_x d1, s_y d2, s_z d3),
+// V being base.obj's vertices (0-based, all groups), and
+//   s_axis = |V[i][axis] - V[j][axis]| / ref   from the line `axis_scale i j ref`
+// (1 when the line is absent). A row with a single index places the vertex on
+// that base vertex.
+#include "tryon/core/mesh.h"
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace tryon::io {
+
+struct MhcloFitting {
+  std::string name;
+  std::string obj_file;  ///< the garment OBJ named by the file, relative to it
+  struct Row {
+    std::array<int, 3> vertex = {0, 0, 0};
+    std::array<double, 3> weight = {1, 0, 0};
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< base-mesh units (decimetres)
+  };
+  std::vector<Row> rows;  ///< one per garment vertex
+  struct AxisScale {
+    bool is_given = false;
+    int i = 0, j = 0;
+    double reference = 1;
+  };
+  std::array<AxisScale, 3> scale;  ///< x, y, z
+  std::vector<int> delete_verts;   ///< base vertices MakeHuman hides under the garment
+};
+
+/// Throws IoError or InvalidInput ("file:line: ...").
+MhcloFitting read_mhclo(const std::filesystem::path& path);
+
+/// Garment vertex positions on a base mesh (#V_base by 3, base.obj's full
+/// vertex list in its own units). Throws InvalidInput if a row names a vertex
+/// the base does not have.
+MatrixX3dR place_mhclo_garment(const MhcloFitting& fitting, const MatrixX3dR& V_base);
+
+}  // namespace tryon::io

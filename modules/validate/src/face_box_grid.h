@@ -1,0 +1,115 @@
+#pragma once
+// Broad phase for face-face tests: a uniform grid over the axis-aligned boxes
+// of one mesh's faces (compressed rows: cell -> face ids). CGAL's
+// box_intersection_d took 40+ ms for 17k x 27k boxes on this machine; this
+// grid answers the same question in a few ms and parallelises over queries.
+//
+// Soundness: a box [lo, hi] is registered in cells cell(lo) .. cell(hi) per
+// axis, with cell(x) = floor((x - origin) / h) evaluated in doubles. That map
+// is monotone in x, so two closed boxes that overlap get overlapping cell
+// ranges, and share a cell: no overlapping pair is ever missed. The final
+// box test is exact (box coordinates are the vertices' own doubles).
+#include "tryon/core/mesh.h"
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+namespace tryon::validate::internal {
+
+struct FaceBox {
+  Eigen::Array3d lo, hi;
+};
+
+inline FaceBox face_box(const TriangleMesh& m, int f) {
+  const Eigen::Array3d a = m.V.row(m.F(f, 0)).transpose().array(), b = m.V.row(m.F(f, 1)).transpose().array(),
+                       c = m.V.row(m.F(f, 2)).transpose().array();
+  return {a.min(b).min(c), a.max(b).max(c)};
+}
+
+inline bool boxes_overlap(const FaceBox& a, const FaceBox& b) {
+  return (a.lo <= b.hi).all() && (b.lo <= a.hi).all();
+}
+
+class FaceBoxGrid {
+ public:
+  /// Registers every face of `mesh`. Cell size: the mean largest box side,
+  /// enlarged if the grid would have more than 8 cells per face.
+  explicit FaceBoxGrid(const TriangleMesh& mesh) {
+    const int n = mesh.num_faces();
+    boxes_.resize(n);
+    Eigen::Array3d lo = Eigen::Array3d::Constant(1e300), hi = Eigen::Array3d::Constant(-1e300);
+    double mean_side = 0;
+    for (int f = 0; f < n; ++f) {
+      boxes_[f] = face_box(mesh, f);
+      lo = lo.min(boxes_[f].lo);
+      hi = hi.max(boxes_[f].hi);
+      mean_side += (boxes_[f].hi - boxes_[f].lo).maxCoeff();
+    }
+    if (n == 0) return;
+    origin_ = lo;
+    const Eigen::Array3d extent = (hi - lo).max(1e-300);
+    h_ = std::max(mean_side / n, extent.maxCoeff() * 1e-6);
+    if (!(h_ > 0) || !std::isfinite(h_)) h_ = 1.0;
+    while (cells_for(extent).prod() > 8.0 * n + 64) h_ *= 1.5;
+    const Eigen::Array3d counts = cells_for(extent);
+    for (int k = 0; k < 3; ++k) dims_[k] = static_cast<int>(counts(k));
+    // Compressed rows: count, prefix sum, fill.
+    start_.assign(static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2] + 1, 0);
+    for (int f = 0; f < n; ++f) for_cells(boxes_[f], [&](std::size_t c) { ++start_[c + 1]; });
+    for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    faces_.resize(start_.back());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (int f = 0; f < n; ++f) for_cells(boxes_[f], [&](std::size_t c) { faces_[fill[c]++] = f; });
+  }
+
+  const std::vector<FaceBox>& boxes() const { return boxes_; }
+
+  /// Faces whose boxes overlap `query` (closed boxes), sorted, no repeats.
+  /// `out` is cleared first.
+  void overlapping(const FaceBox& query, std::vector<int>& out) const {
+    out.clear();
+    if (boxes_.empty()) return;
+    for_cells(query, [&](std::size_t c) {
+      for (int i = start_[c]; i < start_[c + 1]; ++i)
+        if (boxes_overlap(boxes_[faces_[i]], query)) out.push_back(faces_[i]);
+    });
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
+ private:
+  Eigen::Array3d cells_for(const Eigen::Array3d& extent) const { return (extent / h_).floor() + 1.0; }
+
+  int cell(double x, int axis) const {
+    const double c = std::floor((x - origin_(axis)) / h_);
+    return static_cast<int>(std::clamp(c, 0.0, static_cast<double>(dims_[axis] - 1)));
+  }
+
+  template <class Visit>
+  void for_cells(const FaceBox& b, const Visit& visit) const {
+    // Clamping keeps the map monotone, so queries outside the grid still meet
+    // the border cells they could overlap.
+    int lo[3], hi[3];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = cell(b.lo(k), k);
+      hi[k] = cell(b.hi(k), k);
+    }
+    for (int z = lo[2]; z <= hi[2]; ++z)
+      for (int y = lo[1]; y <= hi[1]; ++y)
+        for (int x = lo[0]; x <= hi[0]; ++x)
+          visit((static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x);
+  }
+
+  std::vector<FaceBox> boxes_;
+  Eigen::Array3d origin_ = Eigen::Array3d::Zero();
+  double h_ = 1.0;
+  int dims_[3] = {1, 1, 1};
+  std::vector<int> start_;
+  std::vector<int> faces_;
+};
+
+}  // namespace tryon::validate::internal

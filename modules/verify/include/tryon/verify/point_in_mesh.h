@@ -1,0 +1,49 @@
+#pragma once
+// Exact inside/outside classification of points against a closed triangle
+// mesh by the winding number along a ray, with CGAL's exact predicates.
+//
+// For each point p a segment p -> q leaving the mesh's box is cast in a
+// fixed pseudo-random direction; every face it crosses adds +1 or -1 by the
+// side p is on (exact orientation predicates). A crossing through a face's
+// edge or vertex, or a face coplanar with the segment, makes that direction
+// degenerate and the next direction is tried. The result is the exact winding
+// number, so "inside" is the nonzero rule: correct for self-intersecting
+// bodies too (skinned armpits), where ray parity would be wrong.
+#include "tryon/core/mesh.h"
+
+#include <memory>
+
+namespace tryon::verify {
+
+enum class PointSide { Outside, Inside, OnBoundary, Undecided };
+
+struct PointClassification {
+  PointSide side = PointSide::Undecided;
+  int winding_number = 0;  ///< meaningful for Inside/Outside
+};
+
+class PointInMeshClassifier {
+ public:
+  /// Builds an AABB tree over `mesh`'s faces. The mesh must stay alive and
+  /// unchanged while the classifier is used.
+  /// @pre the mesh is closed (every edge shared by two faces); otherwise
+  ///      winding numbers are not integers of any meaning
+  explicit PointInMeshClassifier(const TriangleMesh& mesh);
+  ~PointInMeshClassifier();
+  PointInMeshClassifier(const PointInMeshClassifier&) = delete;
+  PointInMeshClassifier& operator=(const PointInMeshClassifier&) = delete;
+
+  /// Exact classification; thread-safe. Undecided only if every one of the
+  /// fixed directions is degenerate for p (never seen in practice).
+  PointClassification classify(const Eigen::Vector3d& p) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The same classification without a tree: every face is tested (a cheap
+/// box test first). Cheaper than building a tree for a handful of points.
+PointClassification classify_point_brute_force(const TriangleMesh& mesh, const Eigen::Vector3d& p);
+
+}  // namespace tryon::verify

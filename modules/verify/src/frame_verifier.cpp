@@ -1,0 +1,302 @@
+#include "tryon/verify/frame_verifier.h"
+
+#include "tryon/core/cgal_adapter.h"
+#include "tryon/core/embree_scene.h"
+#include "tryon/core/errors.h"
+#include "tryon/validate/intersections.h"
+#include "tryon/validate/mesh_report.h"
+#include "tryon/verify/point_in_mesh.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+namespace tryon::verify {
+
+const char* to_string(FrameStatus s) {
+  switch (s) {
+    case FrameStatus::Clean: return "clean";
+    case FrameStatus::Penetrating: return "penetrating";
+    case FrameStatus::TooClose: return "too_close";
+    case FrameStatus::Undecided: return "undecided";
+  }
+  return "?";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// Connected components of the garment through its faces; unreferenced
+// vertices are components of their own (they are points of G too).
+std::vector<int> vertex_components(const TriangleMesh& mesh, int& count) {
+  std::vector<int> parent(mesh.num_vertices());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 1; k < 3; ++k) {
+      const int a = find(mesh.F(f, 0)), b = find(mesh.F(f, k));
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  std::vector<int> component(mesh.num_vertices(), -1), id_of_root(mesh.num_vertices(), -1);
+  count = 0;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const int r = find(v);
+    if (id_of_root[r] < 0) id_of_root[r] = count++;
+    component[v] = id_of_root[r];
+  }
+  return component;
+}
+
+bool all_finite(const MatrixX3dR& V) { return V.allFinite(); }
+
+// Exact: the garment face lies on the closed outer side of the body face's
+// plane and meets none of the body face's edges (see the header).
+bool is_tolerated_contact(const TriangleMesh& garment, int g, const TriangleMesh& body, int b) {
+  const cgal::Point b0 = cgal::point(body, body.F(b, 0)), b1 = cgal::point(body, body.F(b, 1)),
+                    b2 = cgal::point(body, body.F(b, 2));
+  if (CGAL::collinear(b0, b1, b2)) return false;
+  cgal::Point gp[3];
+  for (int k = 0; k < 3; ++k) {
+    gp[k] = cgal::point(garment, garment.F(g, k));
+    if (CGAL::orientation(b0, b1, b2, gp[k]) == CGAL::NEGATIVE) return false;
+  }
+  if (CGAL::collinear(gp[0], gp[1], gp[2])) return false;
+  const cgal::Triangle tg(gp[0], gp[1], gp[2]);
+  return !CGAL::do_intersect(tg, cgal::Segment(b0, b1)) && !CGAL::do_intersect(tg, cgal::Segment(b1, b2)) &&
+         !CGAL::do_intersect(tg, cgal::Segment(b2, b0));
+}
+
+double signed_volume(const TriangleMesh& m) {
+  double v = 0;
+  const Eigen::Vector3d o = m.V.row(0).transpose();
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const Eigen::Vector3d a = m.V.row(m.F(f, 0)).transpose() - o, b = m.V.row(m.F(f, 1)).transpose() - o,
+                          c = m.V.row(m.F(f, 2)).transpose() - o;
+    v += a.dot(b.cross(c));
+  }
+  return v / 6.0;
+}
+
+}  // namespace
+
+struct SequenceVerifier::Impl {
+  VerifyOptions options;
+  TriangleMesh body, garment;
+  validate::MeshReport body_topology;
+  std::vector<int> component;
+  int num_components = 0;
+  std::vector<std::vector<int>> component_vertices;
+  int frames_done = 0;
+};
+
+SequenceVerifier::SequenceVerifier(const TriangleMesh& body, const TriangleMesh& garment, const VerifyOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  check_mesh(body, "body");
+  check_mesh(garment, "garment");
+  if (!(options.clearance_threshold >= 0) || !std::isfinite(options.clearance_threshold))
+    throw InvalidInput("clearance threshold must be finite and >= 0");
+  impl_->options = options;
+  impl_->body.F = body.F;
+  impl_->garment.F = garment.F;
+  impl_->body.V = body.V;
+  impl_->garment.V = garment.V;
+  validate::MeshAnalysisOptions topology_only;
+  topology_only.check_self_intersections = false;
+  impl_->body_topology = validate::analyse_mesh(body, topology_only);
+  impl_->component = vertex_components(garment, impl_->num_components);
+  impl_->component_vertices.resize(impl_->num_components);
+  for (int v = 0; v < garment.num_vertices(); ++v) impl_->component_vertices[impl_->component[v]].push_back(v);
+}
+
+SequenceVerifier::~SequenceVerifier() = default;
+
+const std::vector<int>& SequenceVerifier::garment_component_of_vertex() const { return impl_->component; }
+
+FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR& V_garment) {
+  const auto t_start = Clock::now();
+  Impl& s = *impl_;
+  const VerifyOptions& o = s.options;
+  FrameReport r;
+  r.garment_components = s.num_components;
+  const validate::MeshReport& topo = s.body_topology;
+  r.body_closed = topo.is_closed();
+  r.body_manifold = topo.is_manifold();
+  r.body_oriented = topo.is_oriented();
+  auto undecided = [&](const std::string& why) {
+    r.status = FrameStatus::Undecided;
+    r.reason = why;
+    r.timings.total_ms = ms_since(t_start);
+    return r;
+  };
+  if (V_body.rows() != s.body.num_vertices())
+    return undecided("body has " + std::to_string(V_body.rows()) + " vertices, expected " +
+                     std::to_string(s.body.num_vertices()) + " (as in the first frame)");
+  if (V_garment.rows() != s.garment.num_vertices())
+    return undecided("garment has " + std::to_string(V_garment.rows()) + " vertices, expected " +
+                     std::to_string(s.garment.num_vertices()) + " (as in the first frame)");
+  if (s.body.num_faces() == 0 || s.garment.num_vertices() == 0) return undecided("empty mesh");
+  if (!all_finite(V_body)) return undecided("body has non-finite coordinates");
+  if (!all_finite(V_garment)) return undecided("garment has non-finite coordinates");
+  s.body.V = V_body;
+  s.garment.V = V_garment;
+
+  // 1. Body validity. Topology is the construction's; orientation sign and
+  // self-intersections depend on the frame's positions.
+  const auto t_body = Clock::now();
+  if (!r.body_closed)
+    return undecided("body is not closed (" + std::to_string(topo.boundary_loops.size()) + " boundary loops" +
+                     (topo.non_manifold_edges.empty() ? "" : ", non-manifold edges") + ")");
+  if (!r.body_manifold) return undecided("body is not 2-manifold");
+  if (!r.body_oriented) return undecided("body faces are not consistently oriented");
+  const double volume = signed_volume(s.body);
+  r.body_outward = volume > 0;
+  if (!r.body_outward) return undecided("body faces point inward (negative volume): orient it outward first");
+  if (o.check_body_self_intersections && (s.frames_done == 0 || o.body_self_intersections_every_frame)) {
+    r.body_self_intersections_checked = true;
+    r.body_self_intersecting_pairs = static_cast<int>(validate::self_intersecting_face_pairs(s.body).size());
+    if (r.body_self_intersecting_pairs > 0)
+      r.inside_rule = "winding number (nonzero rule); the body self-intersects, so ray parity would differ";
+  }
+  ++s.frames_done;
+  r.timings.body_check_ms = ms_since(t_body);
+
+  // 2. Every garment-body face pair that shares a point (exact).
+  const auto t_pairs = Clock::now();
+  std::vector<std::array<int, 2>> pairs = validate::intersecting_face_pairs(s.garment, s.body);
+  if (o.allow_contact) {
+    std::vector<char> tolerated(pairs.size(), 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 64), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i)
+        tolerated[i] = is_tolerated_contact(s.garment, pairs[i][0], s.body, pairs[i][1]) ? 1 : 0;
+    });
+    std::vector<std::array<int, 2>> kept;
+    for (std::size_t i = 0; i < pairs.size(); ++i)
+      if (tolerated[i]) ++r.tolerated_contacts;
+      else kept.push_back(pairs[i]);
+    pairs = std::move(kept);
+  }
+  r.intersecting_pairs = std::move(pairs);
+  for (const auto& pr : r.intersecting_pairs) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) c += V_garment.row(s.garment.F(pr[0], k)).transpose();
+    r.pair_positions.push_back(c / 3.0);
+  }
+  r.timings.pairs_ms = ms_since(t_pairs);
+
+  // 3. Inside vertices: one exact test per component suffices when no face
+  // crosses; otherwise every vertex is classified for the full list.
+  const auto t_inside = Clock::now();
+  bool classify_all = !r.intersecting_pairs.empty();
+  for (int c = 0; c < s.num_components && !classify_all; ++c) {
+    bool proven_outside = false;
+    for (int v : s.component_vertices[c]) {
+      const PointClassification pc = classify_point_brute_force(s.body, V_garment.row(v).transpose());
+      if (pc.side == PointSide::Outside) {
+        proven_outside = true;
+        break;
+      }
+      if (pc.side == PointSide::Inside || (pc.side == PointSide::OnBoundary && !o.allow_contact)) {
+        classify_all = true;  // inside, or touching (a violation): list everything
+        break;
+      }
+      // On the boundary with contact allowed, or undecided: try the next vertex.
+    }
+    if (!proven_outside && !classify_all)
+      return undecided("garment component " + std::to_string(c) + ": no vertex could be proven outside the body");
+  }
+  if (classify_all) {
+    r.all_vertices_classified = true;
+    const PointInMeshClassifier classifier(s.body);
+    const int n = s.garment.num_vertices();
+    std::vector<PointClassification> result(n);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 64), [&](const tbb::blocked_range<int>& range) {
+      for (int v = range.begin(); v != range.end(); ++v) result[v] = classifier.classify(V_garment.row(v).transpose());
+    });
+    for (int v = 0; v < n; ++v) {
+      if (result[v].side == PointSide::Undecided)
+        return undecided("garment vertex " + std::to_string(v) + ": every ray direction was degenerate");
+      if (result[v].side == PointSide::Inside)
+        r.inside_vertices.push_back({v, V_garment.row(v).transpose(), 0.0, result[v].winding_number});
+      if (result[v].side == PointSide::OnBoundary) r.touching_vertices.push_back(v);
+    }
+  }
+  r.timings.inside_ms = ms_since(t_inside);
+
+  // 4. Distances: clearance statistics, penetration depths, threshold.
+  const auto t_clear = Clock::now();
+  const bool need_distances = o.compute_clearance || o.clearance_threshold > 0 || !r.inside_vertices.empty();
+  if (need_distances) {
+    const EmbreeScene scene(s.body);
+    const int n = s.garment.num_vertices();
+    const double initial_radius = 0.02 * bounding_box(s.body).diagonal().norm();
+    std::vector<double> d(n);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 128), [&](const tbb::blocked_range<int>& range) {
+      for (int v = range.begin(); v != range.end(); ++v) {
+        // A small first radius lets the BVH cull early; most garment vertices
+        // are within it, the rest search again without a bound.
+        const Eigen::Vector3d p = V_garment.row(v).transpose();
+        ClosestSurfacePoint c = scene.closest_point(p, initial_radius);
+        if (!c.is_found) c = scene.closest_point(p);
+        d[v] = c.distance;
+      }
+    });
+    for (InsideVertex& iv : r.inside_vertices) iv.depth = d[iv.vertex];
+    if (o.compute_clearance || o.clearance_threshold > 0) {
+      // Clearance is measured over the vertices not inside (an inside vertex's
+      // distance is its depth, reported with it).
+      std::vector<char> inside(n, 0);
+      for (const InsideVertex& iv : r.inside_vertices) inside[iv.vertex] = 1;
+      std::vector<double> outside;
+      outside.reserve(n);
+      ClearanceStats& c = r.clearance;
+      c.is_computed = true;
+      c.min = std::numeric_limits<double>::infinity();
+      double sum = 0;
+      for (int v = 0; v < n; ++v) {
+        if (inside[v]) continue;
+        outside.push_back(d[v]);
+        sum += d[v];
+        if (d[v] < c.min) {
+          c.min = d[v];
+          c.argmin_vertex = v;
+        }
+        if (o.clearance_threshold > 0 && d[v] < o.clearance_threshold) r.too_close_vertices.push_back(v);
+      }
+      if (!outside.empty()) {
+        c.mean = sum / static_cast<double>(outside.size());
+        const std::size_t k = static_cast<std::size_t>(std::floor(0.01 * static_cast<double>(outside.size() - 1)));
+        std::nth_element(outside.begin(), outside.begin() + static_cast<std::ptrdiff_t>(k), outside.end());
+        c.p01 = outside[k];
+      } else {
+        c.min = 0;
+      }
+      if (o.per_vertex_distances) c.per_vertex = std::move(d);
+    }
+  }
+  r.timings.clearance_ms = ms_since(t_clear);
+
+  if (!r.intersecting_pairs.empty() || !r.inside_vertices.empty() ||
+      (!o.allow_contact && !r.touching_vertices.empty()))
+    r.status = FrameStatus::Penetrating;
+  else if (!r.too_close_vertices.empty())
+    r.status = FrameStatus::TooClose;
+  else
+    r.status = FrameStatus::Clean;
+  r.timings.total_ms = ms_since(t_start);
+  return r;
+}
+
+FrameReport verify_frame(const TriangleMesh& body, const TriangleMesh& garment, const VerifyOptions& options) {
+  SequenceVerifier verifier(body, garment, options);
+  return verifier.verify(body.V, garment.V);
+}
+
+}  // namespace tryon::verify

@@ -1,0 +1,173 @@
+#include "tryon/verify/report_io.h"
+
+#include "tryon/core/atomic_file.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <ostream>
+#include <sstream>
+
+namespace tryon::verify {
+
+namespace {
+
+std::string frame_name(const ReportContext& c, std::size_t i) {
+  return i < c.frame_names.size() ? c.frame_names[i] : "frame " + std::to_string(i);
+}
+
+nlohmann::json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json frame_to_json(const FrameReport& r, const std::string& name, int max_listed) {
+  using nlohmann::json;
+  json pairs = json::array();
+  for (std::size_t i = 0; i < r.intersecting_pairs.size() && static_cast<int>(i) < max_listed; ++i)
+    pairs.push_back({{"garment_face", r.intersecting_pairs[i][0]},
+                     {"body_face", r.intersecting_pairs[i][1]},
+                     {"position", vec3(r.pair_positions[i])}});
+  std::vector<const InsideVertex*> deepest;
+  for (const InsideVertex& v : r.inside_vertices) deepest.push_back(&v);
+  std::stable_sort(deepest.begin(), deepest.end(),
+                   [](const InsideVertex* a, const InsideVertex* b) { return a->depth > b->depth; });
+  json inside = json::array();
+  for (std::size_t i = 0; i < deepest.size() && static_cast<int>(i) < max_listed; ++i)
+    inside.push_back({{"vertex", deepest[i]->vertex},
+                      {"position", vec3(deepest[i]->position)},
+                      {"depth", deepest[i]->depth},
+                      {"winding_number", deepest[i]->winding_number}});
+  json j = {{"frame", name},
+            {"status", to_string(r.status)},
+            {"reason", r.reason},
+            {"body", {{"closed", r.body_closed},
+                      {"manifold", r.body_manifold},
+                      {"oriented", r.body_oriented},
+                      {"outward", r.body_outward},
+                      {"self_intersections_checked", r.body_self_intersections_checked},
+                      {"self_intersecting_pairs", r.body_self_intersecting_pairs},
+                      {"inside_rule", r.inside_rule}}},
+            {"garment_components", r.garment_components},
+            {"all_vertices_classified", r.all_vertices_classified},
+            {"counts", {{"intersecting_pairs", r.intersecting_pairs.size()},
+                        {"tolerated_contacts", r.tolerated_contacts},
+                        {"inside_vertices", r.inside_vertices.size()},
+                        {"touching_vertices", r.touching_vertices.size()},
+                        {"too_close_vertices", r.too_close_vertices.size()}}},
+            {"intersecting_pairs", pairs},
+            {"inside_vertices", inside},
+            {"timings_ms", {{"body_check", r.timings.body_check_ms},
+                            {"pairs", r.timings.pairs_ms},
+                            {"inside", r.timings.inside_ms},
+                            {"clearance", r.timings.clearance_ms},
+                            {"total", r.timings.total_ms}}}};
+  if (r.clearance.is_computed) {
+    j["clearance"] = {{"min", r.clearance.min},
+                      {"p01", r.clearance.p01},
+                      {"mean", r.clearance.mean},
+                      {"argmin_vertex", r.clearance.argmin_vertex}};
+    if (!r.clearance.per_vertex.empty()) j["clearance"]["per_vertex"] = r.clearance.per_vertex;
+  } else {
+    j["clearance"] = nullptr;
+  }
+  if (!r.too_close_vertices.empty()) {
+    std::vector<int> listed(r.too_close_vertices.begin(),
+                            r.too_close_vertices.begin() +
+                                std::min<std::ptrdiff_t>(max_listed, static_cast<std::ptrdiff_t>(r.too_close_vertices.size())));
+    j["too_close_vertices"] = listed;
+  }
+  return j;
+}
+
+std::string xml_escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string summary(const FrameReport& r) {
+  std::ostringstream s;
+  s << to_string(r.status);
+  if (r.status == FrameStatus::Undecided) s << ": " << r.reason;
+  if (r.status == FrameStatus::Penetrating)
+    s << ": " << r.intersecting_pairs.size() << " intersecting face pairs, " << r.inside_vertices.size()
+      << " garment vertices inside the body";
+  if (r.status == FrameStatus::TooClose)
+    s << ": " << r.too_close_vertices.size() << " garment vertices closer than the clearance threshold";
+  return s.str();
+}
+
+}  // namespace
+
+std::string report_to_json(const std::vector<FrameReport>& frames, const ReportContext& c) {
+  nlohmann::json records = nlohmann::json::array();
+  int clean = 0, penetrating = 0, too_close = 0, undecided = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    records.push_back(frame_to_json(frames[i], frame_name(c, i), c.max_listed));
+    switch (frames[i].status) {
+      case FrameStatus::Clean: ++clean; break;
+      case FrameStatus::Penetrating: ++penetrating; break;
+      case FrameStatus::TooClose: ++too_close; break;
+      case FrameStatus::Undecided: ++undecided; break;
+    }
+  }
+  const nlohmann::json j = {
+      {"format", "tryon-verify-report"},
+      {"version", 1},
+      {"body", c.body},
+      {"garment", c.garment},
+      {"options", {{"allow_contact", c.options.allow_contact},
+                   {"clearance_threshold", c.options.clearance_threshold},
+                   {"compute_clearance", c.options.compute_clearance}}},
+      {"summary", {{"frames", frames.size()},
+                   {"clean", clean},
+                   {"penetrating", penetrating},
+                   {"too_close", too_close},
+                   {"undecided", undecided}}},
+      {"frames", records}};
+  return j.dump(2) + "\n";
+}
+
+std::string report_to_junit(const std::vector<FrameReport>& frames, const ReportContext& c) {
+  int failures = 0, errors = 0;
+  double total_s = 0;
+  for (const FrameReport& r : frames) {
+    failures += r.status == FrameStatus::Penetrating || r.status == FrameStatus::TooClose;
+    errors += r.status == FrameStatus::Undecided;
+    total_s += r.timings.total_ms / 1000.0;
+  }
+  std::ostringstream x;
+  const std::string suite = "tryon.verify." + c.garment;
+  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+  x << "<testsuites>\n";
+  x << "  <testsuite name=\"" << xml_escape(suite) << "\" tests=\"" << frames.size() << "\" failures=\"" << failures
+    << "\" errors=\"" << errors << "\" time=\"" << total_s << "\">\n";
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const FrameReport& r = frames[i];
+    x << "    <testcase classname=\"" << xml_escape(suite) << "\" name=\"" << xml_escape(frame_name(c, i))
+      << "\" time=\"" << r.timings.total_ms / 1000.0 << "\"";
+    if (r.status == FrameStatus::Clean) {
+      x << "/>\n";
+      continue;
+    }
+    x << ">\n";
+    const char* tag = r.status == FrameStatus::Undecided ? "error" : "failure";
+    x << "      <" << tag << " type=\"" << to_string(r.status) << "\" message=\"" << xml_escape(summary(r)) << "\"/>\n";
+    x << "    </testcase>\n";
+  }
+  x << "  </testsuite>\n</testsuites>\n";
+  return x.str();
+}
+
+void write_text_file(const std::filesystem::path& path, const std::string& text) {
+  write_file_atomically(path, [&](std::ostream& out) { out << text; });
+}
+
+}  // namespace tryon::verify
