@@ -14,7 +14,8 @@ add_executable(tryon_tests
   validate/repair_test.cpp
   verify/point_in_mesh_test.cpp
   verify/frame_verifier_test.cpp
-  apps/cli_test.cpp)
+  apps/cli_test.cpp
+  apps/verify_cli_test.cpp)
 target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tryon_tests PRIVATE TBB::tbb tryon::io tryon::validate tryon::verify Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_compile_definitions(tryon_tests PRIVATE
@@ -27,3 +28,6 @@ tryon_warnings(tryon_tests)
 # One ctest test per TEST_CASE, so a failure names the case.
 catch_discover_tests(tryon_tests
   PROPERTIES ENVIRONMENT "TRYON_CLI=$<TARGET_FILE:tryon>")
+
+# libFuzzer targets (clang-14), run for a bounded time by ctest.
+add_subdirectory(fuzz)

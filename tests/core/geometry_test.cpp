@@ -1,6 +1,8 @@
 #include "support/test_support.h"
 
+#include "tryon/core/cgal_adapter.h"
 #include "tryon/core/geometry.h"
+#include "tryon/core/orientation_filter.h"
 
 #include <random>
 
@@ -65,4 +67,33 @@ TEST_CASE("triangle normal follows the right-hand rule of the paper", "[core][ge
   // n = (x2 - x1) x (x3 - x2) / |.| for a counter-clockwise triangle in the xy plane is +z.
   REQUIRE((triangle_normal({0, 0, 0}, {1, 0, 0}, {0, 1, 0}) - Vector3d(0, 0, 1)).norm() < 1e-15);
   REQUIRE(std::abs(triangle_area({0, 0, 0}, {2, 0, 0}, {0, 3, 0}) - 3.0) < 1e-15);
+}
+
+TEST_CASE("the static orientation filter never disagrees with CGAL's exact predicate", "[core][geometry]") {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  int certain = 0, uncertain = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    double p[3], q[3], r[3], s[3];
+    for (int k = 0; k < 3; ++k) {
+      p[k] = U(rng);
+      q[k] = U(rng);
+      r[k] = U(rng);
+    }
+    // Half the queries exactly or nearly on the plane (the hard part).
+    const double a = U(rng), b = U(rng);
+    for (int k = 0; k < 3; ++k) s[k] = p[k] + a * (q[k] - p[k]) + b * (r[k] - p[k]);
+    if (trial % 2) s[trial % 3] += U(rng) * (trial % 4 == 1 ? 1e-15 : 1.0);
+    const int fast = orientation_if_certain(p, q, r, s);
+    const int exact = static_cast<int>(CGAL::orientation(cgal::Point(p[0], p[1], p[2]), cgal::Point(q[0], q[1], q[2]),
+                                                         cgal::Point(r[0], r[1], r[2]), cgal::Point(s[0], s[1], s[2])));
+    if (fast == 0) {
+      ++uncertain;
+    } else {
+      ++certain;
+      REQUIRE(fast == exact);
+    }
+  }
+  REQUIRE(certain > 5000);
+  REQUIRE(uncertain > 100);
 }

@@ -1,0 +1,145 @@
+#include "support/test_support.h"
+
+#include "tryon/io/mesh_io.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+
+using namespace tryon;
+namespace fs = std::filesystem;
+using test::run_tryon;
+
+namespace {
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+}  // namespace
+
+TEST_CASE("tryon verify: exit 0 and a clean report for a garment shell, 3 when pushed in", "[cli][verify]") {
+  test::ScratchDir dir;
+  io::write_mesh(dir / "body.obj", make_icosphere(3));
+  TriangleMesh shell = make_icosphere(2, 1.02);
+  io::write_mesh(dir / "garment.obj", shell);
+  const auto clean = run_tryon({"-q", "verify", "--body", (dir / "body.obj").string(), "--garment",
+                                (dir / "garment.obj").string(), "--report", (dir / "r.json").string(), "--junit",
+                                (dir / "r.xml").string()});
+  INFO(clean.output);
+  REQUIRE(clean.exit_code == 0);
+  const nlohmann::json j = read_json(dir / "r.json");
+  REQUIRE(j["format"] == "tryon-verify-report");
+  REQUIRE(j["summary"]["clean"] == 1);
+  REQUIRE(j["frames"][0]["status"] == "clean");
+  REQUIRE(j["frames"][0]["clearance"]["min"].get<double>() > 0.01);
+  REQUIRE(read_text(dir / "r.xml").find("failures=\"0\"") != std::string::npos);
+
+  for (int v = 0; v < shell.num_vertices(); ++v)
+    if (shell.V(v, 1) > 0.8) shell.V.row(v) *= 0.9;
+  io::write_mesh(dir / "pushed.obj", shell);
+  const auto bad = run_tryon({"-q", "verify", "--body", (dir / "body.obj").string(), "--garment",
+                              (dir / "pushed.obj").string(), "--report", (dir / "bad.json").string(), "--junit",
+                              (dir / "bad.xml").string()});
+  REQUIRE(bad.exit_code == 3);
+  const nlohmann::json b = read_json(dir / "bad.json");
+  const auto& frame = b["frames"][0];
+  REQUIRE(frame["status"] == "penetrating");
+  REQUIRE(frame["counts"]["inside_vertices"].get<int>() > 0);
+  // Listed deepest first, each with index, position and depth.
+  const auto& inside = frame["inside_vertices"];
+  REQUIRE(inside[0].contains("position"));
+  REQUIRE(inside[0]["depth"].get<double>() >= inside[inside.size() - 1]["depth"].get<double>());
+  REQUIRE(read_text(dir / "bad.xml").find("<failure type=\"penetrating\"") != std::string::npos);
+
+  // A clearance threshold larger than the clearance makes it a violation too.
+  const auto close = run_tryon({"-q", "verify", "--body", (dir / "body.obj").string(), "--garment",
+                                (dir / "garment.obj").string(), "--clearance", "0.5"});
+  REQUIRE(close.exit_code == 3);
+  REQUIRE(close.out.find("too_close") != std::string::npos);
+}
+
+TEST_CASE("tryon verify over a folder of frames", "[cli][verify]") {
+  test::ScratchDir dir;
+  const TriangleMesh body = make_icosphere(3);
+  const TriangleMesh shell = make_icosphere(2, 1.3);
+  io::write_mesh(dir / "body.obj", body);
+  io::write_mesh(dir / "garment.obj", shell);
+  fs::create_directory(dir / "frames");
+  // Ten frames: the garment moves sideways and crosses the body from frame 6 on.
+  for (int k = 0; k < 10; ++k) {
+    TriangleMesh g = shell;
+    g.V.col(0).array() += 0.02 * k * (k >= 6 ? 5 : 1);
+    io::write_mesh(dir / "frames" / ("garment_" + std::to_string(k) + ".obj"), g);
+  }
+  const auto r = run_tryon({"-q", "verify", "--body", (dir / "body.obj").string(), "--garment",
+                            (dir / "garment.obj").string(), "--frames", (dir / "frames").string(), "--report",
+                            (dir / "r.json").string()});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 3);
+  const nlohmann::json j = read_json(dir / "r.json");
+  REQUIRE(j["frames"].size() == 10);
+  // Numeric order of the frame keys (0, 1, ..., 9), not file-system order.
+  for (int k = 0; k < 10; ++k) {
+    REQUIRE(j["frames"][k]["frame"] == std::to_string(k));
+    REQUIRE(j["frames"][k]["status"] == (k < 6 ? "clean" : "penetrating"));
+  }
+  // A frame with another vertex count is undecided: exit 1, still reported.
+  io::write_mesh(dir / "frames" / "garment_10.obj", make_icosphere(1, 1.3));
+  const auto mismatch = run_tryon({"-q", "verify", "--body", (dir / "body.obj").string(), "--garment",
+                                   (dir / "garment.obj").string(), "--frames", (dir / "frames").string(),
+                                   "--report", (dir / "m.json").string(), "--no-clearance"});
+  REQUIRE(mismatch.exit_code == 3);  // penetrating frames win over undecided ones
+  REQUIRE(read_json(dir / "m.json")["summary"]["undecided"] == 1);
+}
+
+TEST_CASE("tryon verify refuses an open body as undecided and bad files with exit 1", "[cli][verify]") {
+  test::ScratchDir dir;
+  TriangleMesh open = make_icosphere(2);
+  open.F.conservativeResize(open.num_faces() - 1, 3);
+  io::write_mesh(dir / "open.obj", open);
+  io::write_mesh(dir / "garment.obj", make_icosphere(1, 1.5));
+  const auto r = run_tryon({"verify", "--body", (dir / "open.obj").string(), "--garment",
+                            (dir / "garment.obj").string(), "--report", (dir / "r.json").string()});
+  REQUIRE(r.exit_code == 1);
+  REQUIRE(r.out.find("undecided") != std::string::npos);
+  REQUIRE(read_json(dir / "r.json")["frames"][0]["reason"].get<std::string>().find("not closed") != std::string::npos);
+  test::write_text(dir / "bad.obj", "v 0 0 0\nf 1 2 3\n");
+  const auto bad = run_tryon({"verify", "--body", (dir / "bad.obj").string(), "--garment",
+                              (dir / "garment.obj").string(), "--report", (dir / "x.json").string()});
+  REQUIRE(bad.exit_code == 1);
+  REQUIRE(bad.output.find("bad.obj:2:") != std::string::npos);
+  REQUIRE_FALSE(fs::exists(dir / "x.json"));
+}
+
+TEST_CASE("tryon mhclo-place puts a MakeHuman garment on the body", "[cli][data]") {
+  TRYON_REQUIRE_DATA(base, "makehuman/base.obj");
+  TRYON_REQUIRE_DATA(g, "makehuman/clothes/male_casualsuit03");
+  test::ScratchDir dir;
+  const auto r = run_tryon({"-q", "mhclo-place", "--base", base.string(), "--mhclo", (g / "male_casualsuit03.mhclo").string(),
+                            "--garment", (g / "male_casualsuit03.obj").string(), "-o", (dir / "placed.obj").string(),
+                            "--scale", "0.1"});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const TriangleMesh placed = io::read_mesh(dir / "placed.obj");
+  const TriangleMesh original = io::read_mesh(g / "male_casualsuit03.obj");
+  REQUIRE(placed.F == original.F);
+  // MakeHuman's placement: the garment's own OBJ coordinates are centimetres off it.
+  const double mean_shift = (placed.V - 0.1 * original.V).rowwise().norm().mean();
+  REQUIRE(mean_shift > 0.005);
+  REQUIRE(mean_shift < 0.2);
+  // Placed in the base mesh's decimetres, then verified with --scale 0.1 for both meshes.
+  REQUIRE(run_tryon({"-q", "mhclo-place", "--base", base.string(), "--mhclo", (g / "male_casualsuit03.mhclo").string(),
+                     "--garment", (g / "male_casualsuit03.obj").string(), "-o", (dir / "dm.obj").string()})
+              .exit_code == 0);
+  const auto v = run_tryon({"-q", "verify", "--body", base.string(), "--group", "body", "--scale", "0.1",
+                            "--garment", (dir / "dm.obj").string(), "--no-clearance", "--report",
+                            (dir / "r.json").string()});
+  REQUIRE(v.exit_code == 3);
+  const int inside = read_json(dir / "r.json")["frames"][0]["counts"]["inside_vertices"];
+  REQUIRE(inside >= 80);
+  REQUIRE(inside <= 470);
+}
