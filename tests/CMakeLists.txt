@@ -14,10 +14,13 @@ add_executable(tryon_tests
   validate/repair_test.cpp
   verify/point_in_mesh_test.cpp
   verify/frame_verifier_test.cpp
+  spatial/nearest_triangles_test.cpp
+  bind/garment_binding_test.cpp
   apps/cli_test.cpp
-  apps/verify_cli_test.cpp)
+  apps/verify_cli_test.cpp
+  apps/bind_cli_test.cpp)
 target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tryon_tests PRIVATE TBB::tbb tryon::io tryon::validate tryon::verify Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(tryon_tests PRIVATE TBB::tbb tryon::io tryon::validate tryon::verify tryon::bind Catch2::Catch2 nlohmann_json::nlohmann_json)
 target_compile_definitions(tryon_tests PRIVATE
   TRYON_DEFAULT_DATA_DIR="${TRYON_DATA_DIR}"
   TRYON_CLI_PATH="$<TARGET_FILE:tryon>"

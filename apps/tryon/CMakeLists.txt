@@ -4,6 +4,7 @@ add_executable(tryon
   cmd_info.cpp
   cmd_convert.cpp
   cmd_verify.cpp
-  cmd_mhclo.cpp)
-target_link_libraries(tryon PRIVATE tryon::io tryon::validate tryon::verify CLI11::CLI11 nlohmann_json::nlohmann_json)
+  cmd_mhclo.cpp
+  cmd_bind.cpp)
+target_link_libraries(tryon PRIVATE tryon::io tryon::validate tryon::verify tryon::bind CLI11::CLI11 nlohmann_json::nlohmann_json)
 tryon_warnings(tryon)

@@ -46,5 +46,7 @@ Subcommand register_info(CLI::App& app, const GlobalOptions& global);
 Subcommand register_convert(CLI::App& app, const GlobalOptions& global);
 Subcommand register_verify(CLI::App& app, const GlobalOptions& global);
 Subcommand register_mhclo_place(CLI::App& app, const GlobalOptions& global);
+Subcommand register_bind(CLI::App& app, const GlobalOptions& global);
+Subcommand register_deform(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace tryon::app

@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", global.quiet, "No progress messages on stderr");
   app.set_version_flag("--version", "tryon 0.1.0");
   std::vector<Subcommand> subcommands = {register_info(app, global), register_convert(app, global),
-                                         register_verify(app, global), register_mhclo_place(app, global)};
+                                         register_verify(app, global), register_mhclo_place(app, global),
+                                         register_bind(app, global), register_deform(app, global)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

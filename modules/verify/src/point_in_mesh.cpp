@@ -106,12 +106,9 @@ PointClassification classify_with(const TriangleMesh& mesh, const Eigen::Aligned
 
 struct PointInMeshClassifier::Impl {
   const TriangleMesh& mesh;
-  cgal::FaceTree tree;
+  cgal::IndexedFaceTree tree;
   Eigen::AlignedBox3d box;
-  explicit Impl(const TriangleMesh& m) : mesh(m) {
-    cgal::build_face_tree(tree, mesh);
-    box = bounding_box(mesh);
-  }
+  explicit Impl(const TriangleMesh& m) : mesh(m), tree(m), box(bounding_box(m)) {}
 };
 
 PointInMeshClassifier::PointInMeshClassifier(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>(mesh)) {}
@@ -122,7 +119,7 @@ PointClassification PointInMeshClassifier::classify(const Eigen::Vector3d& x) co
   return classify_with(impl_->mesh, impl_->box, x,
                        [&](const Point& p, const Point& q, const Eigen::Vector3d&, const Eigen::Vector3d&, auto&& visit) {
                          faces.clear();
-                         impl_->tree.all_intersected_primitives(cgal::Segment(p, q), std::back_inserter(faces));
+                         impl_->tree.tree().all_intersected_primitives(cgal::Segment(p, q), std::back_inserter(faces));
                          for (int f : faces) visit(f);
                        });
 }

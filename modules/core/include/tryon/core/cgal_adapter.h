@@ -10,6 +10,10 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <boost/iterator/counting_iterator.hpp>
+#include <boost/property_map/property_map.hpp>
+
+#include <memory>
+#include <vector>
 
 namespace tryon::cgal {
 
@@ -52,14 +56,51 @@ class FacePrimitive {
   int face_ = -1;
 };
 
-using FaceTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, FacePrimitive>>;
+/// Precomputed face boxes for the tree's traits: CGAL otherwise rebuilds each
+/// primitive's triangle to get its box at every level of the build.
+struct FaceBoxMap {
+  using key_type = int;
+  using value_type = CGAL::Bbox_3;
+  using reference = const CGAL::Bbox_3&;
+  using category = boost::readable_property_map_tag;
+  const std::vector<CGAL::Bbox_3>* boxes = nullptr;
+  friend reference get(const FaceBoxMap& map, key_type face) { return (*map.boxes)[face]; }
+};
 
-/// Builds the tree over every face of `mesh` (which must outlive it).
+using FaceTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, FacePrimitive>>;
+using BoxedFaceTraits = CGAL::AABB_traits<Kernel, FacePrimitive, FaceBoxMap>;
+using BoxedFaceTree = CGAL::AABB_tree<BoxedFaceTraits>;
+
+/// Builds a plain tree over every face of `mesh` (which must outlive it).
 inline void build_face_tree(FaceTree& tree, const TriangleMesh& mesh) {
   tree.clear();
   tree.insert(boost::counting_iterator<int>(0), boost::counting_iterator<int>(mesh.num_faces()), mesh);
   tree.build();
 }
+
+/// An AABB tree over every face of a mesh, with its box map. The mesh must
+/// outlive it and keep its positions.
+class IndexedFaceTree {
+ public:
+  explicit IndexedFaceTree(const TriangleMesh& mesh) : boxes_(mesh.num_faces()) {
+    for (int f = 0; f < mesh.num_faces(); ++f) {
+      CGAL::Bbox_3 box;
+      for (int k = 0; k < 3; ++k) {
+        const auto r = mesh.V.row(mesh.F(f, k));
+        box += CGAL::Bbox_3(r(0), r(1), r(2), r(0), r(1), r(2));
+      }
+      boxes_[f] = box;
+    }
+    tree_ = std::make_unique<BoxedFaceTree>(BoxedFaceTraits(FaceBoxMap{&boxes_}));
+    tree_->insert(boost::counting_iterator<int>(0), boost::counting_iterator<int>(mesh.num_faces()), mesh);
+    tree_->build();
+  }
+  const BoxedFaceTree& tree() const { return *tree_; }
+
+ private:
+  std::vector<CGAL::Bbox_3> boxes_;
+  std::unique_ptr<BoxedFaceTree> tree_;
+};
 
 /// Surface_mesh with the same vertex order (vertex i is SM vertex i) and the
 /// same face order. Throws TopologyError if the faces do not form a valid

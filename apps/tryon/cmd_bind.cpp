@@ -1,0 +1,182 @@
+// tryon bind / tryon deform: coat-to-mesh binding as two separate steps.
+#include "cli_common.h"
+
+#include "tryon/bind/binding_io.h"
+#include "tryon/bind/garment_binding.h"
+#include "tryon/core/atomic_file.h"
+#include "tryon/core/errors.h"
+
+#include <chrono>
+#include <iostream>
+#include <memory>
+
+namespace tryon::app {
+
+namespace {
+namespace fs = std::filesystem;
+
+struct BindCliOptions {
+  std::string body, garment, out, config, backend;
+  MeshInputOptions input;
+  std::vector<std::string> garment_groups;
+  int m = 0;                  // 0: from the config or the default
+  double min = -1, max = -1;  // < 0: from the config or the default
+  double grid_stride = -1;
+  bool json = false;
+};
+
+// Configuration file: {"m": 8, "min": 0.0, "max": 0.05, "backend": "aabb",
+// "grid_stride": 0.0}; every key optional, unknown keys are an error.
+bind::BindOptions options_from(const BindCliOptions& o) {
+  bind::BindOptions b;
+  if (!o.config.empty()) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(read_file_to_string(o.config));
+    } catch (const nlohmann::json::parse_error& e) {
+      throw InvalidInput(o.config + ": not valid JSON: " + e.what());
+    }
+    if (!j.is_object()) throw InvalidInput(o.config + ": expected a JSON object");
+    for (const auto& [key, value] : j.items()) {
+      try {
+        if (key == "m") b.max_triangles = value.get<int>();
+        else if (key == "min") b.min_distance = value.get<double>();
+        else if (key == "max") b.max_distance = value.get<double>();
+        else if (key == "backend") b.spatial.backend = spatial::parse_backend(value.get<std::string>());
+        else if (key == "grid_stride") b.spatial.grid_stride = value.get<double>();
+        else throw InvalidInput(o.config + ": unknown key '" + key + "' (expected m, min, max, backend, grid_stride)");
+      } catch (const nlohmann::json::type_error&) {
+        throw InvalidInput(o.config + ": key '" + key + "' has the wrong type");
+      }
+    }
+  }
+  if (o.m != 0) b.max_triangles = o.m;
+  if (o.min >= 0) b.min_distance = o.min;
+  if (o.max >= 0) b.max_distance = o.max;
+  if (!o.backend.empty()) b.spatial.backend = spatial::parse_backend(o.backend);
+  if (o.grid_stride >= 0) b.spatial.grid_stride = o.grid_stride;
+  return b;
+}
+
+int run_bind(const BindCliOptions& o, const GlobalOptions& global) {
+  const bind::BindOptions options = options_from(o);
+  io::MeshReadOptions read_garment = o.input.read_options();
+  read_garment.groups = o.garment_groups;
+  log_info(global, "reading " + o.body + " and " + o.garment);
+  const TriangleMesh body = io::read_mesh(o.body, o.input.read_options());
+  const TriangleMesh garment = io::read_mesh(o.garment, read_garment);
+  bind::BindReport report;
+  const bind::GarmentBinding binding = bind::bind_garment_to_body(body, garment, options, &report);
+  bind::save_binding(o.out, binding);
+  if (o.json) {
+    std::cout << nlohmann::json{{"body", o.body},
+                                {"garment", o.garment},
+                                {"binding", o.out},
+                                {"backend", spatial::to_string(options.spatial.backend)},
+                                {"m", options.max_triangles},
+                                {"min", options.min_distance},
+                                {"max", options.max_distance},
+                                {"body_vertices", body.num_vertices()},
+                                {"body_faces", body.num_faces()},
+                                {"garment_vertices", report.vertices},
+                                {"terms", report.terms},
+                                {"fell_back_to_nearest", report.fell_back_to_nearest},
+                                {"on_surface", report.on_surface},
+                                {"degenerate_body_faces", report.degenerate_body_faces},
+                                {"build_ms", report.build_ms},
+                                {"query_ms", report.query_ms}}
+                     .dump(2)
+              << "\n";
+  } else {
+    std::cout << "bound " << report.vertices << " garment vertices to " << body.num_faces() << " body triangles ("
+              << spatial::to_string(options.spatial.backend) << ", m " << options.max_triangles << ", range ["
+              << options.min_distance << ", " << options.max_distance << "] m): " << report.terms << " terms, "
+              << report.fell_back_to_nearest << " vertices fell back to their nearest triangle, "
+              << report.degenerate_body_faces << " zero-area body faces skipped; build " << report.build_ms
+              << " ms, query " << report.query_ms << " ms\n";
+  }
+  return 0;
+}
+
+struct DeformCliOptions {
+  std::string binding;
+  std::vector<std::string> bodies;
+  std::string out;
+  MeshInputOptions input;
+};
+
+int run_deform(const DeformCliOptions& o, const GlobalOptions& global) {
+  const bind::GarmentBinding binding = bind::load_binding(o.binding);
+  // Inputs: body files, or one folder of them (sorted by name).
+  std::vector<fs::path> inputs;
+  for (const std::string& b : o.bodies) {
+    if (fs::is_directory(b)) {
+      std::vector<fs::path> in_dir;
+      for (const auto& e : fs::directory_iterator(b))
+        if (e.is_regular_file()) {
+          const std::string ext = io::extension_of(e.path());
+          if (ext == "obj" || ext == "ply" || ext == "off" || ext == "stl") in_dir.push_back(e.path());
+        }
+      std::sort(in_dir.begin(), in_dir.end());
+      inputs.insert(inputs.end(), in_dir.begin(), in_dir.end());
+    } else {
+      inputs.emplace_back(b);
+    }
+  }
+  if (inputs.empty()) throw InvalidInput("no body frames given");
+  const bool sequence = inputs.size() > 1 || fs::is_directory(o.out);
+  if (sequence && !fs::is_directory(o.out))
+    throw InvalidInput("several bodies: -o must be an existing folder, got " + o.out);
+  std::unique_ptr<bind::GarmentDeformer> deformer;
+  TriangleMesh garment;
+  garment.F = binding.garment_faces;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const TriangleMesh body = io::read_mesh(inputs[i], o.input.read_options());
+    bind::check_body_matches(binding, body, inputs[i].string());
+    if (!deformer) deformer = std::make_unique<bind::GarmentDeformer>(binding, body.F);
+    deformer->deform(body.V, garment.V);
+    const fs::path out = sequence ? fs::path(o.out) / (inputs[i].stem().string() + "_garment.obj") : fs::path(o.out);
+    io::write_mesh(out, garment);
+    if ((i + 1) % 25 == 0) log_info(global, "deformed " + std::to_string(i + 1) + "/" + std::to_string(inputs.size()));
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  log_info(global, "deformed " + std::to_string(inputs.size()) + " frame(s) in " + std::to_string(ms) + " ms (I/O included)");
+  return 0;
+}
+
+}  // namespace
+
+Subcommand register_bind(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<BindCliOptions>();
+  CLI::App* cmd = app.add_subcommand("bind", "Bind a garment to a body (coat-to-mesh): each garment vertex to its m "
+                                             "nearest body triangles, stored in a binding file");
+  cmd->add_option("--body", o->body, "Rest-pose body mesh")->required();
+  cmd->add_option("--garment", o->garment, "Garment mesh on that body")->required();
+  cmd->add_option("-o,--out", o->out, "Binding file to write")->required();
+  cmd->add_option("--config", o->config, "JSON file with m, min, max, backend, grid_stride (the flags override it)");
+  cmd->add_option("--backend", o->backend, "Spatial search: aabb (default), grid (the paper's), brute");
+  cmd->add_option("--m", o->m, "Triangles per garment vertex (default 8)")->check(CLI::PositiveNumber);
+  cmd->add_option("--min", o->min, "Minimum triangle distance in metres (default 0)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max", o->max, "Maximum triangle distance in metres (default 0.05); the nearest is always kept")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--grid-stride", o->grid_stride, "Grid cell size in metres (default: mean triangle size)")
+      ->check(CLI::NonNegativeNumber);
+  o->input.add_to(*cmd);
+  cmd->add_option("--garment-group", o->garment_groups, "Keep only these OBJ groups of the garment (--group is the body's)")
+      ->delimiter(',');
+  cmd->add_flag("--json", o->json, "Print the report as JSON");
+  return {cmd, [o, &global]() { return run_bind(*o, global); }};
+}
+
+Subcommand register_deform(CLI::App& app, const GlobalOptions& global) {
+  auto o = std::make_shared<DeformCliOptions>();
+  CLI::App* cmd = app.add_subcommand("deform", "Rebuild a bound garment on deformed bodies (equation 1 of the paper)");
+  cmd->add_option("--binding", o->binding, "Binding file from tryon bind")->required();
+  cmd->add_option("--body", o->bodies, "Deformed body mesh(es), or a folder of them (repeatable)")->required();
+  cmd->add_option("-o,--out", o->out, "Output garment mesh, or a folder for several bodies")->required();
+  o->input.add_to(*cmd);
+  return {cmd, [o, &global]() { return run_deform(*o, global); }};
+}
+
+}  // namespace tryon::app
