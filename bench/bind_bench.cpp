@@ -198,6 +198,47 @@ void BM_deform(benchmark::State& state) {
 }
 BENCHMARK(BM_deform)->ArgsProduct({{3101, 9701}, {1, 2}})->Unit(benchmark::kMicrosecond);
 
+// Quality, to choose the defaults: the MakeHuman body bent by a smooth field
+// (each point rotated about the x axis through the pelvis by an angle that
+// grows with height, plus a 10% stretch along y), the garment moved by the
+// same field as ground truth and by the binding. Counters: RMS and maximum
+// error in millimetres. Args: m, max distance in millimetres.
+void BM_binding_quality(benchmark::State& state) {
+  const auto dir = bench::data_dir() / "makehuman";
+  if (!makehuman_body()) return state.SkipWithError("MakeHuman data not found (set TRYON_DATA_DIR)");
+  static const TriangleMesh garment = [&] {
+    const TriangleMesh base = io::read_mesh(dir / "base.obj");
+    TriangleMesh g = io::read_mesh(dir / "clothes/male_casualsuit01/male_casualsuit01.obj");
+    g.V = io::place_mhclo_garment(io::read_mhclo(dir / "clothes/male_casualsuit01/male_casualsuit01.mhclo"), base.V) * 0.1;
+    return g;
+  }();
+  auto field = [](const MatrixX3dR& V) {
+    MatrixX3dR out(V.rows(), 3);
+    for (int i = 0; i < V.rows(); ++i) {
+      const double y = V(i, 1), z = V(i, 2), angle = 0.35 * std::max(0.0, y);  // radians per metre above the pelvis
+      out.row(i) << V(i, 0), 1.1 * (std::cos(angle) * y - std::sin(angle) * z), std::sin(angle) * y + std::cos(angle) * z;
+    }
+    return out;
+  };
+  TriangleMesh bent = *makehuman_body();
+  bent.V = field(bent.V);
+  const MatrixX3dR expected = field(garment.V);
+  bind::BindOptions o;
+  o.max_triangles = static_cast<int>(state.range(0));
+  o.max_distance = state.range(1) / 1000.0;
+  double rms = 0, worst = 0;
+  for (auto _ : state) {
+    const bind::GarmentBinding b = bind::bind_garment_to_body(*makehuman_body(), garment, o);
+    const MatrixX3dR got = bind::apply_binding(b, bent);
+    const Eigen::VectorXd err = (got - expected).rowwise().norm();
+    rms = std::sqrt(err.squaredNorm() / static_cast<double>(err.size()));
+    worst = err.maxCoeff();
+  }
+  state.counters["rms_mm"] = rms * 1000;
+  state.counters["max_mm"] = worst * 1000;
+}
+BENCHMARK(BM_binding_quality)->ArgsProduct({{1, 2, 4, 8, 16}, {20, 50, 100}})->Unit(benchmark::kMillisecond)->Iterations(1);
+
 }  // namespace
 
 BENCHMARK_MAIN();
