@@ -2,6 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(validate)
+add_subdirectory(motion)
 add_subdirectory(verify)
 add_subdirectory(spatial)
 add_subdirectory(bind)

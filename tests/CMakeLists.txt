@@ -14,6 +14,15 @@ add_executable(tryon_tests
   validate/repair_test.cpp
   verify/point_in_mesh_test.cpp
   verify/frame_verifier_test.cpp
+  motion/motion_test_support.cpp
+  motion/rotation_test.cpp
+  motion/bvh_test.cpp
+  motion/kinematics_test.cpp
+  motion/skeleton_test.cpp
+  motion/joint_mapping_test.cpp
+  motion/conventions_test.cpp
+  motion/retarget_test.cpp
+  apps/motion_cli_test.cpp
   spatial/nearest_triangles_test.cpp
   bind/garment_binding_test.cpp
   apps/cli_test.cpp
@@ -21,6 +30,7 @@ add_executable(tryon_tests
   apps/bind_cli_test.cpp)
 target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tryon_tests PRIVATE TBB::tbb tryon::io tryon::validate tryon::verify tryon::bind Catch2::Catch2 nlohmann_json::nlohmann_json)
+target_link_libraries(tryon_tests PRIVATE tryon::motion TBB::tbb)
 target_compile_definitions(tryon_tests PRIVATE
   TRYON_DEFAULT_DATA_DIR="${TRYON_DATA_DIR}"
   TRYON_CLI_PATH="$<TARGET_FILE:tryon>"
@@ -28,8 +38,10 @@ target_compile_definitions(tryon_tests PRIVATE
 add_dependencies(tryon_tests tryon)
 tryon_warnings(tryon_tests)
 
-# One ctest test per TEST_CASE, so a failure names the case.
+# One ctest test per TEST_CASE, so a failure names the case. `-w NoTests`
+# makes a name that matches no test case fail instead of passing silently.
 catch_discover_tests(tryon_tests
+  EXTRA_ARGS -w NoTests
   PROPERTIES ENVIRONMENT "TRYON_CLI=$<TARGET_FILE:tryon>")
 
 # libFuzzer targets (clang-14), run for a bounded time by ctest.

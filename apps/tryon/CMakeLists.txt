@@ -3,8 +3,9 @@ add_executable(tryon
   cli_common.cpp
   cmd_info.cpp
   cmd_convert.cpp
+  cmd_motion.cpp
   cmd_verify.cpp
   cmd_mhclo.cpp
   cmd_bind.cpp)
-target_link_libraries(tryon PRIVATE tryon::io tryon::validate tryon::verify tryon::bind CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(tryon PRIVATE tryon::io tryon::validate tryon::motion tryon::verify tryon::bind CLI11::CLI11 nlohmann_json::nlohmann_json)
 tryon_warnings(tryon)

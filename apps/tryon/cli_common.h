@@ -44,6 +44,8 @@ struct Subcommand {
 
 Subcommand register_info(CLI::App& app, const GlobalOptions& global);
 Subcommand register_convert(CLI::App& app, const GlobalOptions& global);
+Subcommand register_motion(CLI::App& app, const GlobalOptions& global);
+Subcommand register_retarget(CLI::App& app, const GlobalOptions& global);
 Subcommand register_verify(CLI::App& app, const GlobalOptions& global);
 Subcommand register_mhclo_place(CLI::App& app, const GlobalOptions& global);
 Subcommand register_bind(CLI::App& app, const GlobalOptions& global);

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   app.add_flag("-q,--quiet", global.quiet, "No progress messages on stderr");
   app.set_version_flag("--version", "tryon 0.1.0");
   std::vector<Subcommand> subcommands = {register_info(app, global), register_convert(app, global),
+                                         register_motion(app, global), register_retarget(app, global),
                                          register_verify(app, global), register_mhclo_place(app, global),
                                          register_bind(app, global), register_deform(app, global)};
   try {
