@@ -77,7 +77,7 @@ bool same_terms(const bind::GarmentBinding& a, const bind::GarmentBinding& b, do
 
 }  // namespace
 
-TEST_CASE("the three backends bind identically; weights sum to 1", "[bind]") {
+TEST_CASE("the three backends bind identically and weights sum to 1", "[bind]") {
   for (const Case& c : cases()) {
     INFO(c.name);
     bind::BindOptions o;
@@ -125,7 +125,7 @@ TEST_CASE("rest pose round trip, rigid motion, and scaling of the offsets", "[bi
   }
 }
 
-TEST_CASE("range filter keeps the nearest triangle; far vertices fall back and are counted", "[bind]") {
+TEST_CASE("range filter keeps the nearest triangle, far vertices fall back and are counted", "[bind]") {
   const Case c = synthetic_case();
   bind::BindOptions o;
   o.min_distance = 10.0;  // above every distance: only the nearest survives

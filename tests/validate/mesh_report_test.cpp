@@ -8,7 +8,7 @@
 using namespace tryon;
 using validate::analyse_mesh;
 
-TEST_CASE("a sphere is closed, manifold, outward, genus 0; a torus has genus 1", "[validate]") {
+TEST_CASE("a sphere is closed, manifold, outward, genus 0, and a torus has genus 1", "[validate]") {
   const validate::MeshReport sphere = analyse_mesh(make_icosphere(3));
   REQUIRE(sphere.components.size() == 1);
   REQUIRE(sphere.is_closed());

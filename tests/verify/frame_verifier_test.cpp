@@ -276,7 +276,7 @@ TEST_CASE("with contact allowed, clean still means no garment point strictly ins
   REQUIRE(tolerated > 5);  // contacts really occurred and were tolerated
 }
 
-TEST_CASE("a garment shell around a sphere is clean; pushing a cap 1 cm in flags exactly its vertices",
+TEST_CASE("a garment shell around a sphere is clean, and pushing a cap 1 cm in flags exactly its vertices",
           "[verify]") {
   const TriangleMesh body = make_icosphere(4);
   TriangleMesh garment = make_icosphere(3, 1.005);
