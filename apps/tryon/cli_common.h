@@ -50,5 +50,7 @@ Subcommand register_verify(CLI::App& app, const GlobalOptions& global);
 Subcommand register_mhclo_place(CLI::App& app, const GlobalOptions& global);
 Subcommand register_bind(CLI::App& app, const GlobalOptions& global);
 Subcommand register_deform(CLI::App& app, const GlobalOptions& global);
+Subcommand register_generate(CLI::App& app, const GlobalOptions& global);
+Subcommand register_population(CLI::App& app, const GlobalOptions& global);
 
 }  // namespace tryon::app

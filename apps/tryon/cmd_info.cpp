@@ -1,6 +1,7 @@
 // tryon info: the validation report of one mesh, optionally repaired.
 #include "cli_common.h"
 
+#include "tryon/body/mannequin.h"
 #include "tryon/core/errors.h"
 #include "tryon/validate/repair.h"
 
@@ -28,7 +29,8 @@ struct InfoOptions {
 
 TriangleMesh builtin_mesh(const std::string& name) {
   if (name == "icosphere") return make_icosphere(3);
-  throw InvalidInput("unknown built-in mesh '" + name + "' (available: icosphere)");
+  if (name == "mannequin") return body::generate_mannequin(body::default_body_parameters()).mesh;
+  throw InvalidInput("unknown built-in mesh '" + name + "' (available: icosphere, mannequin)");
 }
 
 std::string yes_no(bool b) { return b ? "yes" : "no"; }
@@ -185,7 +187,7 @@ Subcommand register_info(CLI::App& app, const GlobalOptions& global) {
   CLI::App* cmd = app.add_subcommand("info", "Validation report of a mesh: counts, components, boundary loops, "
                                              "manifoldness, orientation, genus, degenerate faces, self-intersections");
   cmd->add_option("MESH", o->path, "Mesh file (.obj, .ply, .off, .stl)");
-  cmd->add_option("--builtin", o->builtin, "Report on a built-in mesh instead of a file (icosphere)");
+  cmd->add_option("--builtin", o->builtin, "Report on a built-in mesh instead of a file (icosphere, mannequin)");
   o->input.add_to(*cmd);
   cmd->add_flag("--json", o->json, "Print the report as JSON on stdout");
   cmd->add_flag("--no-self-intersections", o->skip_self_intersections, "Skip the exact self-intersection test");
