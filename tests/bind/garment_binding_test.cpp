@@ -2,6 +2,8 @@
 #include "validate/fixtures.h"
 
 #include "tryon/bind/binding_io.h"
+#include "tryon/body/garment.h"
+#include "tryon/body/mannequin.h"
 #include "tryon/bind/garment_binding.h"
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
@@ -45,8 +47,18 @@ Case synthetic_case() {
   return c;
 }
 
+// The embedded default: the generated mannequin in its suit (no data needed).
+Case mannequin_case() {
+  Case c;
+  c.name = "mannequin suit";
+  const body::Mannequin m = body::generate_mannequin(body::default_body_parameters());
+  c.body = m.mesh;
+  c.garment = body::generate_garment(m, body::GarmentType::Suit).mesh;
+  return c;
+}
+
 std::vector<Case> cases() {
-  std::vector<Case> out = {synthetic_case()};
+  std::vector<Case> out = {synthetic_case(), mannequin_case()};
   const auto base_path = test::find_data("makehuman/base.obj");
   const auto body = test::makehuman_body();
   if (!base_path || !body) return out;
