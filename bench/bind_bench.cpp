@@ -100,15 +100,21 @@ const TriangleMesh* body_by_id(int id) {
   return &cache.emplace(id, std::move(m)).first->second;
 }
 
-void BM_bind_makehuman(benchmark::State& state) {
-  const auto dir = bench::data_dir() / "makehuman";
-  if (!makehuman_body()) return state.SkipWithError("MakeHuman data not found (set TRYON_DATA_DIR)");
-  static const TriangleMesh garment = [&] {
+// male_casualsuit01 where its .mhclo puts it, in metres. @pre makehuman_body()
+const TriangleMesh& makehuman_garment() {
+  static const TriangleMesh garment = [] {
+    const auto dir = bench::data_dir() / "makehuman";
     const TriangleMesh base = io::read_mesh(dir / "base.obj");
     TriangleMesh g = io::read_mesh(dir / "clothes/male_casualsuit01/male_casualsuit01.obj");
     g.V = io::place_mhclo_garment(io::read_mhclo(dir / "clothes/male_casualsuit01/male_casualsuit01.mhclo"), base.V) * 0.1;
     return g;
   }();
+  return garment;
+}
+
+void BM_bind_makehuman(benchmark::State& state) {
+  if (!makehuman_body()) return state.SkipWithError("MakeHuman data not found (set TRYON_DATA_DIR)");
+  const TriangleMesh& garment = makehuman_garment();
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(1)));
   bind::BindOptions o;
   o.spatial.backend = static_cast<spatial::Backend>(state.range(0));
@@ -204,14 +210,8 @@ BENCHMARK(BM_deform)->ArgsProduct({{3101, 9701}, {1, 2}})->Unit(benchmark::kMicr
 // same field as ground truth and by the binding. Counters: RMS and maximum
 // error in millimetres. Args: m, max distance in millimetres.
 void BM_binding_quality(benchmark::State& state) {
-  const auto dir = bench::data_dir() / "makehuman";
   if (!makehuman_body()) return state.SkipWithError("MakeHuman data not found (set TRYON_DATA_DIR)");
-  static const TriangleMesh garment = [&] {
-    const TriangleMesh base = io::read_mesh(dir / "base.obj");
-    TriangleMesh g = io::read_mesh(dir / "clothes/male_casualsuit01/male_casualsuit01.obj");
-    g.V = io::place_mhclo_garment(io::read_mhclo(dir / "clothes/male_casualsuit01/male_casualsuit01.mhclo"), base.V) * 0.1;
-    return g;
-  }();
+  const TriangleMesh& garment = makehuman_garment();
   auto field = [](const MatrixX3dR& V) {
     MatrixX3dR out(V.rows(), 3);
     for (int i = 0; i < V.rows(); ++i) {

@@ -12,12 +12,7 @@ using namespace tryon;
 namespace fs = std::filesystem;
 using test::run_tryon;
 
-namespace {
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
-}  // namespace
+using test::read_json;
 
 TEST_CASE("tryon generate writes a body, its joints and a garment", "[cli][body]") {
   test::ScratchDir dir;

@@ -8,13 +8,10 @@
 
 using namespace tryon;
 namespace fs = std::filesystem;
+using test::read_json;
 using test::run_tryon;
 
 namespace {
-nlohmann::json read_json(const fs::path& p) {
-  std::ifstream in(p);
-  return nlohmann::json::parse(in);
-}
 std::string read_text(const fs::path& p) {
   std::ifstream in(p);
   return std::string(std::istreambuf_iterator<char>(in), {});

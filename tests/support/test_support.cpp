@@ -116,6 +116,13 @@ ScratchDir::~ScratchDir() {
   fs::remove_all(path_, ec);
 }
 
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  INFO("reading " << path);
+  REQUIRE(in.good());
+  return nlohmann::json::parse(in);
+}
+
 void write_text(const fs::path& path, const std::string& content) {
   std::ofstream out(path, std::ios::binary);
   out << content;

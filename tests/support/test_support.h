@@ -4,6 +4,7 @@
 #include "tryon/core/mesh.h"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <optional>
@@ -48,6 +49,9 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+/// Parses a JSON file (a failure names the file).
+nlohmann::json read_json(const std::filesystem::path& path);
 
 /// Writes `content` to `path` (test fixtures only; not atomic).
 void write_text(const std::filesystem::path& path, const std::string& content);

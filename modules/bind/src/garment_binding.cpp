@@ -78,9 +78,10 @@ GarmentBinding bind_garment_to_body(const TriangleMesh& body, const TriangleMesh
   std::vector<char> degenerate(body.num_faces(), 0);
   int num_degenerate = 0;
   for (int f = 0; f < body.num_faces(); ++f) {
+    // (A face of positive area whose normal still rounds to zero would only
+    // lose its offset term, never produce NaN.)
     const double a = triangle_area(row(body.V, body.F(f, 0)), row(body.V, body.F(f, 1)), row(body.V, body.F(f, 2)));
-    const Eigen::Vector3d n = triangle_normal(row(body.V, body.F(f, 0)), row(body.V, body.F(f, 1)), row(body.V, body.F(f, 2)));
-    if (!(a > 0) || n.isZero()) {
+    if (!(a > 0)) {
       degenerate[f] = 1;
       ++num_degenerate;
     }
