@@ -3,6 +3,7 @@
 // ground-truth joints inside the body. Each TEST_CASE runs in its own process
 // (catch_discover_tests), so the template (a few seconds) is built once per case.
 #include "support/test_support.h"
+#include "validate/fixtures.h"
 
 #include "tryon/body/mannequin.h"
 #include "tryon/body/measure.h"
@@ -34,19 +35,6 @@ double joint_distance(const body::Mannequin& m, const std::string& a, const std:
   return (m.joints[m.find_joint(a)].position - m.joints[m.find_joint(b)].position).norm();
 }
 
-void check_valid_closed_body(const TriangleMesh& mesh) {
-  const validate::MeshReport r = validate::analyse_mesh(mesh);
-  REQUIRE(r.components.size() == 1);
-  REQUIRE(r.is_closed());
-  REQUIRE(r.is_manifold());
-  REQUIRE(r.is_oriented());
-  REQUIRE(r.is_outward());
-  REQUIRE(r.genus() == 0);
-  REQUIRE(r.degenerate_faces.empty());
-  REQUIRE(r.self_intersections_checked);
-  REQUIRE(r.self_intersections.empty());
-}
-
 }  // namespace
 
 TEST_CASE("mannequin: valid, in correspondence and measuring as requested for a range of parameters", "[body]") {
@@ -61,7 +49,7 @@ TEST_CASE("mannequin: valid, in correspondence and measuring as requested for a 
   for (const body::BodyParameters& p : parameter_sets()) {
     CAPTURE(p.height, p.shoulder_width, p.chest_girth, p.waist_girth, p.hip_girth, p.arm_length, p.leg_length);
     const body::Mannequin m = body::generate_mannequin(p);
-    check_valid_closed_body(m.mesh);
+    test::require_valid_closed_body(m.mesh);
 
     // Same topology: the very same faces, so vertex i is the same place everywhere
     // (the top of the head is the same vertex on every body).
@@ -127,7 +115,7 @@ TEST_CASE("mannequin: the seed changes the secondary shape only, deterministical
   REQUIRE((m11.mesh.V - m12.mesh.V).cwiseAbs().maxCoeff() > 1e-3);
   REQUIRE((m11.mesh.V - neutral.mesh.V).cwiseAbs().maxCoeff() > 1e-3);
   for (const body::Mannequin* m : {&m11, &m12}) {
-    check_valid_closed_body(m->mesh);
+    test::require_valid_closed_body(m->mesh);
     REQUIRE(std::abs(body::horizontal_girth(m->mesh, m->chest_level) - p.chest_girth) < 0.01);
     REQUIRE(std::abs(body::horizontal_girth(m->mesh, m->waist_level) - p.waist_girth) < 0.01);
     REQUIRE(std::abs(body::horizontal_girth(m->mesh, m->hip_level) - p.hip_girth) < 0.01);
@@ -143,7 +131,7 @@ TEST_CASE("mannequin: resolution option from 1k faces, within 2% of the request"
     const body::Mannequin m = body::generate_mannequin(parameter_sets()[2], o);
     REQUIRE(std::abs(m.mesh.num_faces() - faces) <= 0.02 * faces);
     REQUIRE(std::abs(m.mesh.num_faces() - faces) <= 1);  // exact up to the parity of a closed mesh
-    check_valid_closed_body(m.mesh);
+    test::require_valid_closed_body(m.mesh);
     REQUIRE(std::abs(body::horizontal_girth(m.mesh, m.waist_level) - 1.25) < 0.01);
   }
 }

@@ -1,6 +1,9 @@
 #pragma once
 // Small meshes with known topology, for the validation tests.
 #include "tryon/core/mesh.h"
+#include "tryon/validate/mesh_report.h"
+
+#include <catch2/catch.hpp>
 
 #include <cmath>
 #include <vector>
@@ -49,6 +52,21 @@ inline TriangleMesh concatenate(const TriangleMesh& a, const TriangleMesh& b) {
   out.F.resize(a.num_faces() + b.num_faces(), 3);
   out.F << a.F, (b.F.array() + a.num_vertices()).matrix();
   return out;
+}
+
+/// What every body must be: one closed, 2-manifold, outward, genus-0
+/// component without degenerate faces or self-intersections (exact test).
+inline void require_valid_closed_body(const TriangleMesh& mesh) {
+  const validate::MeshReport r = validate::analyse_mesh(mesh);
+  REQUIRE(r.components.size() == 1);
+  REQUIRE(r.is_closed());
+  REQUIRE(r.is_manifold());
+  REQUIRE(r.is_oriented());
+  REQUIRE(r.is_outward());
+  REQUIRE(r.genus() == 0);
+  REQUIRE(r.degenerate_faces.empty());
+  REQUIRE(r.self_intersections_checked);
+  REQUIRE(r.self_intersections.empty());
 }
 
 }  // namespace tryon::test

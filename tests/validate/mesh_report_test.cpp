@@ -157,16 +157,7 @@ TEST_CASE("degenerate and duplicate faces", "[validate]") {
 TEST_CASE("MakeHuman body: closed, 2-manifold, genus 0, outward, no self-intersection", "[validate][data]") {
   const auto body = test::makehuman_body();
   if (!body) return;
-  const validate::MeshReport r = analyse_mesh(*body);
-  REQUIRE(r.num_vertices == 13380);
-  REQUIRE(r.num_faces == 26756);
-  REQUIRE(r.components.size() == 1);
-  REQUIRE(r.is_closed());
-  REQUIRE(r.is_manifold());
-  REQUIRE(r.is_oriented());
-  REQUIRE(r.is_outward());
-  REQUIRE(r.genus() == 0);
-  REQUIRE(r.degenerate_faces.empty());
-  REQUIRE(r.self_intersections_checked);
-  REQUIRE(r.self_intersections.empty());
+  REQUIRE(body->num_vertices() == 13380);
+  REQUIRE(body->num_faces() == 26756);
+  test::require_valid_closed_body(*body);
 }
