@@ -257,3 +257,24 @@ TEST_CASE("bad binding input: clear errors", "[bind]") {
   REQUIRE_THROWS_AS(bind::bind_garment_to_body(TriangleMesh{}, c.garment), InvalidInput);
   REQUIRE_THROWS_AS(bind::bind_garment_to_body(c.body, TriangleMesh{}), InvalidInput);
 }
+
+TEST_CASE("a sliver body triangle of positive area binds without NaN", "[bind]") {
+  // Corners almost collinear: the Gram-matrix barycentrics cancel to 0/0 here.
+  TriangleMesh body;
+  body.V.resize(3, 3);
+  body.V << 0, 0, 0, 1, 0, 0, 2, 1e-9, 0;
+  body.F.resize(1, 3);
+  body.F << 0, 1, 2;
+  TriangleMesh garment;
+  garment.V.resize(1, 3);
+  garment.V << 0.5, 0.1, 0.2;
+  garment.F.resize(0, 3);
+  const bind::GarmentBinding b = bind::bind_garment_to_body(body, garment);
+  REQUIRE(b.terms.size() == 1);
+  REQUIRE(std::isfinite(b.terms[0].l1));
+  REQUIRE(std::isfinite(b.terms[0].l2));
+  REQUIRE(std::isfinite(b.terms[0].l3));
+  const MatrixX3dR back = bind::apply_binding(b, body);
+  REQUIRE(back.allFinite());
+  REQUIRE((back - garment.V).norm() < 1e-6);
+}

@@ -78,3 +78,20 @@ TEST_CASE("spatial backends: names and bad input", "[spatial]") {
   TriangleMesh empty;
   REQUIRE_THROWS_AS(spatial::make_nearest_triangles(empty), InvalidInput);
 }
+
+TEST_CASE("a flat body with a tiny grid stride: the grid coarsens itself instead of exhausting memory", "[spatial]") {
+  TriangleMesh square;
+  square.V.resize(4, 3);
+  square.V << -1, -1, 0, 1, -1, 0, 1, 1, 0, -1, 1, 0;
+  square.F.resize(2, 3);
+  square.F << 0, 1, 2, 0, 2, 3;
+  spatial::SpatialOptions tiny{Backend::UniformGrid, 1e-5};
+  const auto grid = spatial::make_nearest_triangles(square, tiny);
+  const auto brute = spatial::make_nearest_triangles(square, {Backend::BruteForce});
+  std::vector<spatial::TriangleDistance> a, b;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.3, 0.2, 0.5), Eigen::Vector3d(5, 5, 5), Eigen::Vector3d(0, 0, 0)}) {
+    grid->query(p, 2, kInf, a);
+    brute->query(p, 2, kInf, b);
+    REQUIRE(a == b);
+  }
+}

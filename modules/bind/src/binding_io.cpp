@@ -107,6 +107,9 @@ GarmentBinding load_binding(const std::filesystem::path& path) {
   const int backend = r.get<std::int32_t>("backend");
   if (backend < 0 || backend > 2) throw InvalidInput(name + ": unknown backend id " + std::to_string(backend));
   b.options.spatial.backend = static_cast<spatial::Backend>(backend);
+  if (b.options.max_triangles < 1 || !(b.options.min_distance >= 0) || !(b.options.max_distance >= b.options.min_distance))
+    throw InvalidInput(name + ": invalid binding options (m " + std::to_string(b.options.max_triangles) + ", range [" +
+                       std::to_string(b.options.min_distance) + ", " + std::to_string(b.options.max_distance) + "])");
   b.body_vertices = r.get<std::int32_t>("body vertex count");
   b.body_faces = r.get<std::int32_t>("body face count");
   b.body_rest_checksum = r.get<std::uint64_t>("body checksum");

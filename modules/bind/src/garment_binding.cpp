@@ -28,13 +28,15 @@ BoundTriangle project_onto_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
   const Eigen::Vector3d n = triangle_normal(a, b, c);
   t.area0 = triangle_area(a, b, c);
   t.d = (p - a).dot(n);
-  // Least-squares barycentrics in the plane (the normal part of p - a is
-  // orthogonal to both edges, so this is the projection's).
+  // Barycentrics of the projection by signed areas against N = e0 x e1: with
+  // q = l2 e0 + l3 e1 + d n, (q x e1).N = l2 |N|^2 and (e0 x q).N = l3 |N|^2.
+  // (The Gram-matrix form cancels to 0 on slivers of positive area.)
+  // @pre |N| > 0: the caller excludes zero-area faces.
   const Eigen::Vector3d e0 = b - a, e1 = c - a, q = p - a;
-  const double d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), d20 = q.dot(e0), d21 = q.dot(e1);
-  const double denom = d00 * d11 - d01 * d01;
-  t.l2 = (d11 * d20 - d01 * d21) / denom;
-  t.l3 = (d00 * d21 - d01 * d20) / denom;
+  const Eigen::Vector3d N = e0.cross(e1);
+  const double nn = N.squaredNorm();
+  t.l2 = q.cross(e1).dot(N) / nn;
+  t.l3 = e0.cross(q).dot(N) / nn;
   t.l1 = 1.0 - t.l2 - t.l3;
   return t;
 }
@@ -80,8 +82,10 @@ GarmentBinding bind_garment_to_body(const TriangleMesh& body, const TriangleMesh
   for (int f = 0; f < body.num_faces(); ++f) {
     // (A face of positive area whose normal still rounds to zero would only
     // lose its offset term, never produce NaN.)
-    const double a = triangle_area(row(body.V, body.F(f, 0)), row(body.V, body.F(f, 1)), row(body.V, body.F(f, 2)));
-    if (!(a > 0)) {
+    const Eigen::Vector3d x1 = row(body.V, body.F(f, 0)), x2 = row(body.V, body.F(f, 1)), x3 = row(body.V, body.F(f, 2));
+    // The same cross product the barycentrics divide by, and the area.
+    const double nn = (x2 - x1).cross(x3 - x1).squaredNorm();
+    if (!(nn > 0) || !std::isfinite(nn) || !(triangle_area(x1, x2, x3) > 0)) {
       degenerate[f] = 1;
       ++num_degenerate;
     }
@@ -184,6 +188,7 @@ void GarmentDeformer::deform(const MatrixX3dR& V_body, MatrixX3dR& V_garment) {
   if (V_body.rows() != body_vertices_)
     throw InvalidInput("deformed body has " + std::to_string(V_body.rows()) + " vertices, the binding was made for " +
                        std::to_string(body_vertices_));
+  if (offsets_.empty()) throw InvalidInput("empty binding (no garment vertices)");
   const int n = static_cast<int>(offsets_.size()) - 1;
   if (V_garment.rows() != n) V_garment.resize(n, 3);
   // Per used face, once per frame: sqrt(A) n = sqrt(|c| / 2) c / |c| with
@@ -214,6 +219,7 @@ void GarmentDeformer::deform(const MatrixX3dR& V_body, MatrixX3dR& V_garment) {
 }
 
 MatrixX3dR apply_binding(const GarmentBinding& binding, const TriangleMesh& deformed_body) {
+  check_mesh(deformed_body, "deformed body");
   GarmentDeformer deformer(binding, deformed_body.F);
   MatrixX3dR V;
   deformer.deform(deformed_body.V, V);

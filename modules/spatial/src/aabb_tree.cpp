@@ -18,7 +18,8 @@ class KNearestTraits {
   using Priority = double;
   KNearestTraits(const TriangleMesh& mesh, const internal::FaceBoxes& boxes, const std::vector<char>& excluded,
                  const Eigen::Vector3d& p, internal::BestM& best)
-      : mesh_(mesh), boxes_(boxes), excluded_(excluded), p_(p), best_(best) {}
+      : mesh_(mesh), boxes_(boxes), excluded_(excluded), p_(p), best_(best),
+        slack_(internal::distance_slack(p, boxes.max_abs)) {}
 
   bool go_further() const { return true; }
 
@@ -26,7 +27,7 @@ class KNearestTraits {
   void intersection(const Query&, const Primitive& primitive) {
     const int f = primitive.id();
     if (!excluded_.empty() && excluded_[f]) return;
-    boxes_.offer(mesh_, f, p_, best_);
+    boxes_.offer(mesh_, f, p_, best_, slack_);
   }
 
   template <class Query, class Node>
@@ -46,13 +47,14 @@ class KNearestTraits {
  private:
   bool within_bound(const CGAL::Bbox_3& b) const {
     const double lo[3] = {b.xmin(), b.ymin(), b.zmin()}, hi[3] = {b.xmax(), b.ymax(), b.zmax()};
-    return internal::box_may_be_within(p_, lo, hi, best_.bound());
+    return internal::box_may_be_within(p_, lo, hi, best_.bound(), slack_);
   }
   const TriangleMesh& mesh_;
   const internal::FaceBoxes& boxes_;
   const std::vector<char>& excluded_;
   Eigen::Vector3d p_;
   internal::BestM& best_;
+  double slack_;
 };
 
 class AabbTree final : public NearestTriangles {

@@ -13,8 +13,9 @@ class BruteForce final : public NearestTriangles {
   }
   void query(const Eigen::Vector3d& p, int m, double max_distance, std::vector<TriangleDistance>& out) const override {
     internal::BestM best(m, max_distance);
+    const double slack = internal::distance_slack(p, boxes_.max_abs);
     for (int f = 0; f < mesh_.num_faces(); ++f)
-      if (excluded_.empty() || !excluded_[f]) boxes_.offer(mesh_, f, p, best);
+      if (excluded_.empty() || !excluded_[f]) boxes_.offer(mesh_, f, p, best, slack);
     best.take(out);
   }
   Backend backend() const override { return Backend::BruteForce; }

@@ -40,7 +40,8 @@ class UniformGrid final : public NearestTriangles {
     h_ = stride > 0 ? stride : mean_side / counted;
     if (!(h_ > 0)) h_ = extent.maxCoeff();
     // At most ~16 cells per face (memory); a coarser grid stays exact, only slower.
-    while ((extent / h_).array().floor().prod() > 16.0 * counted + 64) h_ *= 1.25;
+    // The cell count is the product of floor(extent / h) + 1 per axis.
+    while (((extent / h_).array().floor() + 1.0).prod() > 16.0 * counted + 64) h_ *= 1.25;
     for (int k = 0; k < 3; ++k) dims_[k] = static_cast<int>(std::floor(extent(k) / h_)) + 1;
     start_.assign(static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2] + 1, 0);
     auto for_cells = [&](int f, auto&& visit) {
@@ -71,6 +72,7 @@ class UniformGrid final : public NearestTriangles {
       s.generation = 1;
     }
     internal::BestM best(m, max_distance);
+    const double slack = internal::distance_slack(p, boxes_.max_abs);
     int c[3];
     for (int k = 0; k < 3; ++k) c[k] = cell(p(k), k);
     const int max_ring = std::max({dims_[0], dims_[1], dims_[2]});
@@ -80,7 +82,7 @@ class UniformGrid final : public NearestTriangles {
           const int f = faces_[i];
           if (s.stamp[f] == s.generation) continue;
           s.stamp[f] = s.generation;
-          boxes_.offer(mesh_, f, p, best);  // a box ruled out now stays out: the bound only shrinks
+          boxes_.offer(mesh_, f, p, best, slack);  // a box ruled out now stays out: the bound only shrinks
         }
       });
       // Every cell outside the block c +- r is at least this far from p.

@@ -106,9 +106,20 @@ PointClassification classify_with(const TriangleMesh& mesh, const Eigen::Aligned
 
 struct PointInMeshClassifier::Impl {
   const TriangleMesh& mesh;
-  cgal::IndexedFaceTree tree;
+  // Collinear faces stay out of the tree (CGAL's segment-triangle test has a
+  // non-degenerate precondition) and are checked one by one: they only
+  // matter when the point lies on them.
+  std::vector<int> regular_faces, degenerate_faces;
+  std::unique_ptr<cgal::IndexedFaceTree> tree;
   Eigen::AlignedBox3d box;
-  explicit Impl(const TriangleMesh& m) : mesh(m), tree(m), box(bounding_box(m)) {}
+  explicit Impl(const TriangleMesh& m) : mesh(m), box(bounding_box(m)) {
+    for (int f = 0; f < m.num_faces(); ++f)
+      (CGAL::collinear(cgal::point(m, m.F(f, 0)), cgal::point(m, m.F(f, 1)), cgal::point(m, m.F(f, 2)))
+           ? degenerate_faces
+           : regular_faces)
+          .push_back(f);
+    tree = std::make_unique<cgal::IndexedFaceTree>(m, &regular_faces);
+  }
 };
 
 PointInMeshClassifier::PointInMeshClassifier(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>(mesh)) {}
@@ -119,8 +130,10 @@ PointClassification PointInMeshClassifier::classify(const Eigen::Vector3d& x) co
   return classify_with(impl_->mesh, impl_->box, x,
                        [&](const Point& p, const Point& q, const Eigen::Vector3d&, const Eigen::Vector3d&, auto&& visit) {
                          faces.clear();
-                         impl_->tree.tree().all_intersected_primitives(cgal::Segment(p, q), std::back_inserter(faces));
+                         if (!impl_->regular_faces.empty())
+                           impl_->tree->tree().all_intersected_primitives(cgal::Segment(p, q), std::back_inserter(faces));
                          for (int f : faces) visit(f);
+                         for (int f : impl_->degenerate_faces) visit(f);
                        });
 }
 

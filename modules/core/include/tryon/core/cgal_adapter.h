@@ -45,7 +45,9 @@ class FacePrimitive {
   using Shared_data = const TriangleMesh*;
 
   FacePrimitive() = default;
-  FacePrimitive(boost::counting_iterator<int> it, const TriangleMesh&) : face_(*it) {}
+  /// From any iterator over face indices (the tree's insert passes it).
+  template <class FaceIterator>
+  FacePrimitive(FaceIterator it, const TriangleMesh&) : face_(static_cast<int>(*it)) {}
 
   Id id() const { return face_; }
   Datum datum(Shared_data mesh) const { return triangle(*mesh, face_); }
@@ -78,11 +80,12 @@ inline void build_face_tree(FaceTree& tree, const TriangleMesh& mesh) {
   tree.build();
 }
 
-/// An AABB tree over every face of a mesh, with its box map. The mesh must
-/// outlive it and keep its positions.
+/// An AABB tree over the faces of a mesh (all, or the listed ones), with its
+/// box map. The mesh must outlive it and keep its positions.
 class IndexedFaceTree {
  public:
-  explicit IndexedFaceTree(const TriangleMesh& mesh) : boxes_(mesh.num_faces()) {
+  explicit IndexedFaceTree(const TriangleMesh& mesh, const std::vector<int>* faces = nullptr)
+      : boxes_(mesh.num_faces()) {
     for (int f = 0; f < mesh.num_faces(); ++f) {
       CGAL::Bbox_3 box;
       for (int k = 0; k < 3; ++k) {
@@ -92,7 +95,10 @@ class IndexedFaceTree {
       boxes_[f] = box;
     }
     tree_ = std::make_unique<BoxedFaceTree>(BoxedFaceTraits(FaceBoxMap{&boxes_}));
-    tree_->insert(boost::counting_iterator<int>(0), boost::counting_iterator<int>(mesh.num_faces()), mesh);
+    if (faces)
+      tree_->insert(faces->begin(), faces->end(), mesh);
+    else
+      tree_->insert(boost::counting_iterator<int>(0), boost::counting_iterator<int>(mesh.num_faces()), mesh);
     tree_->build();
   }
   const BoxedFaceTree& tree() const { return *tree_; }

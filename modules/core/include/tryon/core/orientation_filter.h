@@ -7,6 +7,7 @@
 // for hot loops that reject most candidates, never a replacement: every 0
 // must go to the exact test.
 #include <cmath>
+#include <initializer_list>
 
 namespace tryon {
 
@@ -25,8 +26,11 @@ inline int orientation_if_certain(const double* p, const double* q, const double
   const double permanent = (std::abs(bdxcdy) + std::abs(cdxbdy)) * std::abs(adz) +
                            (std::abs(cdxady) + std::abs(adxcdy)) * std::abs(bdz) +
                            (std::abs(adxbdy) + std::abs(bdxady)) * std::abs(cdz);
-  // Below ~1e-280 the products may underflow and the bound no longer holds.
+  // Near underflow a product's rounding error is no longer relative and the
+  // bound no longer holds: give up if the permanent or any nonzero product is tiny.
   if (!(permanent > 1e-280) || !std::isfinite(permanent)) return 0;
+  for (const double product : {bdxcdy, cdxbdy, cdxady, adxcdy, adxbdy, bdxady})
+    if (product != 0 && std::abs(product) < 1e-290) return 0;
   constexpr double epsilon = 1.1102230246251565e-16;  // 2^-53
   constexpr double bound_a = (7.0 + 56.0 * epsilon) * epsilon;
   const double err = bound_a * permanent;
