@@ -134,6 +134,11 @@ TriangleMesh read_with_openmesh(const fs::path& path, const MeshReadOptions& opt
 
 }  // namespace
 
+void check_read_options(const MeshReadOptions& options) {
+  if (!(options.scale > 0) || !std::isfinite(options.scale))
+    throw InvalidInput("scale must be a finite number > 0, got " + std::to_string(options.scale));
+}
+
 std::string extension_of(const fs::path& path) {
   std::string ext = path.extension().string();
   if (!ext.empty() && ext.front() == '.') ext.erase(0, 1);
@@ -142,8 +147,7 @@ std::string extension_of(const fs::path& path) {
 }
 
 TriangleMesh read_mesh(const fs::path& path, const MeshReadOptions& options, MeshReadInfo* info) {
-  if (!(options.scale > 0) || !std::isfinite(options.scale))
-    throw InvalidInput("scale must be a finite number > 0, got " + std::to_string(options.scale));
+  check_read_options(options);
   std::error_code ec;
   if (!fs::exists(path, ec)) throw IoError(path.string() + ": no such file");
   const std::string ext = extension_of(path);

@@ -239,11 +239,6 @@ class ObjParser {
   int polygons_triangulated_ = 0;
 };
 
-void check_scale(double scale) {
-  if (!(scale > 0) || !std::isfinite(scale))
-    throw InvalidInput("scale must be a finite number > 0, got " + std::to_string(scale));
-}
-
 void append_double(std::string& out, double value) {
   char buffer[32];
   const auto [end, ec] = std::to_chars(buffer, buffer + sizeof buffer, value);
@@ -262,7 +257,7 @@ void append_int(std::string& out, long long value) {
 
 TriangleMesh parse_obj(std::string_view text, const std::string& name, const MeshReadOptions& options,
                        MeshReadInfo* info) {
-  check_scale(options.scale);
+  check_read_options(options);
   ObjParser parser(text, name);
   return parser.parse(options, info);
 }

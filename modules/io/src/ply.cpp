@@ -317,8 +317,7 @@ class PlyParser {
 
 TriangleMesh parse_ply(std::string_view data, const std::string& name, const MeshReadOptions& options,
                        MeshReadInfo* info) {
-  if (!(options.scale > 0) || !std::isfinite(options.scale))
-    throw InvalidInput("scale must be a finite number > 0, got " + std::to_string(options.scale));
+  check_read_options(options);
   PlyParser parser(data, name);
   return parser.parse(options, info);
 }

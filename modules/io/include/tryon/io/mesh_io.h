@@ -19,6 +19,9 @@ struct MeshReadOptions {
   double scale = 1.0;
 };
 
+/// Throws InvalidInput unless options.scale is finite and > 0 (every reader calls it).
+void check_read_options(const MeshReadOptions& options);
+
 /// What the file held before triangulation and selection.
 struct MeshReadInfo {
   int source_vertices = 0;   ///< `v` lines (OBJ) or vertices in the file
