@@ -2,6 +2,7 @@ tryon_module(NAME validate
   SOURCES
     src/mesh_report.cpp
     src/intersections.cpp
+    src/vertex_stars.cpp
     src/repair.cpp
   PUBLIC_DEPS tryon::core
-  PRIVATE_DEPS TBB::tbb)
+  PRIVATE_DEPS TBB::tbb TBB::tbbmalloc)

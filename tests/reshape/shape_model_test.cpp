@@ -78,9 +78,10 @@ TEST_CASE("MakeHuman shape model: accuracy on held-out bodies and topology of th
     REQUIRE(rep.is_outward());
     REQUIRE(rep.genus() == 0);
     REQUIRE(rep.degenerate_faces.empty());
-    // MakeHuman's own target combinations make neighbouring toes touch (the
-    // linear prediction at the mean does too); the output is separated.
-    REQUIRE(r.self_intersections.pairs_found > 0);
+    // The output is free of self-intersections (separated if it had any;
+    // the training shapes were separated, so at the mean there is usually
+    // nothing left to do).
+    REQUIRE(r.self_intersections.is_checked);
     REQUIRE(r.self_intersections.pairs_remaining == 0);
     REQUIRE(rep.self_intersections.empty());
     const double h = r.measured[0];
@@ -220,5 +221,29 @@ TEST_CASE("mannequin shape model: topology, files, bad input, thread count", "[r
     REQUIRE(one.mean == many.mean);
     REQUIRE(one.prediction == many.prediction);
     REQUIRE(one.feasibility.threshold == many.feasibility.threshold);
+  }
+}
+
+TEST_CASE("MakeHuman training shapes are separated where MakeHuman's targets make toes touch", "[reshape][data]") {
+  TRYON_REQUIRE_MAKEHUMAN(data);
+  // MakeHuman's own combination for the default human has touching toes ...
+  const MatrixX3dR raw = reshape::makehuman_vertices(data, reshape::MakehumanShape{});
+  TriangleMesh raw_body;
+  raw_body.F = data.F_body;
+  const reshape::ShapeTemplate t = reshape::makehuman_template(data);
+  raw_body.V.resize(static_cast<Eigen::Index>(t.body_vertices.size()), 3);
+  for (std::size_t i = 0; i < t.body_vertices.size(); ++i)
+    raw_body.V.row(static_cast<Eigen::Index>(i)) = raw.row(t.body_vertices[i]);
+  REQUIRE_FALSE(validate::self_intersecting_face_pairs(raw_body).empty());
+  // ... and every training shape is free of them.
+  const reshape::TrainingSet& held_out = test::makehuman_held_out();
+  const validate::SelfIntersectionTopology topology(raw_body);
+  for (int j = 0; j < held_out.shapes.cols(); ++j) {
+    const Eigen::VectorXd x = held_out.shapes.col(j);
+    const MatrixX3dR V = Eigen::Map<const MatrixX3dR>(x.data(), x.size() / 3, 3);
+    TriangleMesh body = raw_body;
+    for (std::size_t i = 0; i < t.body_vertices.size(); ++i)
+      body.V.row(static_cast<Eigen::Index>(i)) = V.row(t.body_vertices[i]);
+    REQUIRE(validate::self_intersecting_face_pairs(body, topology).empty());
   }
 }

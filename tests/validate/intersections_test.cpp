@@ -3,7 +3,11 @@
 
 #include "tryon/core/errors.h"
 #include "tryon/validate/intersections.h"
+// The certificate itself (internal to validate) is tested directly below.
+#include "../../modules/validate/src/vertex_stars.h"
 
+#include <algorithm>
+#include <cmath>
 #include <random>
 
 using namespace tryon;
@@ -133,4 +137,137 @@ TEST_CASE("self-intersections of a subset of faces are the full pairs that invol
   CHECK(validate::self_intersecting_face_pairs(both, subset) == expected);
   CHECK(validate::self_intersecting_face_pairs(both, std::vector<int>{}).empty());
   CHECK_THROWS_AS(validate::self_intersecting_face_pairs(both, std::vector<int>{both.num_faces()}), InvalidInput);
+}
+
+namespace {
+// All pairs of faces tested exactly: the reference for the certified test.
+std::vector<std::array<int, 2>> all_pairs_reference(const TriangleMesh& m) {
+  std::vector<std::array<int, 2>> pairs;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int g = f + 1; g < m.num_faces(); ++g)
+      if (!validate::is_degenerate_face(m, f) && !validate::is_degenerate_face(m, g) &&
+          validate::do_mesh_faces_intersect(m, f, g))
+        pairs.push_back({f, g});
+  return pairs;
+}
+
+bool share_a_vertex(const TriangleMesh& m, const std::array<int, 2>& p) {
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (m.F(p[0], i) == m.F(p[1], j)) return true;
+  return false;
+}
+
+// A closed fan of n triangles around vertex 0 in the plane z = 0 whose link
+// turns `turns` times around it (link vertex j at angle 2 pi turns j / n, at
+// radius 1 + j / 10 so that no two coincide).
+TriangleMesh planar_fan(int n, int turns) {
+  TriangleMesh m;
+  m.V.resize(n + 1, 3);
+  m.V.row(0) << 0, 0, 0;
+  for (int j = 0; j < n; ++j) {
+    const double angle = 2 * 3.14159265358979323846 * turns * j / n, r = 1 + 0.1 * j;
+    m.V.row(j + 1) << r * std::cos(angle), r * std::sin(angle), 0;
+  }
+  m.F.resize(n, 3);
+  for (int j = 0; j < n; ++j) m.F.row(j) << 0, j + 1, (j + 1) % n + 1;
+  return m;
+}
+}  // namespace
+
+TEST_CASE("vertex-star certificates: one turn of a flat fan is certified, two turns or a fold are not", "[validate][intersections]") {
+  using validate::internal::VertexStars;
+  const std::vector<char> none(64, 0);
+  auto certified = [&](const TriangleMesh& m, int v) {
+    const VertexStars stars(m.F, m.num_vertices());
+    return validate::internal::is_vertex_star_certified(m, stars, none, v);
+  };
+  REQUIRE(certified(planar_fan(8, 1), 0));
+  REQUIRE(certified(planar_fan(8, -1), 0));  // clockwise: the projection's other side
+  REQUIRE_FALSE(certified(planar_fan(8, 2), 0));  // every triangle positive, the link winds twice
+  // An open fan (a boundary vertex) of under one turn is certified; one of
+  // more than a turn is not.
+  TriangleMesh open = planar_fan(8, 1);
+  open.F.conservativeResize(7, 3);
+  REQUIRE(certified(open, 0));
+  TriangleMesh open_over = planar_fan(10, 2);  // nine triangles of 72 degrees: 648 degrees
+  open_over.F.conservativeResize(9, 3);
+  REQUIRE_FALSE(certified(open_over, 0));
+  // A fold: one link vertex pulled across its neighbour flips a triangle.
+  TriangleMesh fold = planar_fan(8, 1);
+  fold.V.row(2) << 1.5, -0.2, 0.3;
+  REQUIRE_FALSE(certified(fold, 0));
+  // Every vertex of a clean sphere is certified; a non-manifold vertex (two
+  // spheres glued at one vertex index) is not.
+  const TriangleMesh sphere = make_icosphere(2);
+  const VertexStars stars(sphere.F, sphere.num_vertices());
+  const std::vector<char> clean(sphere.num_faces(), 0);
+  for (int v = 0; v < sphere.num_vertices(); ++v) REQUIRE(validate::internal::is_vertex_star_certified(sphere, stars, clean, v));
+  TriangleMesh glued = test::concatenate(sphere, sphere);
+  glued.V.bottomRows(sphere.num_vertices()).col(0).array() += 2.0;
+  for (int f = sphere.num_faces(); f < glued.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (glued.F(f, k) == sphere.num_vertices()) glued.F(f, k) = 0;
+  const std::vector<char> glued_clean(glued.num_faces(), 0);
+  REQUIRE_FALSE(validate::internal::is_vertex_star_certified(glued, VertexStars(glued.F, glued.num_vertices()), glued_clean, 0));
+}
+
+TEST_CASE("certified self-intersection test equals testing every pair, folds and windings included", "[validate][intersections]") {
+  // The winding-two fan: its triangles overlap in the plane, so pairs that
+  // share the centre intersect and must be found.
+  const TriangleMesh fan2 = planar_fan(8, 2);
+  const auto fan2_pairs = all_pairs_reference(fan2);
+  REQUIRE_FALSE(fan2_pairs.empty());
+  REQUIRE(validate::self_intersecting_face_pairs(fan2) == fan2_pairs);
+  REQUIRE(validate::self_intersecting_face_pairs(planar_fan(8, 1)).empty());
+  // Spheres with growing noise: folded stars and crossings of every kind.
+  std::mt19937 rng(7);
+  const TriangleMesh sphere = make_icosphere(2);
+  int adjacent_found = 0;
+  for (const double noise : {0.0, 0.02, 0.08, 0.2, 0.4}) {
+    std::normal_distribution<double> d(0, noise);
+    TriangleMesh m = sphere;
+    for (int v = 0; v < m.num_vertices(); ++v)
+      for (int k = 0; k < 3; ++k) m.V(v, k) += d(rng);
+    const auto reference = all_pairs_reference(m);
+    const validate::SelfIntersectionTopology topology(m);
+    REQUIRE(validate::self_intersecting_face_pairs(m) == reference);
+    REQUIRE(validate::self_intersecting_face_pairs(m, topology) == reference);
+    for (const auto& p : reference) adjacent_found += share_a_vertex(m, p);
+    // The incremental form with the same topology: pairs that involve every
+    // fifth face.
+    std::vector<int> subset;
+    for (int f = 0; f < m.num_faces(); f += 5) subset.push_back(f);
+    std::vector<std::array<int, 2>> expected;
+    for (const auto& p : reference)
+      if (p[0] % 5 == 0 || p[1] % 5 == 0) expected.push_back(p);
+    REQUIRE(validate::self_intersecting_face_pairs(m, topology, subset) == expected);
+    if (noise == 0.0) REQUIRE(reference.empty());
+  }
+  REQUIRE(adjacent_found > 0);  // the noise folded some stars: their pairs were tested, not skipped
+}
+
+TEST_CASE("a self-intersection topology of other faces is refused", "[validate][intersections]") {
+  const TriangleMesh sphere = make_icosphere(2);
+  const validate::SelfIntersectionTopology topology(sphere);
+  REQUIRE(topology.is_topology_of(sphere));
+  TriangleMesh other = sphere;
+  std::swap(other.F(0, 1), other.F(0, 2));
+  REQUIRE_FALSE(topology.is_topology_of(other));
+  CHECK_THROWS_AS(validate::self_intersecting_face_pairs(other, topology), InvalidInput);
+  CHECK_THROWS_AS(validate::self_intersecting_face_pairs(other, topology, std::vector<int>{0}), InvalidInput);
+  // The ring of a vertex is its neighbours, sorted, once each.
+  const int v = sphere.F(0, 0);
+  std::vector<int> expected;
+  for (int f = 0; f < sphere.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (sphere.F(f, k) == v) {
+        expected.push_back(sphere.F(f, (k + 1) % 3));
+        expected.push_back(sphere.F(f, (k + 2) % 3));
+      }
+  std::sort(expected.begin(), expected.end());
+  expected.erase(std::unique(expected.begin(), expected.end()), expected.end());
+  const std::vector<int> ring(topology.ring().begin() + topology.ring_start()[v],
+                              topology.ring().begin() + topology.ring_start()[v + 1]);
+  REQUIRE(ring == expected);
 }

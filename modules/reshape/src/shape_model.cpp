@@ -45,40 +45,42 @@ TriangleMesh body_of(const ShapeTemplate& t, const MatrixX3dR& V_all) {
 // tenth of its mean edge length, then the vertices of those faces and their
 // 2-ring get one Laplacian smoothing step (lambda = 1/2). Both shrink the
 // convex parts that touch (neighbouring toes, lips) away from each other and
-// keep the change local; everything else stays bit-identical.
-SelfIntersectionRepair remove_body_self_intersections(TriangleMesh& body, int max_iterations) {
+// keep the change local; everything else stays bit-identical. With
+// `extra_steps` > 0, that many more steps run on every vertex that was in a
+// pair once none is left (a margin: the training shapes get one, so that
+// the model's outputs mostly need no repair).
+SelfIntersectionRepair remove_body_self_intersections(TriangleMesh& body,
+                                                      const validate::SelfIntersectionTopology& topology,
+                                                      int max_iterations, int extra_steps = 0) {
   const auto t0 = std::chrono::steady_clock::now();
   SelfIntersectionRepair rep;
   rep.is_checked = true;
-  std::vector<std::array<int, 2>> pairs = validate::self_intersecting_face_pairs(body);
+  std::vector<std::array<int, 2>> pairs = validate::self_intersecting_face_pairs(body, topology);
   rep.pairs_found = static_cast<int>(pairs.size());
   if (!pairs.empty()) {
     const int nv = body.num_vertices(), nf = body.num_faces();
-    std::vector<std::vector<int>> neighbours(static_cast<std::size_t>(nv));
-    for (int f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        const int a = body.F(f, k), b = body.F(f, (k + 1) % 3);
-        neighbours[a].push_back(b);
-        neighbours[b].push_back(a);
-      }
-    for (auto& n : neighbours) {
-      std::sort(n.begin(), n.end());
-      n.erase(std::unique(n.begin(), n.end()), n.end());
-    }
+    const std::vector<int>& ring_start = topology.ring_start();
+    const std::vector<int>& ring = topology.ring();
     const MatrixX3dR V0 = body.V;
     MatrixX3dR normals(nv, 3);
-    while (!pairs.empty() && rep.iterations < max_iterations) {
-      ++rep.iterations;
+    std::vector<char> ever_in_pair(static_cast<std::size_t>(nv), 0);
+    while (rep.iterations < max_iterations) {
       std::vector<char> in_pair(static_cast<std::size_t>(nv), 0), in_region(static_cast<std::size_t>(nv), 0);
+      if (pairs.empty()) {
+        if (extra_steps == 0) break;
+        --extra_steps;
+        in_pair = ever_in_pair;
+      }
+      ++rep.iterations;
       for (const auto& fg : pairs)
         for (const int f : fg)
-          for (int k = 0; k < 3; ++k) in_pair[body.F(f, k)] = 1;
+          for (int k = 0; k < 3; ++k) in_pair[body.F(f, k)] = ever_in_pair[body.F(f, k)] = 1;
       in_region = in_pair;
-      for (int ring = 0; ring < 2; ++ring) {
+      for (int step = 0; step < 2; ++step) {
         const std::vector<char> before = in_region;
         for (int v = 0; v < nv; ++v)
           if (before[v])
-            for (const int w : neighbours[v]) in_region[w] = 1;
+            for (int i = ring_start[v]; i < ring_start[v + 1]; ++i) in_region[ring[i]] = 1;
       }
       // Area-weighted vertex normals (outward: the body is outward oriented).
       normals.setZero();
@@ -94,16 +96,16 @@ SelfIntersectionRepair remove_body_self_intersections(TriangleMesh& body, int ma
         if (!in_pair[v]) continue;
         const double len = normals.row(v).norm();
         double edge = 0;
-        for (const int w : neighbours[v]) edge += (body.V.row(w) - body.V.row(v)).norm();
-        edge /= static_cast<double>(std::max<std::size_t>(1, neighbours[v].size()));
+        for (int i = ring_start[v]; i < ring_start[v + 1]; ++i) edge += (body.V.row(ring[i]) - body.V.row(v)).norm();
+        edge /= static_cast<double>(std::max(1, ring_start[v + 1] - ring_start[v]));
         if (len > 0) body.V.row(v) -= (0.1 * edge / len) * normals.row(v);
       }
       const MatrixX3dR pushed = body.V;
       for (int v = 0; v < nv; ++v) {
-        if (!in_region[v] || neighbours[v].empty()) continue;
+        if (!in_region[v] || ring_start[v + 1] == ring_start[v]) continue;
         Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
-        for (const int w : neighbours[v]) centroid += pushed.row(w);
-        centroid /= static_cast<double>(neighbours[v].size());
+        for (int i = ring_start[v]; i < ring_start[v + 1]; ++i) centroid += pushed.row(ring[i]);
+        centroid /= static_cast<double>(ring_start[v + 1] - ring_start[v]);
         body.V.row(v) = pushed.row(v) + 0.5 * (centroid - pushed.row(v));
       }
       // Only faces with a moved vertex can have gained or lost a pair, and
@@ -111,7 +113,7 @@ SelfIntersectionRepair remove_body_self_intersections(TriangleMesh& body, int ma
       std::vector<int> moved_faces;
       for (int f = 0; f < nf; ++f)
         if (in_region[body.F(f, 0)] || in_region[body.F(f, 1)] || in_region[body.F(f, 2)]) moved_faces.push_back(f);
-      pairs = validate::self_intersecting_face_pairs(body, moved_faces);
+      pairs = validate::self_intersecting_face_pairs(body, topology, moved_faces);
     }
     rep.pairs_remaining = static_cast<int>(pairs.size());
     for (int v = 0; v < nv; ++v) {
@@ -183,6 +185,10 @@ struct Reader {
 void finish_model(ShapeModel& m) {
   m.prediction = m.basis * m.coefficient_map;
   m.measurer = std::make_shared<BodyMeasurer>(m.definition, m.shape_template.F_body);
+  TriangleMesh faces_only;
+  faces_only.V = MatrixX3dR::Zero(static_cast<Eigen::Index>(m.shape_template.body_vertices.size()), 3);
+  faces_only.F = m.shape_template.F_body;
+  m.body_topology = std::make_shared<const validate::SelfIntersectionTopology>(faces_only);
 }
 
 }  // namespace
@@ -233,10 +239,22 @@ TrainingSet makehuman_training_set(const MakehumanData& data, int count, std::ui
     // No feasibility groups: MakeHuman's sex is a blend slider and one pooled
     // Gaussian does better here (docs/reshape.md, "Feasibility").
   }
+  // MakeHuman's targets press neighbouring toes (and sometimes lips) into
+  // each other on some bodies; the training shapes are separated first
+  // (docs/reshape.md, "Self-intersections"), so that the model's outputs
+  // mostly need no separation of their own.
+  TriangleMesh faces_only;
+  faces_only.V = MatrixX3dR::Zero(static_cast<Eigen::Index>(t.shape_template.body_vertices.size()), 3);
+  faces_only.F = t.shape_template.F_body;
+  const validate::SelfIntersectionTopology topology(faces_only);
   tbb::parallel_for(0, count, [&](int j) {
-    const MatrixX3dR V = makehuman_vertices(data, shapes[static_cast<std::size_t>(j)]);
+    MatrixX3dR V = makehuman_vertices(data, shapes[static_cast<std::size_t>(j)]);
+    TriangleMesh body = body_of(t.shape_template, V);
+    remove_body_self_intersections(body, topology, 60, 2);
+    for (std::size_t i = 0; i < t.shape_template.body_vertices.size(); ++i)
+      V.row(t.shape_template.body_vertices[i]) = body.V.row(static_cast<Eigen::Index>(i));
     t.shapes.col(j) = Eigen::Map<const Eigen::VectorXd>(V.data(), V.size());
-    t.parameters.col(j) = measurer.measure_values(body_of(t.shape_template, V).V);
+    t.parameters.col(j) = measurer.measure_values(body.V);
   });
   return t;
 }
@@ -472,7 +490,7 @@ ReshapeResult reshape_body(const ShapeModel& model, const ParameterVector& reque
   }
   r.body = body_of(model.shape_template, r.V_all);
   if (o.remove_self_intersections) {
-    r.self_intersections = remove_body_self_intersections(r.body, o.max_repair_iterations);
+    r.self_intersections = remove_body_self_intersections(r.body, *model.body_topology, o.max_repair_iterations);
     if (r.self_intersections.vertices_moved > 0) {
       for (std::size_t i = 0; i < model.shape_template.body_vertices.size(); ++i)
         r.V_all.row(model.shape_template.body_vertices[i]) = r.body.V.row(static_cast<Eigen::Index>(i));

@@ -39,15 +39,39 @@ class FaceBoxGrid {
   /// Registers every face of `mesh`. Cell size: the mean largest box side,
   /// enlarged if the grid would have more than 8 cells per face.
   explicit FaceBoxGrid(const TriangleMesh& mesh) {
-    const int n = mesh.num_faces();
+    std::vector<int> all(static_cast<std::size_t>(mesh.num_faces()));
+    for (int f = 0; f < mesh.num_faces(); ++f) all[f] = f;
+    build(mesh, all);
+  }
+  /// Registers only `faces` (distinct indices of `mesh`'s faces); overlapping
+  /// reports those indices.
+  FaceBoxGrid(const TriangleMesh& mesh, const std::vector<int>& faces) { build(mesh, faces); }
+
+  /// Faces whose boxes overlap `query` (closed boxes), sorted, no repeats.
+  /// `out` is cleared first.
+  void overlapping(const FaceBox& query, std::vector<int>& out) const {
+    out.clear();
+    if (boxes_.empty()) return;
+    for_cells(query, [&](std::size_t c) {
+      for (int i = start_[c]; i < start_[c + 1]; ++i)
+        if (boxes_overlap(boxes_[members_[i]], query)) out.push_back(ids_[members_[i]]);
+    });
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+  }
+
+ private:
+  void build(const TriangleMesh& mesh, const std::vector<int>& ids) {
+    ids_ = ids;
+    const int n = static_cast<int>(ids_.size());
     boxes_.resize(n);
     Eigen::Array3d lo = Eigen::Array3d::Constant(1e300), hi = Eigen::Array3d::Constant(-1e300);
     double mean_side = 0;
-    for (int f = 0; f < n; ++f) {
-      boxes_[f] = face_box(mesh, f);
-      lo = lo.min(boxes_[f].lo);
-      hi = hi.max(boxes_[f].hi);
-      mean_side += (boxes_[f].hi - boxes_[f].lo).maxCoeff();
+    for (int i = 0; i < n; ++i) {
+      boxes_[i] = face_box(mesh, ids_[i]);
+      lo = lo.min(boxes_[i].lo);
+      hi = hi.max(boxes_[i].hi);
+      mean_side += (boxes_[i].hi - boxes_[i].lo).maxCoeff();
     }
     if (n == 0) return;
     origin_ = lo;
@@ -59,29 +83,13 @@ class FaceBoxGrid {
     for (int k = 0; k < 3; ++k) dims_[k] = static_cast<int>(counts(k));
     // Compressed rows: count, prefix sum, fill.
     start_.assign(static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2] + 1, 0);
-    for (int f = 0; f < n; ++f) for_cells(boxes_[f], [&](std::size_t c) { ++start_[c + 1]; });
+    for (int i = 0; i < n; ++i) for_cells(boxes_[i], [&](std::size_t c) { ++start_[c + 1]; });
     for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-    faces_.resize(start_.back());
+    members_.resize(start_.back());
     std::vector<int> fill(start_.begin(), start_.end() - 1);
-    for (int f = 0; f < n; ++f) for_cells(boxes_[f], [&](std::size_t c) { faces_[fill[c]++] = f; });
+    for (int i = 0; i < n; ++i) for_cells(boxes_[i], [&](std::size_t c) { members_[fill[c]++] = i; });
   }
 
-  const std::vector<FaceBox>& boxes() const { return boxes_; }
-
-  /// Faces whose boxes overlap `query` (closed boxes), sorted, no repeats.
-  /// `out` is cleared first.
-  void overlapping(const FaceBox& query, std::vector<int>& out) const {
-    out.clear();
-    if (boxes_.empty()) return;
-    for_cells(query, [&](std::size_t c) {
-      for (int i = start_[c]; i < start_[c + 1]; ++i)
-        if (boxes_overlap(boxes_[faces_[i]], query)) out.push_back(faces_[i]);
-    });
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-  }
-
- private:
   Eigen::Array3d cells_for(const Eigen::Array3d& extent) const { return (extent / h_).floor() + 1.0; }
 
   int cell(double x, int axis) const {
@@ -108,8 +116,9 @@ class FaceBoxGrid {
   Eigen::Array3d origin_ = Eigen::Array3d::Zero();
   double h_ = 1.0;
   int dims_[3] = {1, 1, 1};
-  std::vector<int> start_;
-  std::vector<int> faces_;
+  std::vector<int> ids_;      // registered face indices
+  std::vector<int> start_;    // cell -> members_ range
+  std::vector<int> members_;  // positions in ids_ / boxes_
 };
 
 }  // namespace tryon::validate::internal

@@ -8,11 +8,17 @@
 #include "tryon/core/errors.h"
 #include "tryon/core/orientation_filter.h"
 #include "face_box_grid.h"
+#include "vertex_stars.h"
 
 #include <CGAL/intersections.h>
 #include <tbb/parallel_for.h>
+#include <tbb/scalable_allocator.h>
 
 #include <algorithm>
+#include <atomic>
+#include <memory>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 namespace tryon::validate {
@@ -24,6 +30,7 @@ using cgal::Point;
 using cgal::Segment;
 using cgal::Triangle;
 bool are_faces_certainly_apart(const TriangleMesh& A, int fa, const TriangleMesh& B, int fb);
+
 
 // Exact test of two faces of one mesh, ignoring what they share by index
 // (the soup version of CGAL PMP's do_faces_intersect).
@@ -151,11 +158,234 @@ std::vector<std::array<int, 2>> grid_pairs(const internal::FaceBoxGrid& grid, co
   return out;
 }
 
+// True when query face f shares a corner with g whose star is certified
+// (vertex_stars.h): then they cannot intersect beyond what they share.
+bool share_certified_corner(const TriangleMesh& mesh, const std::vector<char>& certified, int f, int g) {
+  for (int i = 0; i < 3; ++i) {
+    const int v = mesh.F(f, i);
+    if (certified[v] && (v == mesh.F(g, 0) || v == mesh.F(g, 1) || v == mesh.F(g, 2))) return true;
+  }
+  return false;
+}
+
+// --- broad phase of self_intersecting_face_pairs ---------------------------
+//
+// Its per-call arrays (megabytes for a body) come from TBB's scalable
+// allocator, which keeps freed large blocks for the next call: with the
+// system allocator each call mapped fresh pages, and their page faults were
+// a sixth of a MakeHuman body's test.
+template <class T>
+using Buffer = std::vector<T, tbb::scalable_allocator<T>>;
+//
+// A uniform grid, every face registered in the cells its box covers, and each
+// pair of faces of a cell tested only in the cell that holds the low corner
+// of the intersection of their boxes: every overlapping pair is met exactly
+// once (that corner lies in both boxes, so in a cell both are registered in;
+// the cell map is monotone), without sorting candidate lists. A cell with
+// many faces (the fine parts of a body: face, fingers, toes) is split in
+// eight at its middle, recursively, with the same rule inside it (the split
+// map x >= middle is monotone too): a pair is tested in the leaf that holds
+// its low corner.
+
+// Box of a face as floats rounded outward: a float overlap is implied by the
+// double one, so no overlapping pair is lost; the extra candidates go to the
+// exact test.
+struct FloatBox {
+  float lo[3], hi[3];
+};
+
+FloatBox outward_float_box(const internal::FaceBox& b) {
+  // Rounded to nearest, then one float step outward where that went inward;
+  // widening by a relative 2^-22 plus a tiny absolute term does the step
+  // without nextafter (finite coordinates far from the float range's ends).
+  FloatBox r;
+  for (int k = 0; k < 3; ++k) {
+    const double l = b.lo(k), h = b.hi(k);
+    r.lo[k] = static_cast<float>(l - (std::abs(l) * 0x1p-22 + 1e-38));
+    r.hi[k] = static_cast<float>(h + (std::abs(h) * 0x1p-22 + 1e-38));
+    if (!(static_cast<double>(r.lo[k]) <= l)) r.lo[k] = -HUGE_VALF;  // NaN or out of float range: no pruning
+    if (!(static_cast<double>(r.hi[k]) >= h)) r.hi[k] = HUGE_VALF;
+  }
+  return r;
+}
+
+// What a member copies of its face (one record per face, so that filling
+// the cells reads one cache line per member).
+struct MemberSource {
+  FloatBox box;
+  int corner[3];
+  unsigned char certified_corners;  // bit k: corner k's star is certified
+};
+
+constexpr int kMaxCellLevels = 5;  // 3 bits of CellMembers::starts per level
+constexpr int kCellLeafSize = 64;  // split a cell with more faces than this
+
+// The faces of a range of cells, in cell order, as a structure of arrays, so
+// the pair loop reads them in sequence and vectorises:
+//  - the float box;
+//  - starts: bit 3 * level + axis says the face's box starts in this cell's
+//    range on that axis at that subdivision level. A pair of a cell is its own
+//    iff at every level and on every axis one of the two starts there (both
+//    start at or before it): (starts_f | starts_g) has all bits of the levels;
+//  - the face's corners and which of them have certified stars.
+struct CellMembers {
+  Buffer<int> face;
+  std::array<Buffer<float>, 3> lo, hi;
+  std::array<Buffer<int>, 3> corner;
+  Buffer<unsigned char> certified_corners;
+  Buffer<std::uint16_t> starts;
+
+  void resize(std::size_t n) {
+    face.resize(n);
+    for (int k = 0; k < 3; ++k) {
+      lo[k].resize(n);
+      hi[k].resize(n);
+      corner[k].resize(n);
+    }
+    certified_corners.resize(n);
+    starts.resize(n);
+  }
+  // Member i: face f, whose float box, corners and certified corners are
+  // `source`, with these start bits.
+  void set(int i, int f, const MemberSource& source, std::uint16_t starts_here) {
+    face[i] = f;
+    for (int k = 0; k < 3; ++k) {
+      lo[k][i] = source.box.lo[k];
+      hi[k][i] = source.box.hi[k];
+      corner[k][i] = source.corner[k];
+    }
+    certified_corners[i] = source.certified_corners;
+    starts[i] = starts_here;
+  }
+  // Copy of member j of `from` as member i, with more start bits.
+  void copy(int i, const CellMembers& from, int j, std::uint16_t more_starts) {
+    face[i] = from.face[j];
+    for (int k = 0; k < 3; ++k) {
+      lo[k][i] = from.lo[k][j];
+      hi[k][i] = from.hi[k][j];
+      corner[k][i] = from.corner[k][j];
+    }
+    certified_corners[i] = from.certified_corners[j];
+    starts[i] = static_cast<std::uint16_t>(from.starts[j] | more_starts);
+  }
+};
+
+struct SelfIntersectionBroadPhase {
+  const TriangleMesh& mesh;
+  const Buffer<internal::FaceBox>& box;
+  const std::vector<char>& certified;
+
+  // The pairs of members [first, end) of `m` whose boxes overlap, that this
+  // cell owns and that share no certified corner, through the exact test.
+  void pairs_of_leaf(const CellMembers& m, int first, int end, int level, std::vector<std::array<int, 2>>& out) const {
+    const auto all_levels = static_cast<std::uint16_t>((1u << (3 * (level + 1))) - 1);
+    std::vector<unsigned char> candidate(static_cast<std::size_t>(end - first));
+    unsigned char* __restrict o = candidate.data() - first;
+    const float* __restrict lx = m.lo[0].data();
+    const float* __restrict ly = m.lo[1].data();
+    const float* __restrict lz = m.lo[2].data();
+    const float* __restrict hx = m.hi[0].data();
+    const float* __restrict hy = m.hi[1].data();
+    const float* __restrict hz = m.hi[2].data();
+    const std::uint16_t* __restrict starts = m.starts.data();
+    const int* __restrict c0 = m.corner[0].data();
+    const int* __restrict c1 = m.corner[1].data();
+    const int* __restrict c2 = m.corner[2].data();
+    for (int i = first; i < end; ++i) {
+      const float lxi = lx[i], lyi = ly[i], lzi = lz[i], hxi = hx[i], hyi = hy[i], hzi = hz[i];
+      const std::uint16_t si = starts[i];
+      // The corners of face i whose stars are certified (-1 matches no corner):
+      // a pair that shares one is skipped (vertex_stars.h).
+      int v[3];
+      for (int k = 0; k < 3; ++k) v[k] = (m.certified_corners[i] >> k) & 1 ? m.corner[k][i] : -1;
+      const int v0 = v[0], v1 = v[1], v2 = v[2];
+      // Candidates: boxes overlap, the pair is this cell's, no certified
+      // corner shared. Computed for the whole row without branches (it
+      // vectorises); then the few set entries are visited.
+      for (int j = i + 1; j < end; ++j) {
+        const bool shares = (c0[j] == v0) | (c1[j] == v0) | (c2[j] == v0) | (c0[j] == v1) | (c1[j] == v1) |
+                            (c2[j] == v1) | (c0[j] == v2) | (c1[j] == v2) | (c2[j] == v2);
+        o[j] = static_cast<unsigned char>((lx[j] <= hxi) & (hx[j] >= lxi) & (ly[j] <= hyi) & (hy[j] >= lyi) &
+                                          (lz[j] <= hzi) & (hz[j] >= lzi) & ((si | starts[j]) == all_levels) &
+                                          !shares);
+      }
+      const int f = m.face[i];
+      for (int j = i + 1; j < end; ++j) {
+        if (j + 8 <= end) {  // most of the row is zero: skip it eight at a time
+          std::uint64_t word;
+          std::memcpy(&word, o + j, sizeof word);
+          if (word == 0) {
+            j += 7;
+            continue;
+          }
+        }
+        if (!o[j]) continue;
+        const int g = m.face[j];
+        const int a = std::min(f, g), b = std::max(f, g);
+        if (do_faces_of_soup_intersect(mesh, a, b)) out.push_back({a, b});
+      }
+    }
+  }
+
+  // Members [first, end) of `m`, registered in a cell of bounds [lo, hi] at
+  // `level`: a leaf, or split in eight at the middle.
+  void pairs_of_cell(const CellMembers& m, int first, int end, const Eigen::Array3d& lo, const Eigen::Array3d& hi,
+                     int level, std::vector<std::array<int, 2>>& out) const {
+    if (end - first <= kCellLeafSize || level + 1 == kMaxCellLevels) return pairs_of_leaf(m, first, end, level, out);
+    const Eigen::Array3d mid = 0.5 * (lo + hi);
+    // Per member, its child range on each axis (0..1) from its double box.
+    auto child_range = [&](int i, int k, int& c0, int& c1) {
+      const internal::FaceBox& b = box[m.face[i]];
+      c0 = b.lo(k) >= mid(k) ? 1 : 0;
+      c1 = b.hi(k) >= mid(k) ? 1 : 0;
+    };
+    int child_start[9] = {0};
+    for (int i = first; i < end; ++i) {
+      int r[3][2];
+      for (int k = 0; k < 3; ++k) child_range(i, k, r[k][0], r[k][1]);
+      for (int z = r[2][0]; z <= r[2][1]; ++z)
+        for (int y = r[1][0]; y <= r[1][1]; ++y)
+          for (int x = r[0][0]; x <= r[0][1]; ++x) ++child_start[4 * z + 2 * y + x + 1];
+    }
+    for (int c = 0; c < 8; ++c) child_start[c + 1] += child_start[c];
+    CellMembers children;
+    children.resize(static_cast<std::size_t>(child_start[8]));
+    int fill[8];
+    std::copy(child_start, child_start + 8, fill);
+    const int shift = 3 * (level + 1);
+    for (int i = first; i < end; ++i) {
+      int r[3][2];
+      for (int k = 0; k < 3; ++k) child_range(i, k, r[k][0], r[k][1]);
+      for (int z = r[2][0]; z <= r[2][1]; ++z)
+        for (int y = r[1][0]; y <= r[1][1]; ++y)
+          for (int x = r[0][0]; x <= r[0][1]; ++x) {
+            const auto starts = static_cast<std::uint16_t>(((x == r[0][0]) | (y == r[1][0]) << 1 | (z == r[2][0]) << 2)
+                                                           << shift);
+            children.copy(fill[4 * z + 2 * y + x]++, m, i, starts);
+          }
+    }
+    for (int c = 0; c < 8; ++c) {
+      if (child_start[c + 1] - child_start[c] < 2) continue;
+      const int x = c & 1, y = (c >> 1) & 1, z = c >> 2;
+      const Eigen::Array3d clo(x ? mid(0) : lo(0), y ? mid(1) : lo(1), z ? mid(2) : lo(2));
+      const Eigen::Array3d chi(x ? hi(0) : mid(0), y ? hi(1) : mid(1), z ? hi(2) : mid(2));
+      pairs_of_cell(children, child_start[c], child_start[c + 1], clo, chi, level + 1, out);
+    }
+  }
+};
+
 }  // namespace
 
 bool is_degenerate_face(const TriangleMesh& mesh, int f) {
   const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
   if (a == b || b == c || c == a) return true;
+  // Collinear iff collinear in all three coordinate projections: a certain
+  // nonzero 2D orientation in any of them settles it without CGAL.
+  const double *p = mesh.V.row(a).data(), *q = mesh.V.row(b).data(), *r = mesh.V.row(c).data();
+  for (int k = 0; k < 3; ++k) {
+    const int u = (k + 1) % 3, w = (k + 2) % 3;
+    if (orientation_2d_if_certain(p[u], p[w], q[u], q[w], r[u], r[w]) != 0) return false;
+  }
   return is_degenerate(cgal::point(mesh, a), cgal::point(mesh, b), cgal::point(mesh, c));
 }
 
@@ -166,21 +396,49 @@ bool do_faces_intersect(const TriangleMesh& A, int fa, const TriangleMesh& B, in
   return do_triangles_intersect(ta, tb);
 }
 
+SelfIntersectionTopology::SelfIntersectionTopology(const TriangleMesh& mesh)
+    : stars_(std::make_shared<const internal::VertexStars>(mesh.F, mesh.num_vertices())) {}
+
+const std::vector<int>& SelfIntersectionTopology::ring_start() const { return stars_->ring_start; }
+const std::vector<int>& SelfIntersectionTopology::ring() const { return stars_->ring; }
+
+bool SelfIntersectionTopology::is_topology_of(const TriangleMesh& mesh) const {
+  return static_cast<int>(stars_->kind.size()) == mesh.num_vertices() && stars_->F.rows() == mesh.F.rows() &&
+         stars_->F == mesh.F;
+}
+
+bool do_mesh_faces_intersect(const TriangleMesh& mesh, int f, int g) { return do_faces_of_soup_intersect(mesh, f, g); }
+
+namespace {
+void check_topology(const TriangleMesh& mesh, const SelfIntersectionTopology& topology) {
+  if (!topology.is_topology_of(mesh))
+    throw InvalidInput("self-intersection test: the topology was built for other faces or another vertex count (" +
+                       std::to_string(topology.stars().F.rows()) + " faces, " +
+                       std::to_string(topology.stars().kind.size()) + " vertices; the mesh has " +
+                       std::to_string(mesh.num_faces()) + " faces, " + std::to_string(mesh.num_vertices()) +
+                       " vertices)");
+}
+}  // namespace
+
 std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh& mesh) {
+  return self_intersecting_face_pairs(mesh, SelfIntersectionTopology(mesh));
+}
+
+std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh& mesh,
+                                                             const SelfIntersectionTopology& topology) {
+  check_topology(mesh, topology);
   const int n = mesh.num_faces();
+  if (n < 2) return {};
   std::vector<char> degenerate(n);
-  std::vector<internal::FaceBox> box(n);
+  Buffer<internal::FaceBox> box(n);
   tbb::parallel_for(0, n, [&](int f) {
     degenerate[f] = is_degenerate_face(mesh, f) ? 1 : 0;
     box[f] = internal::face_box(mesh, f);
   });
-  if (n < 2) return {};
-  // Broad phase: a uniform grid (cell side twice the mean largest box side),
-  // every face registered in the cells its box covers, and each pair of faces
-  // of a cell tested only in the cell that holds the low corner of the
-  // intersection of their boxes: every overlapping pair is met exactly once
-  // (that corner lies in both boxes, so in a cell both are registered in; the
-  // cell map is monotone), without sorting candidate lists.
+  const std::vector<char> certified = internal::certified_vertex_stars(mesh, topology.stars(), degenerate);
+  const SelfIntersectionBroadPhase broad_phase{mesh, box, certified};
+  // Top-level grid: cell side twice the mean largest box side (cells that
+  // hold many small faces are subdivided, see pairs_of_cell).
   Eigen::Array3d lo = box[0].lo, hi = box[0].hi;
   double mean_side = 0;
   for (const auto& b : box) {
@@ -192,55 +450,75 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
   double h = std::max(2 * mean_side / n, extent.maxCoeff() * 1e-6);
   if (!(h > 0) || !std::isfinite(h)) h = 1.0;
   auto cells_for = [&] { return ((extent / h).floor() + 1.0).eval(); };
-  while (cells_for().prod() > 8.0 * n + 64) h *= 1.5;
+  while (cells_for().prod() > 8.0 * n + 64) h *= 1.25;
   const Eigen::Array3d counts = cells_for();
   const int dims[3] = {static_cast<int>(counts(0)), static_cast<int>(counts(1)), static_cast<int>(counts(2))};
-  auto cell = [&](double x, int k) {
-    const double c = std::floor((x - lo(k)) / h);
-    return static_cast<int>(std::clamp(c, 0.0, static_cast<double>(dims[k] - 1)));
-  };
+  const double inv_h = 1 / h;  // x -> floor((x - lo) * inv_h) is monotone, as the rule needs
   auto cell_id = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * dims[1] + y) * dims[0] + x; };
-  std::vector<std::array<int, 3>> cell_lo(static_cast<std::size_t>(n)), cell_hi(static_cast<std::size_t>(n));
-  std::vector<int> start(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2] + 1, 0);
-  for (int f = 0; f < n; ++f) {
-    for (int k = 0; k < 3; ++k) {
-      cell_lo[f][k] = cell(box[f].lo(k), k);
-      cell_hi[f][k] = cell(box[f].hi(k), k);
-    }
+  const std::size_t num_cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  // Registration in parallel: count per cell, prefix sums, fill. The order
+  // of faces within a cell then depends on the threads, but not the set of
+  // pairs tested, and the answer is sorted: deterministic.
+  Buffer<std::array<int, 3>> cell_lo(static_cast<std::size_t>(n)), cell_hi(static_cast<std::size_t>(n));
+  Buffer<std::atomic<int>> count(num_cells + 1);
+  tbb::parallel_for(std::size_t(0), num_cells + 1, [&](std::size_t c) { count[c].store(0, std::memory_order_relaxed); });
+  auto for_cells_of = [&](int f, const auto& visit) {
     for (int z = cell_lo[f][2]; z <= cell_hi[f][2]; ++z)
       for (int y = cell_lo[f][1]; y <= cell_hi[f][1]; ++y)
-        for (int x = cell_lo[f][0]; x <= cell_hi[f][0]; ++x) ++start[cell_id(x, y, z) + 1];
-  }
-  for (std::size_t c = 1; c < start.size(); ++c) start[c] += start[c - 1];
-  std::vector<int> members(static_cast<std::size_t>(start.back()));
-  {
-    std::vector<int> fill(start.begin(), start.end() - 1);
-    for (int f = 0; f < n; ++f)
-      for (int z = cell_lo[f][2]; z <= cell_hi[f][2]; ++z)
-        for (int y = cell_lo[f][1]; y <= cell_hi[f][1]; ++y)
-          for (int x = cell_lo[f][0]; x <= cell_hi[f][0]; ++x) members[fill[cell_id(x, y, z)]++] = f;
-  }
-  const int num_cells = static_cast<int>(start.size()) - 1;
+        for (int x = cell_lo[f][0]; x <= cell_hi[f][0]; ++x) visit(x, y, z);
+  };
+  tbb::parallel_for(0, n, [&](int f) {
+    if (degenerate[f]) return;
+    for (int k = 0; k < 3; ++k) {
+      auto cell = [&](double x) {
+        const double c = std::floor((x - lo(k)) * inv_h);
+        return static_cast<int>(std::clamp(c, 0.0, static_cast<double>(dims[k] - 1)));
+      };
+      cell_lo[f][k] = cell(box[f].lo(k));
+      cell_hi[f][k] = cell(box[f].hi(k));
+    }
+    for_cells_of(f, [&](int x, int y, int z) { count[cell_id(x, y, z) + 1].fetch_add(1, std::memory_order_relaxed); });
+  });
+  Buffer<int> start(num_cells + 1, 0);
+  for (std::size_t c = 1; c <= num_cells; ++c) start[c] = start[c - 1] + count[c].load(std::memory_order_relaxed);
+  tbb::parallel_for(std::size_t(0), num_cells, [&](std::size_t c) { count[c].store(start[c], std::memory_order_relaxed); });
+  // Fill: each registration writes one packed word (face, start bits) to its
+  // place; then the members' arrays are gathered in order from per-face records.
+  Buffer<std::uint64_t> registration(static_cast<std::size_t>(start.back()));
+  tbb::parallel_for(0, n, [&](int f) {
+    if (degenerate[f]) return;
+    for_cells_of(f, [&](int x, int y, int z) {
+      const auto starts = static_cast<std::uint64_t>((x == cell_lo[f][0]) | (y == cell_lo[f][1]) << 1 |
+                                                     (z == cell_lo[f][2]) << 2);
+      registration[count[cell_id(x, y, z)].fetch_add(1, std::memory_order_relaxed)] =
+          static_cast<std::uint64_t>(f) << 16 | starts;
+    });
+  });
+  Buffer<MemberSource> source(static_cast<std::size_t>(n));
+  tbb::parallel_for(0, n, [&](int f) {
+    MemberSource& r = source[f];
+    r.box = outward_float_box(box[f]);
+    r.certified_corners = 0;
+    for (int k = 0; k < 3; ++k) {
+      r.corner[k] = mesh.F(f, k);
+      r.certified_corners |= static_cast<unsigned char>(certified[mesh.F(f, k)] << k);
+    }
+  });
+  CellMembers members;
+  members.resize(registration.size());
+  tbb::parallel_for(std::size_t(0), registration.size(), [&](std::size_t i) {
+    const int f = static_cast<int>(registration[i] >> 16);
+    members.set(static_cast<int>(i), f, source[f], static_cast<std::uint16_t>(registration[i] & 0xffff));
+  });
+  const int cells = static_cast<int>(num_cells);
   const int block = 512;
-  const int blocks = (num_cells + block - 1) / block;
+  const int blocks = (cells + block - 1) / block;
   std::vector<std::vector<std::array<int, 2>>> found(static_cast<std::size_t>(blocks));
   tbb::parallel_for(0, blocks, [&](int bl) {
-    for (int c = bl * block; c < std::min(num_cells, (bl + 1) * block); ++c) {
-      const int x = c % dims[0], y = (c / dims[0]) % dims[1], z = c / (dims[0] * dims[1]);
-      for (int i = start[c]; i < start[c + 1]; ++i) {
-        const int f = members[i];
-        if (degenerate[f]) continue;
-        for (int j = i + 1; j < start[c + 1]; ++j) {
-          const int g = members[j];
-          if (degenerate[g] || !internal::boxes_overlap(box[f], box[g])) continue;
-          // The pair's own cell: the one of the low corner of the boxes' intersection.
-          if (std::max(cell_lo[f][0], cell_lo[g][0]) != x || std::max(cell_lo[f][1], cell_lo[g][1]) != y ||
-              std::max(cell_lo[f][2], cell_lo[g][2]) != z)
-            continue;
-          const int a = std::min(f, g), b = std::max(f, g);
-          if (do_faces_of_soup_intersect(mesh, a, b)) found[bl].push_back({a, b});
-        }
-      }
+    for (int c = bl * block; c < std::min(cells, (bl + 1) * block); ++c) {
+      if (start[c + 1] - start[c] < 2) continue;
+      const Eigen::Array3d corner(c % dims[0], (c / dims[0]) % dims[1], c / (dims[0] * dims[1]));
+      broad_phase.pairs_of_cell(members, start[c], start[c + 1], lo + h * corner, lo + h * (corner + 1), 0, found[bl]);
     }
   });
   std::vector<std::array<int, 2>> out;
@@ -250,31 +528,67 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
 }
 
 std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh& mesh, const std::vector<int>& faces) {
-  std::vector<char> degenerate(mesh.num_faces()), is_query(mesh.num_faces(), 0);
-  tbb::parallel_for(0, mesh.num_faces(), [&](int f) { degenerate[f] = is_degenerate_face(mesh, f) ? 1 : 0; });
+  return self_intersecting_face_pairs(mesh, SelfIntersectionTopology(mesh), faces);
+}
+
+std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh& mesh,
+                                                             const SelfIntersectionTopology& topology,
+                                                             const std::vector<int>& faces) {
+  check_topology(mesh, topology);
+  const int nf = mesh.num_faces();
+  std::vector<char> is_query(static_cast<std::size_t>(nf), 0);
   std::vector<int> queries;
   for (int f : faces) {
-    if (f < 0 || f >= mesh.num_faces()) throw InvalidInput("face " + std::to_string(f) + " out of range");
+    if (f < 0 || f >= nf) throw InvalidInput("face " + std::to_string(f) + " out of range");
     if (!is_query[f]) queries.push_back(f);
     is_query[f] = 1;
   }
   std::sort(queries.begin(), queries.end());
-  const internal::FaceBoxGrid grid(mesh);
-  const int n = static_cast<int>(queries.size());
-  const int block = 64;
-  const int blocks = (n + block - 1) / block;
-  std::vector<std::vector<std::array<int, 2>>> found(blocks);
-  tbb::parallel_for(0, blocks, [&](int b) {
-    std::vector<int> candidates;
-    for (int i = b * block; i < std::min(n, (b + 1) * block); ++i) {
-      const int f = queries[i];
-      if (degenerate[f]) continue;
-      grid.overlapping(internal::face_box(mesh, f), candidates);
-      for (int g : candidates) {
-        // A pair of two query faces is found once, from its smaller face.
-        if (g == f || degenerate[g] || (is_query[g] && g < f)) continue;
-        if (!are_faces_certainly_apart(mesh, f, mesh, g) && do_faces_of_soup_intersect(mesh, f, g))
-          found[b].push_back({std::min(f, g), std::max(f, g)});
+  // Drop degenerate queries (skipped, as in the full test); certify the
+  // stars of the rest's corners (every pair with a query shares only those).
+  std::vector<char> degenerate(static_cast<std::size_t>(nf), 0), certified(mesh.num_vertices(), 0);
+  for (int f : queries) degenerate[f] = is_degenerate_face(mesh, f) ? 1 : 0;
+  queries.erase(std::remove_if(queries.begin(), queries.end(), [&](int f) { return degenerate[f] != 0; }),
+                queries.end());
+  if (queries.empty()) return {};
+  internal::FaceBox around = internal::face_box(mesh, queries[0]);
+  for (int f : queries) {
+    const internal::FaceBox b = internal::face_box(mesh, f);
+    around = {around.lo.min(b.lo), around.hi.max(b.hi)};
+  }
+  std::vector<int> corners;
+  for (int f : queries)
+    for (int k = 0; k < 3; ++k) corners.push_back(mesh.F(f, k));
+  std::sort(corners.begin(), corners.end());
+  corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+  // The certificate of a corner needs its star's degenerate flags.
+  const internal::VertexStars& stars = topology.stars();
+  for (int v : corners)
+    for (int j = stars.start[v]; j < stars.start[v + 1]; ++j) degenerate[stars.face[j]] = is_degenerate_face(mesh, stars.face[j]);
+  for (int v : corners) certified[v] = internal::is_vertex_star_certified(mesh, stars, degenerate, v) ? 1 : 0;
+  // A grid over the queries, and every face of the mesh near them looked up
+  // in it: the cost is the queries' plus one box per face.
+  const internal::FaceBoxGrid grid(mesh, queries);
+  const int block = 1024;
+  const int blocks = (nf + block - 1) / block;
+  std::vector<std::vector<std::array<int, 2>>> found(static_cast<std::size_t>(blocks));
+  tbb::parallel_for(0, blocks, [&](int bl) {
+    std::vector<int> near;
+    for (int g = bl * block; g < std::min(nf, (bl + 1) * block); ++g) {
+      const internal::FaceBox bg = internal::face_box(mesh, g);
+      if (!internal::boxes_overlap(bg, around)) continue;
+      grid.overlapping(bg, near);
+      bool g_degenerate_known = is_query[g] != 0, g_degenerate = false;
+      for (int f : near) {
+        // A pair of two queries is found once, from its larger face.
+        if (f == g || (is_query[g] && g < f)) continue;
+        if (share_certified_corner(mesh, certified, f, g)) continue;
+        if (!g_degenerate_known) {
+          g_degenerate = is_degenerate_face(mesh, g);
+          g_degenerate_known = true;
+        }
+        if (g_degenerate) break;
+        if (do_faces_of_soup_intersect(mesh, f, g)) found[bl].push_back({std::min(f, g), std::max(f, g)});
       }
     }
   });

@@ -39,4 +39,20 @@ inline int orientation_if_certain(const double* p, const double* q, const double
   return 0;
 }
 
+/// Sign of det[q - p, r - p] for 2D points given as (x, y) pairs
+/// (counter-clockwise p, q, r: +1), or 0 if not certain. Shewchuk's orient2d
+/// with error bound A (ccwerrboundA), same underflow guard as above.
+inline int orientation_2d_if_certain(double px, double py, double qx, double qy, double rx, double ry) {
+  const double left = (qx - px) * (ry - py), right = (qy - py) * (rx - px);
+  const double det = left - right, permanent = std::abs(left) + std::abs(right);
+  if (!(permanent > 1e-280) || !std::isfinite(permanent)) return 0;
+  if ((left != 0 && std::abs(left) < 1e-290) || (right != 0 && std::abs(right) < 1e-290)) return 0;
+  constexpr double epsilon = 1.1102230246251565e-16;  // 2^-53
+  constexpr double bound_a = (3.0 + 16.0 * epsilon) * epsilon;
+  const double err = bound_a * permanent;
+  if (det > err) return 1;
+  if (-det > err) return -1;
+  return 0;
+}
+
 }  // namespace tryon

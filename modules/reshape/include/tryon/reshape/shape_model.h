@@ -22,6 +22,10 @@
 #include <string>
 #include <vector>
 
+namespace tryon::validate {
+class SelfIntersectionTopology;
+}
+
 namespace tryon::reshape {
 
 /// The topology every body of a model shares.
@@ -82,6 +86,8 @@ struct ShapeModel {
   Eigen::MatrixXd prediction;
   /// The tape measure for this topology (built on fit and load).
   std::shared_ptr<const BodyMeasurer> measurer;
+  /// The body faces' topology for the self-intersection test (built on fit and load).
+  std::shared_ptr<const validate::SelfIntersectionTopology> body_topology;
 };
 
 /// Fits the model (PCA through the #bodies x #bodies Gram matrix, then least
