@@ -170,13 +170,6 @@ bool share_certified_corner(const TriangleMesh& mesh, const std::vector<char>& c
 
 // --- broad phase of self_intersecting_face_pairs ---------------------------
 //
-// Its per-call arrays (megabytes for a body) come from TBB's scalable
-// allocator, which keeps freed large blocks for the next call: with the
-// system allocator each call mapped fresh pages, and their page faults were
-// a sixth of a MakeHuman body's test.
-template <class T>
-using Buffer = std::vector<T, tbb::scalable_allocator<T>>;
-//
 // A uniform grid, every face registered in the cells its box covers, and each
 // pair of faces of a cell tested only in the cell that holds the low corner
 // of the intersection of their boxes: every overlapping pair is met exactly
@@ -186,6 +179,13 @@ using Buffer = std::vector<T, tbb::scalable_allocator<T>>;
 // eight at its middle, recursively, with the same rule inside it (the split
 // map x >= middle is monotone too): a pair is tested in the leaf that holds
 // its low corner.
+//
+// Its per-call arrays (megabytes for a body) come from TBB's scalable
+// allocator, which keeps freed large blocks for the next call: with the
+// system allocator each call mapped fresh pages, and their page faults were
+// a sixth of a MakeHuman body's test.
+template <class T>
+using Buffer = std::vector<T, tbb::scalable_allocator<T>>;
 
 // Box of a face as floats rounded outward: a float overlap is implied by the
 // double one, so no overlapping pair is lost; the extra candidates go to the

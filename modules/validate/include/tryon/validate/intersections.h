@@ -1,6 +1,6 @@
 #pragma once
 // Triangle-triangle intersection tests with CGAL's exact predicates (Epick),
-// after a box broad phase (CGAL box_intersection_d). "Intersect" includes
+// after a uniform-grid box broad phase (docs/validate.md). "Intersect" includes
 // touching: a shared point is an intersection, except, within one mesh, the
 // vertices and edges that two faces share by index.
 #include "tryon/core/mesh.h"
