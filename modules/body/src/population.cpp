@@ -97,15 +97,8 @@ std::vector<PopulationMember> sample_population(int count, std::uint64_t seed) {
       Vec z;
       for (int i = 0; i < kN; ++i) z[i] = normal(rng);
       const Vec c = L * z;
-      Vec x;
-      for (int i = 0; i < kN; ++i) x[i] = (sex.mean[i] + sex.sd[i] * c[i]) * k[i] / 1000.0;
-      p.height = x[0];
-      p.shoulder_width = x[1];
-      p.chest_girth = x[2];
-      p.waist_girth = x[3];
-      p.hip_girth = x[4];
-      p.arm_length = x[5];
-      p.leg_length = x[6];
+      for (int i = 0; i < kN; ++i)
+        p.*body_parameter_fields()[i].member = (sex.mean[i] + sex.sd[i] * c[i]) * k[i] / 1000.0;
       try {
         check_body_parameters(p);
         break;

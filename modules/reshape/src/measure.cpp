@@ -27,19 +27,13 @@ const std::array<std::string, kNumParameters>& parameter_names() {
 
 ParameterVector to_vector(const body::BodyParameters& p) {
   ParameterVector v;
-  v << p.height, p.shoulder_width, p.chest_girth, p.waist_girth, p.hip_girth, p.arm_length, p.leg_length;
+  for (int i = 0; i < kNumParameters; ++i) v[i] = p.*body::body_parameter_fields()[i].member;
   return v;
 }
 
 body::BodyParameters to_parameters(const ParameterVector& v) {
   body::BodyParameters p;
-  p.height = v[0];
-  p.shoulder_width = v[1];
-  p.chest_girth = v[2];
-  p.waist_girth = v[3];
-  p.hip_girth = v[4];
-  p.arm_length = v[5];
-  p.leg_length = v[6];
+  for (int i = 0; i < kNumParameters; ++i) p.*body::body_parameter_fields()[i].member = v[i];
   return p;
 }
 
