@@ -185,10 +185,8 @@ struct Reader {
 void finish_model(ShapeModel& m) {
   m.prediction = m.basis * m.coefficient_map;
   m.measurer = std::make_shared<BodyMeasurer>(m.definition, m.shape_template.F_body);
-  TriangleMesh faces_only;
-  faces_only.V = MatrixX3dR::Zero(static_cast<Eigen::Index>(m.shape_template.body_vertices.size()), 3);
-  faces_only.F = m.shape_template.F_body;
-  m.body_topology = std::make_shared<const validate::SelfIntersectionTopology>(faces_only);
+  m.body_topology = std::make_shared<const validate::SelfIntersectionTopology>(
+      m.shape_template.F_body, static_cast<int>(m.shape_template.body_vertices.size()));
 }
 
 }  // namespace
@@ -243,10 +241,8 @@ TrainingSet makehuman_training_set(const MakehumanData& data, int count, std::ui
   // each other on some bodies; the training shapes are separated first
   // (docs/reshape.md, "Self-intersections"), so that the model's outputs
   // mostly need no separation of their own.
-  TriangleMesh faces_only;
-  faces_only.V = MatrixX3dR::Zero(static_cast<Eigen::Index>(t.shape_template.body_vertices.size()), 3);
-  faces_only.F = t.shape_template.F_body;
-  const validate::SelfIntersectionTopology topology(faces_only);
+  const validate::SelfIntersectionTopology topology(t.shape_template.F_body,
+                                                   static_cast<int>(t.shape_template.body_vertices.size()));
   tbb::parallel_for(0, count, [&](int j) {
     MatrixX3dR V = makehuman_vertices(data, shapes[static_cast<std::size_t>(j)]);
     TriangleMesh body = body_of(t.shape_template, V);

@@ -396,8 +396,11 @@ bool do_faces_intersect(const TriangleMesh& A, int fa, const TriangleMesh& B, in
   return do_triangles_intersect(ta, tb);
 }
 
+SelfIntersectionTopology::SelfIntersectionTopology(const MatrixX3iR& F, int num_vertices)
+    : stars_(std::make_shared<const internal::VertexStars>(F, num_vertices)) {}
+
 SelfIntersectionTopology::SelfIntersectionTopology(const TriangleMesh& mesh)
-    : stars_(std::make_shared<const internal::VertexStars>(mesh.F, mesh.num_vertices())) {}
+    : SelfIntersectionTopology(mesh.F, mesh.num_vertices()) {}
 
 const std::vector<int>& SelfIntersectionTopology::ring_start() const { return stars_->ring_start; }
 const std::vector<int>& SelfIntersectionTopology::ring() const { return stars_->ring; }

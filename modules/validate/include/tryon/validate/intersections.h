@@ -22,8 +22,10 @@ struct VertexStars;
 /// shape model, every step of a repair); copies share it.
 class SelfIntersectionTopology {
  public:
-  /// For mesh.F over mesh.num_vertices() vertices. Throws InvalidInput for
-  /// an index out of range.
+  /// For the faces F over num_vertices vertices (no positions needed).
+  /// Throws InvalidInput for an index out of range.
+  SelfIntersectionTopology(const MatrixX3iR& F, int num_vertices);
+  /// For mesh.F over mesh.num_vertices() vertices.
   explicit SelfIntersectionTopology(const TriangleMesh& mesh);
   /// True when `mesh` has exactly these faces and vertex count.
   bool is_topology_of(const TriangleMesh& mesh) const;
