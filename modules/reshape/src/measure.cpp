@@ -7,6 +7,8 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/convex_hull_2.h>
 #include <nlohmann/json.hpp>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <cmath>
@@ -178,18 +180,38 @@ BodyMeasurer::BodyMeasurer(MeasureDefinition definition, const MatrixX3iR& F)
 }
 
 BodyMeasurer::FaceBuckets BodyMeasurer::bucket_faces(const MatrixX3dR& V) const {
+  return bucket_faces(V, V.col(1).minCoeff(), V.col(1).maxCoeff());
+}
+
+BodyMeasurer::FaceBuckets BodyMeasurer::bucket_faces(const MatrixX3dR& V, double y_lo, double y_hi) const {
   FaceBuckets b;
   const int nf = static_cast<int>(F_.rows());
-  const double lo = V.col(1).minCoeff(), hi = V.col(1).maxCoeff();
-  const int nb = std::max(1, nf / 64);
-  b.y0 = lo;
-  b.inv_step = hi > lo ? nb / (hi - lo) : 0;
-  auto bucket = [&](double y) { return std::clamp(static_cast<int>((y - b.y0) * b.inv_step), 0, nb - 1); };
-  std::vector<std::array<int, 2>> range(nf);
+  const double body_lo = V.col(1).minCoeff(), body_hi = V.col(1).maxCoeff();
+  b.y_lo = std::max(y_lo, body_lo);
+  b.y_hi = std::min(y_hi, body_hi);
+  if (!(b.y_lo <= b.y_hi)) {  // no plane in the range cuts the body
+    b.start.assign(2, 0);
+    return b;
+  }
+  // About 64 faces per bucket over the whole body's height.
+  const double fraction = body_hi > body_lo ? (b.y_hi - b.y_lo) / (body_hi - body_lo) : 1.0;
+  const int nb = std::max(1, static_cast<int>(fraction * nf / 64));
+  b.y0 = b.y_lo;
+  b.inv_step = b.y_hi > b.y_lo ? nb / (b.y_hi - b.y_lo) : 0;
+  auto bucket = [&](double y) {
+    return static_cast<int>(std::clamp((y - b.y0) * b.inv_step, 0.0, static_cast<double>(nb - 1)));
+  };
+  // Faces outside the range are left out (range -1).
+  std::vector<std::array<int, 2>> range(static_cast<std::size_t>(nf));
   b.start.assign(nb + 1, 0);
   for (int f = 0; f < nf; ++f) {
     const double y0 = V(F_(f, 0), 1), y1 = V(F_(f, 1), 1), y2 = V(F_(f, 2), 1);
-    range[f] = {bucket(std::min({y0, y1, y2})), bucket(std::max({y0, y1, y2}))};
+    const double lo = std::min({y0, y1, y2}), hi = std::max({y0, y1, y2});
+    if (hi < b.y_lo || lo > b.y_hi) {
+      range[f] = {0, -1};
+      continue;
+    }
+    range[f] = {bucket(lo), bucket(hi)};
     for (int k = range[f][0]; k <= range[f][1]; ++k) ++b.start[k + 1];
   }
   for (int k = 0; k < nb; ++k) b.start[k + 1] += b.start[k];
@@ -197,7 +219,6 @@ BodyMeasurer::FaceBuckets BodyMeasurer::bucket_faces(const MatrixX3dR& V) const 
   std::vector<int> fill(b.start.begin(), b.start.end() - 1);
   for (int f = 0; f < nf; ++f)
     for (int k = range[f][0]; k <= range[f][1]; ++k) b.faces[fill[k]++] = f;
-  b.stamp.assign(nf, 0);
   return b;
 }
 
@@ -213,16 +234,26 @@ GirthSection BodyMeasurer::section(const MatrixX3dR& V, const FaceBuckets& bucke
     const double t = (y - V(a, 1)) / (V(b, 1) - V(a, 1));
     return Eigen::Vector2d(V(a, 0) + t * (V(b, 0) - V(a, 0)), V(a, 2) + t * (V(b, 2) - V(a, 2)));
   };
+  // Outside the buckets' heights: the plane misses the body (whole-body
+  // buckets) or is not cut (a measure() range, which holds all its planes).
+  if (!(y >= buckets.y_lo && y <= buckets.y_hi)) return s;
   const int nb = static_cast<int>(buckets.start.size()) - 1;
-  const double fb = (y - buckets.y0) * buckets.inv_step;
-  if (fb < -1 || fb > nb + 1) return s;  // the plane misses the body
-  const int bk = std::clamp(static_cast<int>(fb), 0, nb - 1);
-  const int id = ++buckets.section_id;
-  auto visited = [&](int f) { return buckets.stamp[f] == id; };
+  const int bk = static_cast<int>(std::clamp((y - buckets.y0) * buckets.inv_step, 0.0, static_cast<double>(nb - 1)));
+  // Every face the plane crosses is in bucket bk (its height range contains
+  // y), so the walk's visited flags are per bucket entry, found by binary
+  // search in the bucket's ascending face list: no state shared between sections.
+  const int* bucket_begin = buckets.faces.data() + buckets.start[bk];
+  const int* bucket_end = buckets.faces.data() + buckets.start[bk + 1];
+  std::vector<char> is_visited(static_cast<std::size_t>(bucket_end - bucket_begin), 0);
+  auto visited_flag = [&](int f) -> char& {
+    const int* it = std::lower_bound(bucket_begin, bucket_end, f);
+    TRYON_ASSERT(it != bucket_end && *it == f, "a face crossed by the plane is in the plane's bucket");
+    return is_visited[static_cast<std::size_t>(it - bucket_begin)];
+  };
   double best_area = -1;
-  for (int bi = buckets.start[bk]; bi < buckets.start[bk + 1]; ++bi) {
-    const int f0 = buckets.faces[bi];
-    if (visited(f0)) continue;
+  for (const int* bi = bucket_begin; bi != bucket_end; ++bi) {
+    const int f0 = *bi;
+    if (is_visited[static_cast<std::size_t>(bi - bucket_begin)]) continue;
     int first = -1;
     for (int k = 0; k < 3; ++k)
       if (crosses(face_edges_(f0, k))) {
@@ -235,8 +266,8 @@ GirthSection BodyMeasurer::section(const MatrixX3dR& V, const FaceBuckets& bucke
     // the other side, until the first face is reached again.
     std::vector<Eigen::Vector2d> loop;
     int f = f0, e_in = first;
-    while (!visited(f)) {
-      buckets.stamp[f] = id;
+    for (char* flag = &visited_flag(f); !*flag; flag = &visited_flag(f)) {
+      *flag = 1;
       int e_out = -1;
       for (int k = 0; k < 3; ++k) {
         const int e = face_edges_(f, k);
@@ -293,49 +324,60 @@ BodyMeasurements BodyMeasurer::measure(const MatrixX3dR& V) const {
   m.values[5] = arm / static_cast<double>(d.arm_paths.size());
   m.values[6] = lm(d.crotch).y() - m.floor_y;
 
-  const FaceBuckets buckets = bucket_faces(V);
-  auto section = [&](const MatrixX3dR& V_, double y) { return this->section(V_, buckets, y); };
-  auto girth = [&](const GirthRule& r) {
+  // The heights of the three rules' planes: only the faces there are bucketed.
+  auto rule_heights = [&](const GirthRule& r) {
     const double y0 = lm(r.from).y() + r.from_offset;
-    if (r.kind == GirthRule::Kind::At) return section(V, y0);
-    double lo = std::min(y0, lm(r.to).y() + r.to_offset), hi = std::max(y0, lm(r.to).y() + r.to_offset);
+    const double y1 = r.kind == GirthRule::Kind::At ? y0 : lm(r.to).y() + r.to_offset;
+    return std::array<double, 2>{std::min(y0, y1), std::max(y0, y1)};
+  };
+  double planes_lo = std::numeric_limits<double>::infinity(), planes_hi = -planes_lo;
+  for (const GirthRule* r : {&d.chest, &d.waist, &d.hip}) {
+    const std::array<double, 2> h = rule_heights(*r);
+    planes_lo = std::min(planes_lo, h[0]);
+    planes_hi = std::max(planes_hi, h[1]);
+  }
+  // A margin of a millimetre, for sample heights rounded past their range's end.
+  const FaceBuckets buckets = bucket_faces(V, planes_lo - 1e-3, planes_hi + 1e-3);
+  // A girth rule: one section (At), or the extreme girth between two heights:
+  // 17 samples (in parallel), then golden-section refinement around the best.
+  auto girth = [&](const GirthRule& r) {
+    const auto [lo, hi] = rule_heights(r);
+    if (r.kind == GirthRule::Kind::At) return section(V, buckets, lo);
     // sign: minimise sign * girth
     const double sign = r.kind == GirthRule::Kind::MinBetween ? 1.0 : -1.0;
     constexpr int kSamples = 16;
+    std::vector<GirthSection> sample(kSamples + 1);
+    tbb::parallel_for(0, kSamples + 1, [&](int i) { sample[i] = section(V, buckets, lo + (hi - lo) * i / kSamples); });
     int best = 0;
-    std::vector<double> g(kSamples + 1);
-    for (int i = 0; i <= kSamples; ++i) {
-      g[i] = sign * section(V, lo + (hi - lo) * i / kSamples).girth;
-      if (g[i] < g[best]) best = i;
-    }
+    for (int i = 0; i <= kSamples; ++i)
+      if (sign * sample[i].girth < sign * sample[best].girth) best = i;
     // Golden-section refinement on the bracket around the best sample.
     double a = lo + (hi - lo) * std::max(0, best - 1) / kSamples;
     double b = lo + (hi - lo) * std::min(kSamples, best + 1) / kSamples;
     const double phi = (std::sqrt(5.0) - 1) / 2;
     double c = b - phi * (b - a), e = a + phi * (b - a);
-    double gc = sign * section(V, c).girth, ge = sign * section(V, e).girth;
+    GirthSection sc = section(V, buckets, c), se = section(V, buckets, e);
     for (int it = 0; it < 12; ++it) {
-      if (gc < ge) {
+      if (sign * sc.girth < sign * se.girth) {
         b = e;
         e = c;
-        ge = gc;
+        se = std::move(sc);
         c = b - phi * (b - a);
-        gc = sign * section(V, c).girth;
+        sc = section(V, buckets, c);
       } else {
         a = c;
         c = e;
-        gc = ge;
+        sc = std::move(se);
         e = a + phi * (b - a);
-        ge = sign * section(V, e).girth;
+        se = section(V, buckets, e);
       }
     }
-    double y_best = gc < ge ? c : e;
-    if (g[best] < std::min(gc, ge)) y_best = lo + (hi - lo) * best / kSamples;  // the sample itself is better
-    return section(V, y_best);
+    GirthSection& refined = sign * sc.girth < sign * se.girth ? sc : se;
+    // The sample itself may be better than the refinement.
+    return sign * sample[best].girth < sign * refined.girth ? std::move(sample[best]) : std::move(refined);
   };
-  m.chest = girth(d.chest);
-  m.waist = girth(d.waist);
-  m.hip = girth(d.hip);
+  tbb::parallel_invoke([&] { m.chest = girth(d.chest); }, [&] { m.waist = girth(d.waist); },
+                       [&] { m.hip = girth(d.hip); });
   m.values[2] = m.chest.girth;
   m.values[3] = m.waist.girth;
   m.values[4] = m.hip.girth;

@@ -87,7 +87,8 @@ struct BodyMeasurements {
 
 /// Measures bodies of one topology. Build once (edge adjacency of the faces),
 /// measure many: the faces are bucketed by height once per body, then about
-/// 45 plane cuts each visit their bucket only (~1 ms CPU for 27k triangles).
+/// 90 plane cuts each visit their bucket only (~1 ms CPU for 27k triangles;
+/// the three girth searches, and the samples of each, run in parallel).
 ///
 /// Definitions: height = max y - min y; shoulder width = |a - b| of the two
 /// shoulder points; arm length = mean over the arm paths of the polyline
@@ -112,14 +113,17 @@ class BodyMeasurer {
   GirthSection section(const MatrixX3dR& V, double y) const;
 
   /// Faces bucketed by height for one V (each section then visits only the
-  /// faces of its bucket).
+  /// faces of its bucket: every face a plane crosses is in the plane's bucket).
+  /// Read-only once built: sections of one V may run in parallel.
   struct FaceBuckets {
+    double y_lo = 0, y_hi = -1;     ///< the heights covered (a plane outside them is not cut)
     double y0 = 0, inv_step = 0;
-    std::vector<int> start, faces;  ///< CSR: bucket b holds faces[start[b] .. start[b+1])
-    mutable std::vector<int> stamp; ///< per face: the last section that visited it
-    mutable int section_id = 0;
+    std::vector<int> start, faces;  ///< CSR: bucket b holds faces[start[b] .. start[b+1]), ascending
   };
+  /// All of the body's heights.
   FaceBuckets bucket_faces(const MatrixX3dR& V) const;
+  /// Only the faces that reach heights [y_lo, y_hi] (measure() buckets the girth planes' heights).
+  FaceBuckets bucket_faces(const MatrixX3dR& V, double y_lo, double y_hi) const;
   GirthSection section(const MatrixX3dR& V, const FaceBuckets& buckets, double y) const;
 
   const MeasureDefinition& definition() const { return definition_; }
