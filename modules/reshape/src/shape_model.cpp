@@ -26,10 +26,6 @@ constexpr char kMagic[8] = {'T', 'R', 'Y', 'O', 'N', 'S', 'H', 'M'};
 // files (no groups) are still read.
 constexpr std::uint32_t kFormatVersion = 2;
 
-MatrixX3dR column_to_vertices(const Eigen::VectorXd& x) {
-  return Eigen::Map<const MatrixX3dR>(x.data(), x.size() / 3, 3);
-}
-
 TriangleMesh body_of(const ShapeTemplate& t, const MatrixX3dR& V_all) {
   TriangleMesh m;
   m.V.resize(static_cast<Eigen::Index>(t.body_vertices.size()), 3);
@@ -346,9 +342,13 @@ ShapeModel fit_shape_model(const TrainingSet& t, const ShapeModelOptions& o) {
 }
 
 MatrixX3dR predict_vertices(const ShapeModel& model, const ParameterVector& p) {
-  const Eigen::VectorXd x =
-      model.mean + model.prediction.leftCols(kNumParameters) * p + model.prediction.col(kNumParameters);
-  return column_to_vertices(x);
+  // Written in place (x0 y0 z0 x1 ... is the row-major vertex list): no
+  // temporary column and no copy of it.
+  MatrixX3dR V(model.mean.size() / 3, 3);
+  Eigen::Map<Eigen::VectorXd> x(V.data(), V.size());
+  x.noalias() = model.prediction.leftCols(kNumParameters) * p;
+  x += model.mean + model.prediction.col(kNumParameters);
+  return V;
 }
 
 void write_shape_model(const std::filesystem::path& path, const ShapeModel& m) {

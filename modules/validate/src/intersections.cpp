@@ -15,11 +15,12 @@
 #include <tbb/scalable_allocator.h>
 
 #include <algorithm>
-#include <atomic>
 #include <memory>
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 namespace tryon::validate {
 
@@ -183,9 +184,29 @@ bool share_certified_corner(const TriangleMesh& mesh, const std::vector<char>& c
 // Its per-call arrays (megabytes for a body) come from TBB's scalable
 // allocator, which keeps freed large blocks for the next call: with the
 // system allocator each call mapped fresh pages, and their page faults were
-// a sixth of a MakeHuman body's test.
+// a sixth of a MakeHuman body's test. Elements are default-initialised
+// (left as they are for plain types): every buffer here is written before
+// it is read, so zero-filling megabytes first would be wasted.
 template <class T>
-using Buffer = std::vector<T, tbb::scalable_allocator<T>>;
+struct DefaultInitScalableAllocator : tbb::scalable_allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitScalableAllocator<U>;
+  };
+  DefaultInitScalableAllocator() = default;
+  template <class U>
+  DefaultInitScalableAllocator(const DefaultInitScalableAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+template <class T>
+using Buffer = std::vector<T, DefaultInitScalableAllocator<T>>;
 
 // Box of a face as floats rounded outward: a float overlap is implied by the
 // double one, so no overlapping pair is lost; the extra candidates go to the
@@ -279,7 +300,7 @@ struct SelfIntersectionBroadPhase {
   // cell owns and that share no certified corner, through the exact test.
   void pairs_of_leaf(const CellMembers& m, int first, int end, int level, std::vector<std::array<int, 2>>& out) const {
     const auto all_levels = static_cast<std::uint16_t>((1u << (3 * (level + 1))) - 1);
-    std::vector<unsigned char> candidate(static_cast<std::size_t>(end - first));
+    Buffer<unsigned char> candidate(static_cast<std::size_t>(end - first));  // row i writes (i, end) before reading it
     unsigned char* __restrict o = candidate.data() - first;
     const float* __restrict lx = m.lo[0].data();
     const float* __restrict ly = m.lo[1].data();
@@ -459,12 +480,11 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
   const double inv_h = 1 / h;  // x -> floor((x - lo) * inv_h) is monotone, as the rule needs
   auto cell_id = [&](int x, int y, int z) { return (static_cast<std::size_t>(z) * dims[1] + y) * dims[0] + x; };
   const std::size_t num_cells = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
-  // Registration in parallel: count per cell, prefix sums, fill. The order
-  // of faces within a cell then depends on the threads, but not the set of
-  // pairs tested, and the answer is sorted: deterministic.
+  // Registration: each face's cell range in parallel; counting per cell,
+  // prefix sums and the fill in one thread, in face order (atomic counters
+  // cost more than the whole serial pass: two increments per registration).
+  // Faces within a cell are then in ascending order: deterministic.
   Buffer<std::array<int, 3>> cell_lo(static_cast<std::size_t>(n)), cell_hi(static_cast<std::size_t>(n));
-  Buffer<std::atomic<int>> count(num_cells + 1);
-  tbb::parallel_for(std::size_t(0), num_cells + 1, [&](std::size_t c) { count[c].store(0, std::memory_order_relaxed); });
   auto for_cells_of = [&](int f, const auto& visit) {
     for (int z = cell_lo[f][2]; z <= cell_hi[f][2]; ++z)
       for (int y = cell_lo[f][1]; y <= cell_hi[f][1]; ++y)
@@ -480,23 +500,23 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
       cell_lo[f][k] = cell(box[f].lo(k));
       cell_hi[f][k] = cell(box[f].hi(k));
     }
-    for_cells_of(f, [&](int x, int y, int z) { count[cell_id(x, y, z) + 1].fetch_add(1, std::memory_order_relaxed); });
   });
   Buffer<int> start(num_cells + 1, 0);
-  for (std::size_t c = 1; c <= num_cells; ++c) start[c] = start[c - 1] + count[c].load(std::memory_order_relaxed);
-  tbb::parallel_for(std::size_t(0), num_cells, [&](std::size_t c) { count[c].store(start[c], std::memory_order_relaxed); });
-  // Fill: each registration writes one packed word (face, start bits) to its
-  // place; then the members' arrays are gathered in order from per-face records.
+  for (int f = 0; f < n; ++f)
+    if (!degenerate[f]) for_cells_of(f, [&](int x, int y, int z) { ++start[cell_id(x, y, z) + 1]; });
+  for (std::size_t c = 1; c <= num_cells; ++c) start[c] += start[c - 1];
+  // Each registration is one packed word (face, start bits); then the
+  // members' arrays are gathered in order from per-face records.
+  Buffer<int> fill(start.begin(), start.end() - 1);
   Buffer<std::uint64_t> registration(static_cast<std::size_t>(start.back()));
-  tbb::parallel_for(0, n, [&](int f) {
-    if (degenerate[f]) return;
+  for (int f = 0; f < n; ++f) {
+    if (degenerate[f]) continue;
     for_cells_of(f, [&](int x, int y, int z) {
       const auto starts = static_cast<std::uint64_t>((x == cell_lo[f][0]) | (y == cell_lo[f][1]) << 1 |
                                                      (z == cell_lo[f][2]) << 2);
-      registration[count[cell_id(x, y, z)].fetch_add(1, std::memory_order_relaxed)] =
-          static_cast<std::uint64_t>(f) << 16 | starts;
+      registration[fill[cell_id(x, y, z)]++] = static_cast<std::uint64_t>(f) << 16 | starts;
     });
-  });
+  }
   Buffer<MemberSource> source(static_cast<std::size_t>(n));
   tbb::parallel_for(0, n, [&](int f) {
     MemberSource& r = source[f];
