@@ -5,6 +5,8 @@
 #include "tryon/core/errors.h"
 #include "tryon/reshape/measure.h"
 
+#include <tbb/global_control.h>
+
 #include <cmath>
 
 using namespace tryon;
@@ -120,3 +122,44 @@ TEST_CASE("the girth excludes the arms cut by the same plane (MakeHuman A-pose)"
 }
 
 
+
+TEST_CASE("the tape measure gives the same values on one thread as on several, and restricted buckets cut as whole-body ones", "[reshape][measure]") {
+  body::BodyParameters p = body::default_body_parameters();
+  p.hip_girth = 1.04;
+  const body::Mannequin m = body::generate_mannequin(p);
+  const BodyMeasurer measurer(builtin_measure_definition("mannequin"), m.mesh.F);
+  BodyMeasurements one, several;
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+    one = measurer.measure(m.mesh.V);
+  }
+  {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, 4);
+    several = measurer.measure(m.mesh.V);
+  }
+  for (int i = 0; i < kNumParameters; ++i) REQUIRE(one.values[i] == several.values[i]);  // bit for bit
+  for (auto section : {&BodyMeasurements::chest, &BodyMeasurements::waist, &BodyMeasurements::hip}) {
+    REQUIRE((one.*section).y == (several.*section).y);
+    REQUIRE((one.*section).girth == (several.*section).girth);
+    REQUIRE((one.*section).hull.size() == (several.*section).hull.size());
+  }
+
+  // Buckets over a height range: planes inside it cut exactly as with
+  // buckets over the whole body (every face a plane crosses is in its
+  // bucket); planes outside it are not cut.
+  const double lo = one.hip.y - 0.05, hi = one.chest.y + 0.05;
+  const BodyMeasurer::FaceBuckets whole = measurer.bucket_faces(m.mesh.V);
+  const BodyMeasurer::FaceBuckets part = measurer.bucket_faces(m.mesh.V, lo, hi);
+  REQUIRE(part.faces.size() < whole.faces.size());
+  for (int i = 0; i <= 20; ++i) {
+    const double y = lo + (hi - lo) * i / 20;
+    const GirthSection a = measurer.section(m.mesh.V, whole, y), b = measurer.section(m.mesh.V, part, y);
+    REQUIRE(a.num_loops >= 1);
+    REQUIRE(a.num_loops == b.num_loops);
+    REQUIRE(a.girth == b.girth);
+    REQUIRE(a.torso.size() == b.torso.size());
+  }
+  REQUIRE(measurer.section(m.mesh.V, part, lo - 0.01).num_loops == 0);
+  REQUIRE(measurer.section(m.mesh.V, part, hi + 0.01).num_loops == 0);
+  REQUIRE(measurer.section(m.mesh.V, whole, one.top_y + 0.01).num_loops == 0);
+}
