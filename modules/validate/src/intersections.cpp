@@ -239,7 +239,7 @@ struct MemberSource {
 };
 
 constexpr int kMaxCellLevels = 5;  // 3 bits of CellMembers::starts per level
-constexpr int kCellLeafSize = 64;  // split a cell with more faces than this
+constexpr int kCellLeafSize = 128;  // split a cell with more faces than this
 
 // The faces of a range of cells, in cell order, as a structure of arrays, so
 // the pair loop reads them in sequence and vectorises:
@@ -461,7 +461,7 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
   });
   const std::vector<char> certified = internal::certified_vertex_stars(mesh, topology.stars(), degenerate);
   const SelfIntersectionBroadPhase broad_phase{mesh, box, certified};
-  // Top-level grid: cell side twice the mean largest box side (cells that
+  // Top-level grid: cell side three times the mean largest box side (cells that
   // hold many small faces are subdivided, see pairs_of_cell).
   Eigen::Array3d lo = box[0].lo, hi = box[0].hi;
   double mean_side = 0;
@@ -471,7 +471,7 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
     mean_side += (b.hi - b.lo).maxCoeff();
   }
   const Eigen::Array3d extent = (hi - lo).max(1e-300);
-  double h = std::max(2 * mean_side / n, extent.maxCoeff() * 1e-6);
+  double h = std::max(3 * mean_side / n, extent.maxCoeff() * 1e-6);
   if (!(h > 0) || !std::isfinite(h)) h = 1.0;
   auto cells_for = [&] { return ((extent / h).floor() + 1.0).eval(); };
   while (cells_for().prod() > 8.0 * n + 64) h *= 1.25;
