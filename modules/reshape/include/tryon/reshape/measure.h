@@ -86,9 +86,10 @@ struct BodyMeasurements {
 };
 
 /// Measures bodies of one topology. Build once (edge adjacency of the faces),
-/// measure many: the faces are bucketed by height once per body, then about
-/// 90 plane cuts each visit their bucket only (~1 ms CPU for 27k triangles;
-/// the three girth searches, and the samples of each, run in parallel).
+/// measure many: the faces at the girth planes' heights are bucketed by height
+/// once per body, then 63 plane cuts (MakeHuman's rules) each visit their
+/// bucket only (~1 ms CPU for 27k triangles; the three girth searches, and the
+/// samples of each, run in parallel, with the same values on any thread count).
 ///
 /// Definitions: height = max y - min y; shoulder width = |a - b| of the two
 /// shoulder points; arm length = mean over the arm paths of the polyline
