@@ -35,6 +35,12 @@ TriangleMesh body_of(const ShapeTemplate& t, const MatrixX3dR& V_all) {
   return m;
 }
 
+// The inverse of body_of: writes the body's vertices back into the full list.
+void set_body_vertices(const ShapeTemplate& t, const MatrixX3dR& V_body, MatrixX3dR& V_all) {
+  for (std::size_t i = 0; i < t.body_vertices.size(); ++i)
+    V_all.row(t.body_vertices[i]) = V_body.row(static_cast<Eigen::Index>(i));
+}
+
 // Removes the self-intersections of `body` (docs/reshape.md,
 // "Self-intersections"): while the exact test finds intersecting face pairs,
 // every vertex of an intersecting face moves inward along its normal by a
@@ -243,8 +249,7 @@ TrainingSet makehuman_training_set(const MakehumanData& data, int count, std::ui
     MatrixX3dR V = makehuman_vertices(data, shapes[static_cast<std::size_t>(j)]);
     TriangleMesh body = body_of(t.shape_template, V);
     remove_body_self_intersections(body, topology, 60, 2);
-    for (std::size_t i = 0; i < t.shape_template.body_vertices.size(); ++i)
-      V.row(t.shape_template.body_vertices[i]) = body.V.row(static_cast<Eigen::Index>(i));
+    set_body_vertices(t.shape_template, body.V, V);
     t.shapes.col(j) = Eigen::Map<const Eigen::VectorXd>(V.data(), V.size());
     t.parameters.col(j) = measurer.measure_values(body.V);
   });
@@ -488,8 +493,7 @@ ReshapeResult reshape_body(const ShapeModel& model, const ParameterVector& reque
   if (o.remove_self_intersections) {
     r.self_intersections = remove_body_self_intersections(r.body, *model.body_topology, o.max_repair_iterations);
     if (r.self_intersections.vertices_moved > 0) {
-      for (std::size_t i = 0; i < model.shape_template.body_vertices.size(); ++i)
-        r.V_all.row(model.shape_template.body_vertices[i]) = r.body.V.row(static_cast<Eigen::Index>(i));
+      set_body_vertices(model.shape_template, r.body.V, r.V_all);
       r.measured = model.measurer->measure_values(r.body.V);  // what the repaired body measures
     }
     if (r.self_intersections.pairs_remaining > 0 && r.feasibility.is_feasible)
