@@ -16,6 +16,20 @@ option(TRYON_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 set(TRYON_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Third-party data (MakeHuman, CMU BVH); the TRYON_DATA_DIR environment variable overrides it at run time")
 
+# The fuzz build of tests/fuzz/run_fuzzers.sh: every module compiled by clang
+# with libFuzzer's coverage and the address and undefined-behaviour
+# sanitizers, and one libFuzzer target per reader (tests/fuzz/fuzz_entries.h).
+option(TRYON_FUZZ_TARGETS "Build the modules instrumented for libFuzzer and one fuzz target per reader (clang only)" OFF)
+if(TRYON_FUZZ_TARGETS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "TRYON_FUZZ_TARGETS needs clang: configure with -DCMAKE_CXX_COMPILER=clang++-14 "
+                        "(tests/fuzz/run_fuzzers.sh does)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(TryonDependencies)
 include(TryonModule)
@@ -29,4 +43,7 @@ if(TRYON_BUILD_TESTS)
 endif()
 if(TRYON_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(TRYON_FUZZ_TARGETS)
+  add_subdirectory(tests/fuzz/targets fuzz_targets)
 endif()

@@ -11,12 +11,11 @@ function(tryon_require found_var what debian_package)
 endfunction()
 
 # CGAL ships Find modules (FindEigen3, FindOpenMesh) that shadow the packages'
-# own configs, so those two are asked for in config mode before CGAL is loaded.
+# own configs, so Eigen is asked for in config mode before CGAL is loaded (and
+# OpenMesh would be too: no module uses it since the OFF and STL readers are
+# ours).
 find_package(Eigen3 3.3 QUIET NO_MODULE)
 tryon_require(Eigen3_FOUND "Eigen 3.3+" libeigen3-dev)
-
-find_package(OpenMesh QUIET CONFIG)
-tryon_require(OpenMesh_FOUND "OpenMesh" libopenmesh-dev)
 
 find_package(TBB QUIET CONFIG)
 tryon_require(TBB_FOUND "oneTBB" libtbb-dev)

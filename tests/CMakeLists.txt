@@ -12,6 +12,8 @@ add_executable(tryon_tests
   core/embree_scene_test.cpp
   io/obj_test.cpp
   io/mesh_io_test.cpp
+  io/off_stl_test.cpp
+  io/mhclo_test.cpp
   validate/mesh_report_test.cpp
   validate/intersections_test.cpp
   validate/repair_test.cpp
@@ -31,6 +33,7 @@ add_executable(tryon_tests
   bind/garment_binding_test.cpp
   apps/cli_test.cpp
   apps/verify_cli_test.cpp
+  apps/input_checks_cli_test.cpp
   apps/bind_cli_test.cpp
   body/measure_test.cpp
   body/mannequin_test.cpp
@@ -70,7 +73,9 @@ add_executable(tryon_tests
   batch/slurm_test.cpp
   batch/rest_pose_job_test.cpp
   batch/animate_job_test.cpp
-  apps/batch_cli_test.cpp)
+  apps/batch_cli_test.cpp
+  fuzz/fuzz_entries.cpp
+  fuzz/regression_test.cpp)
 target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tryon_tests PRIVATE
   Catch2::Catch2 TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
@@ -98,5 +103,6 @@ catch_discover_tests(tryon_tests
   EXTRA_ARGS -w NoTests
   PROPERTIES ENVIRONMENT "TRYON_CLI=$<TARGET_FILE:tryon>")
 
-# libFuzzer targets (clang-14), run for a bounded time by ctest.
+# The BVH libFuzzer target (clang-14), run for a bounded time by ctest; the
+# fuzz build of every reader is tests/fuzz/run_fuzzers.sh.
 add_subdirectory(fuzz)

@@ -4,6 +4,7 @@
 #include "progress.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/core/exit_codes.h"
 #include "tryon/pipeline/animate.h"
 #include "tryon/verify/frame_verifier.h"
 
@@ -16,28 +17,34 @@ namespace tryon::app {
 namespace {
 
 struct AnimateCliOptions {
+  CLI::App* cmd = nullptr;  // what was given on the command line overrides the configuration
   std::string config_file, out, cache;
   std::string body;
-  MeshInputOptions body_input;
+  std::vector<std::string> body_groups;
+  PairScaleOptions scale;
   std::vector<std::string> garments, generated;
-  double garment_scale = 1.0;
   std::string motion, reshape, skeleton, skinning, mapping;
   bool walk = false, no_refit = false, no_video = false, no_glb = false, no_fail = false;
-  int first_frame = -1, last_frame = -2, width = 0, height = 0;
-  double fps = 0, min_clearance = -1;
+  int first_frame = 0, last_frame = -1, width = 0, height = 0;
+  double fps = 0, min_clearance = 0;
+
+  bool given(const std::string& option) const { return cmd->count(option) > 0; }
 };
 
 void print_summary(const pipeline::AnimationResult& r, const std::string& out, const GlobalOptions& global) {
   const auto& v = r.report.at("verdict");
   std::ostringstream s;
-  s << "verdict: " << (r.all_clean ? "every verified frame is proven clean" : "penetration found") << " ("
-    << v.at("frames_clean").get<int>() << " of " << v.at("frames_verified").get<int>() << " frames clean)\n";
+  s << "verdict: "
+    << (r.all_clean       ? "every verified frame is proven clean"
+        : r.any_violation ? "penetration found"
+                          : "undecided (no proof either way for some frames; report.json says why)")
+    << " (" << v.at("frames_clean").get<int>() << " of " << v.at("frames_verified").get<int>() << " frames clean)\n";
   s << "report: " << out << "/report.html";
   if (!global.quiet) std::cerr << s.str() << std::endl;
 }
 
 int run_pipeline(const pipeline::PipelineConfig& config, const std::string& out, const std::string& cache,
-                 const GlobalOptions& global, bool fail_on_penetration) {
+                 const GlobalOptions& global, bool fail_on_violation) {
   ProgressPrinter printer(global.quiet);
   pipeline::AnimateOptions ao;
   if (!cache.empty()) ao.cache_dir = cache;
@@ -45,24 +52,38 @@ int run_pipeline(const pipeline::PipelineConfig& config, const std::string& out,
       config, out, [&](const std::string& stage, int done, int total) { printer.update(stage, done, total); }, ao);
   printer.finish();
   print_summary(r, out, global);
-  return (fail_on_penetration && !r.all_clean) ? 3 : 0;
+  if (!fail_on_violation) return exit_code::kOk;
+  if (r.any_violation) return exit_code::kViolation;
+  if (r.any_undecided) return exit_code::kUndecided;
+  return exit_code::kOk;
 }
 
 int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
+  PathChecks paths;
+  paths.input("--config", o.config_file).input("--body", o.body).input("--motion", o.motion);
+  for (const std::string& g : o.garments) paths.input("--garment", g);
+  paths.input("--reshape", o.reshape).input("--skeleton", o.skeleton).input("--mapping", o.mapping);
+  paths.output_folder("--out", o.out).output_folder("--cache", o.cache);
+  // The files the run writes into --out may not be inputs either.
+  for (const std::string& name : pipeline::output_file_names())
+    paths.written("--out", (std::filesystem::path(o.out) / name).string());
+  paths.check();
   pipeline::PipelineConfig c =
       o.config_file.empty() ? pipeline::PipelineConfig{} : pipeline::read_pipeline_config(o.config_file);
   // The command line overrides the configuration file.
   if (!o.body.empty()) {
     c.body.file = o.body;
-    c.body.groups = o.body_input.groups;
-    c.body.scale = o.body_input.scale;
+    c.body.groups = o.body_groups;
   }
+  if (o.given("--scale") || o.given("--body-scale")) c.body.scale = o.scale.body();
+  if (o.given("--scale") || o.given("--garment-scale"))
+    for (pipeline::GarmentSource& g : c.garments) g.scale = o.scale.garment();
   if (!o.garments.empty() || !o.generated.empty()) {
     c.garments.clear();
     for (const std::string& g : o.garments) {
       pipeline::GarmentSource s;
       s.file = g;
-      s.scale = o.garment_scale;
+      s.scale = o.scale.garment();
       c.garments.push_back(s);
     }
     for (const std::string& g : o.generated) {
@@ -74,18 +95,19 @@ int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
   if (!o.motion.empty()) c.motion.bvh = o.motion;
   if (o.walk) c.motion.bvh.clear();
   if (!o.mapping.empty()) c.motion.mapping = o.mapping;
-  if (o.first_frame >= 0) c.motion.first_frame = o.first_frame;
-  if (o.last_frame >= -1) c.motion.last_frame = o.last_frame;
-  if (o.fps > 0) c.motion.fps = o.fps;
+  if (o.given("--first-frame")) c.motion.first_frame = o.first_frame;
+  if (o.given("--last-frame")) c.motion.last_frame = o.last_frame;
+  if (o.given("--fps")) c.motion.fps = o.fps;
   if (!o.reshape.empty()) c.reshape = pipeline::read_body_parameters(o.reshape, c.body.mannequin);
   if (!o.skeleton.empty()) c.rig.skeleton = o.skeleton;
   if (!o.skinning.empty()) c.rig.skinning = o.skinning;
   if (o.no_refit) c.refit.enabled = false;
-  if (o.min_clearance >= 0) c.refit.min_clearance = o.min_clearance;
-  if (o.width > 0) c.output.width = o.width;
-  if (o.height > 0) c.output.height = o.height;
+  if (o.given("--min-clearance")) c.refit.min_clearance = o.min_clearance;
+  if (o.given("--width")) c.output.width = o.width;
+  if (o.given("--height")) c.output.height = o.height;
   if (o.no_video) c.output.video = false;
   if (o.no_glb) c.output.glb = false;
+  pipeline::check_pipeline_inputs(c);
   pipeline::check_pipeline_config(c);
   return run_pipeline(c, o.out, o.cache, global, !o.no_fail);
 }
@@ -94,31 +116,35 @@ int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
 
 Subcommand register_animate(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<AnimateCliOptions>();
-  CLI::App* cmd = app.add_subcommand(
+  CLI::App* cmd = o->cmd = app.add_subcommand(
       "animate",
       "Reshape, refit, rig, bind, retarget and animate a dressed body, verifying every frame; writes report.html, "
-      "report.json, animation.glb, pictures and a video into --out. Exit 3 if a verified frame penetrates.");
+      "report.json, animation.glb, pictures and a video into --out. Exit 3 if a verified frame penetrates, 5 if "
+      "one is undecided.");
   cmd->add_option("--out", o->out, "Output folder (created)")->required();
   cmd->add_option("--config", o->config_file, "Pipeline configuration (JSON, docs/pipeline.md); options below override it");
   cmd->add_option("--body", o->body, "Body mesh (default: the generated mannequin)");
-  o->body_input.add_to(*cmd);
+  cmd->add_option("--group", o->body_groups, "Keep only these OBJ groups of the body (repeatable, or comma-separated)")
+      ->delimiter(',');
+  o->scale.add_to(*cmd);
   cmd->add_option("--garment", o->garments, "Garment mesh made for the body (repeat for several)");
-  cmd->add_option("--garment-scale", o->garment_scale, "Multiply garment coordinates (0.1 for decimetres)");
   cmd->add_option("--generate-garment", o->generated, "Generated garment for the mannequin: shirt, trousers, suit");
   cmd->add_option("--motion", o->motion, "BVH motion (default: the generated walk)");
   cmd->add_flag("--walk", o->walk, "Use the generated walk, even if the configuration names a BVH");
   cmd->add_option("--mapping", o->mapping, "Joint mapping override (JSON, docs/motion.md)");
-  cmd->add_option("--first-frame", o->first_frame, "First motion frame (source frames)");
-  cmd->add_option("--last-frame", o->last_frame, "Last motion frame, inclusive (-1: the last)");
-  cmd->add_option("--fps", o->fps, "Subsample the motion to this rate");
+  cmd->add_option("--first-frame", o->first_frame, "First motion frame (source frames)")->check(number_in(0, 1e9));
+  cmd->add_option("--last-frame", o->last_frame, "Last motion frame, inclusive (-1: the last); past the end is refused")
+      ->check(number_in(-1, 1e9));
+  cmd->add_option("--fps", o->fps, "Subsample the motion to this rate")->check(number_above_at_most(0, 240));
   cmd->add_option("--reshape", o->reshape, "Body parameters (JSON: height, shoulder_width, chest_girth, waist_girth, "
                                            "hip_girth, arm_length, leg_length; metres)");
   cmd->add_option("--skeleton", o->skeleton, "Skeleton file to use instead of embedding one");
   cmd->add_option("--skinning", o->skinning, "lbs (linear blend, default) or dqs (dual quaternion)");
   cmd->add_flag("--no-refit", o->no_refit, "Use the garments as given");
-  cmd->add_option("--min-clearance", o->min_clearance, "Refit: minimum garment-to-skin distance, metres");
-  cmd->add_option("--width", o->width, "Picture width, pixels");
-  cmd->add_option("--height", o->height, "Picture height, pixels");
+  cmd->add_option("--min-clearance", o->min_clearance, "Refit: minimum garment-to-skin distance, metres")
+      ->check(number_in(0, 0.05));
+  cmd->add_option("--width", o->width, "Picture width, pixels")->check(number_in(16, 8192));
+  cmd->add_option("--height", o->height, "Picture height, pixels")->check(number_in(16, 8192));
   cmd->add_flag("--no-video", o->no_video, "Do not write animation.mp4");
   cmd->add_flag("--no-glb", o->no_glb, "Do not write animation.glb");
   cmd->add_flag("--no-fail", o->no_fail, "Exit 0 even if a frame penetrates");
@@ -137,10 +163,16 @@ Subcommand register_demo(CLI::App& app, const GlobalOptions& global) {
               "bound and driven by CMU motion capture 01_03 (climbing; a generated walk if absent), every frame "
               "verified; opens with report.html in --out");
   cmd->add_option("--out", o->out, "Output folder (created)")->required();
-  cmd->add_option("--motion", o->bvh, "The BVH to use (falls back to the generated walk if it does not exist)")
+  cmd->add_option("--motion", o->bvh,
+                  "The BVH to use; without this option, CMU 01_03 from assimp-testmodels, or the generated walk if "
+                  "that is not installed")
       ->capture_default_str();
   cmd->add_flag("--quick", o->quick, "A small version (seconds): small meshes, 2 s of motion, small pictures");
-  return {cmd, [o, &global]() {
+  return {cmd, [o, cmd, &global]() {
+            // A motion the user named must exist; only the default may fall back.
+            PathChecks paths;
+            if (cmd->count("--motion") > 0) paths.input("--motion", o->bvh);
+            paths.output_folder("--out", o->out).check();
             const pipeline::PipelineConfig c = pipeline::demo_config(o->bvh, o->quick);
             if (c.motion.bvh.empty())
               log_warning(o->bvh + " not found (Debian package assimp-testmodels): using the generated walk");

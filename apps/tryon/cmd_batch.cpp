@@ -44,6 +44,7 @@ struct BatchOptions {
 };
 
 int run_plan(const BatchOptions& o, const GlobalOptions& global) {
+  PathChecks().input("MANIFEST", o.manifest).output_folder("-o", o.run_dir).check();
   const batch::Plan plan = batch::plan_jobs(o.manifest);
   const bool created = batch::write_plan(plan, o.run_dir);
   log_info(global, std::string(created ? "planned " : "already planned (unchanged): ") + std::to_string(plan.jobs.size()) +
@@ -118,31 +119,41 @@ Subcommand register_batch(CLI::App& app, const GlobalOptions& global) {
                                              "every job of the shard has a result, 4 if some were interrupted)");
   run->add_option("run_dir", o->run_dir, "Run folder (from `tryon batch plan`)")->required();
   run->add_option("--shard", o->shard, "K/N: only jobs k with k mod N == K (0 <= K < N)")->capture_default_str();
-  run->add_option("-j,--jobs", o->jobs, "Jobs run at the same time (one worker process each)")->capture_default_str();
-  run->add_option("--threads", o->threads, "TBB threads per job (0: hardware threads / jobs)")->capture_default_str();
+  run->add_option("-j,--jobs", o->jobs, "Jobs run at the same time (one worker process each)")
+      ->check(number_in(1, 1024))
+      ->capture_default_str();
+  run->add_option("--threads", o->threads, "TBB threads per job (0: hardware threads / jobs)")
+      ->check(number_in(0, 1024))
+      ->capture_default_str();
 
   CLI::App* one = cmd->add_subcommand("run-job", "Run one job of a run folder in this process (debugging; "
                                                 "does nothing if it has a result)");
   one->add_option("run_dir", o->run_dir, "Run folder")->required();
   one->add_option("job", o->job_id, "Job id")->required();
-  one->add_option("--threads", o->threads, "TBB threads (0: all)")->capture_default_str();
+  one->add_option("--threads", o->threads, "TBB threads (0: all)")->check(number_in(0, 1024))->capture_default_str();
 
   CLI::App* worker = cmd->add_subcommand("worker", "Worker process of `tryon batch run` (job ids on stdin)");
   worker->group("");  // hidden from --help
   worker->add_option("run_dir", o->run_dir, "Run folder")->required();
 
   CLI::App* report = cmd->add_subcommand("report", "Merge the results into report.html, report.json and junit.xml "
-                                                   "(exit 0 all clean, 3 any penetrating, too close or undecided, "
-                                                   "4 any failed or without result)");
+                                                   "(exit 0 all clean, 4 any failed or without result, else 3 any "
+                                                   "penetrating or too close, else 5 any undecided)");
   report->add_option("run_dir", o->run_dir, "Run folder")->required();
 
   CLI::App* slurm = cmd->add_subcommand("slurm", "Write RUN_DIR/slurm/batch.sbatch, a Slurm job array whose task i "
                                                  "runs shard i; submitting it again runs only what is missing");
   slurm->add_option("run_dir", o->run_dir, "Run folder")->required();
   slurm->add_option("--partition", o->slurm.partition, "Partition (default: the cluster's default)");
-  slurm->add_option("--max-parallel", o->slurm.max_parallel, "Array tasks at once (0: no limit)")->capture_default_str();
-  slurm->add_option("--shards", o->slurm.shards, "Array size (0: one task per job, at most 1000)")->capture_default_str();
-  slurm->add_option("--cpus-per-task", o->slurm.cpus_per_task, "CPUs (and TBB threads) per task")->capture_default_str();
+  slurm->add_option("--max-parallel", o->slurm.max_parallel, "Array tasks at once (0: no limit)")
+      ->check(number_in(0, 100000))
+      ->capture_default_str();
+  slurm->add_option("--shards", o->slurm.shards, "Array size (0: one task per job, at most 1000)")
+      ->check(number_in(0, 1000))
+      ->capture_default_str();
+  slurm->add_option("--cpus-per-task", o->slurm.cpus_per_task, "CPUs (and TBB threads) per task")
+      ->check(number_in(1, 1024))
+      ->capture_default_str();
   slurm->add_option("--time", o->slurm.time_limit, "Time limit per task, e.g. 02:00:00");
   slurm->add_option("--job-name", o->slurm.job_name, "Slurm job name")->capture_default_str();
 

@@ -6,8 +6,10 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
+#include "tryon/verify/garment_scale.h"
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <memory>
 
@@ -18,49 +20,46 @@ namespace fs = std::filesystem;
 
 struct BindCliOptions {
   std::string body, garment, out, config, backend;
-  MeshInputOptions input;
-  std::vector<std::string> garment_groups;
+  std::vector<std::string> body_groups, garment_groups;
+  PairScaleOptions scale;
   int m = 0;                  // 0: from the config or the default
   double min = -1, max = -1;  // < 0: from the config or the default
   double grid_stride = -1;
   bool json = false;
 };
 
-// Configuration file: {"m": 8, "min": 0.0, "max": 0.05, "backend": "aabb",
-// "grid_stride": 0.0}; every key optional, unknown keys are an error.
+// The configuration file (bind::parse_bind_config), then the flags over it;
+// the result obeys the same rules whichever set a value.
 bind::BindOptions options_from(const BindCliOptions& o) {
   bind::BindOptions b;
-  if (!o.config.empty()) {
-    const nlohmann::json j = read_json_file(o.config);
-    if (!j.is_object()) throw InvalidInput(o.config + ": expected a JSON object");
-    for (const auto& [key, value] : j.items()) {
-      try {
-        if (key == "m") b.max_triangles = value.get<int>();
-        else if (key == "min") b.min_distance = value.get<double>();
-        else if (key == "max") b.max_distance = value.get<double>();
-        else if (key == "backend") b.spatial.backend = spatial::parse_backend(value.get<std::string>());
-        else if (key == "grid_stride") b.spatial.grid_stride = value.get<double>();
-        else throw InvalidInput(o.config + ": unknown key '" + key + "' (expected m, min, max, backend, grid_stride)");
-      } catch (const nlohmann::json::type_error&) {
-        throw InvalidInput(o.config + ": key '" + key + "' has the wrong type");
-      }
-    }
-  }
+  if (!o.config.empty()) b = bind::parse_bind_config(read_json_file(o.config), o.config);
   if (o.m != 0) b.max_triangles = o.m;
   if (o.min >= 0) b.min_distance = o.min;
   if (o.max >= 0) b.max_distance = o.max;
   if (!o.backend.empty()) b.spatial.backend = spatial::parse_backend(o.backend);
   if (o.grid_stride >= 0) b.spatial.grid_stride = o.grid_stride;
+  bind::check_bind_options(b);
   return b;
 }
 
 int run_bind(const BindCliOptions& o, const GlobalOptions& global) {
+  PathChecks()
+      .input("--body", o.body)
+      .input("--garment", o.garment)
+      .input("--config", o.config)
+      .output("-o", o.out)
+      .check();
   const bind::BindOptions options = options_from(o);
-  io::MeshReadOptions read_garment = o.input.read_options();
+  io::MeshReadOptions read_body, read_garment;
+  read_body.groups = o.body_groups;
+  read_body.scale = o.scale.body();
   read_garment.groups = o.garment_groups;
+  read_garment.scale = o.scale.garment();
   log_info(global, "reading " + o.body + " and " + o.garment);
-  const TriangleMesh body = io::read_mesh(o.body, o.input.read_options());
+  const TriangleMesh body = io::read_mesh(o.body, read_body);
   const TriangleMesh garment = io::read_mesh(o.garment, read_garment);
+  warn_if_implausible_body_height(body, o.body);
+  verify::check_garment_on_body(body.V, garment.V, o.body, o.garment);
   bind::BindReport report;
   const bind::GarmentBinding binding = bind::bind_garment_to_body(body, garment, options, &report);
   bind::save_binding(o.out, binding);
@@ -102,6 +101,10 @@ struct DeformCliOptions {
 };
 
 int run_deform(const DeformCliOptions& o, const GlobalOptions& global) {
+  PathChecks paths;
+  paths.input("--binding", o.binding);
+  for (const std::string& b : o.bodies) paths.input_file_or_folder("--body", b);
+  paths.check();
   const bind::GarmentBinding binding = bind::load_binding(o.binding);
   // Inputs: body files, or one folder of them (sorted by name).
   std::vector<fs::path> inputs;
@@ -123,6 +126,16 @@ int run_deform(const DeformCliOptions& o, const GlobalOptions& global) {
   const bool sequence = inputs.size() > 1 || fs::is_directory(o.out);
   if (sequence && !fs::is_directory(o.out))
     throw InvalidInput("several bodies: -o must be an existing folder, got " + o.out);
+  // Every output is known before the first is written: none may be an input.
+  std::vector<fs::path> outputs;
+  PathChecks out_paths;
+  for (const fs::path& in : inputs) out_paths.input("--body", in.string());
+  out_paths.input("--binding", o.binding);
+  for (const fs::path& in : inputs) {
+    outputs.push_back(sequence ? fs::path(o.out) / (in.stem().string() + "_garment.obj") : fs::path(o.out));
+    out_paths.output("-o", outputs.back().string(), mesh_output_extensions());
+  }
+  out_paths.check();
   std::unique_ptr<bind::GarmentDeformer> deformer;
   TriangleMesh garment;
   garment.F = binding.garment_faces;
@@ -132,8 +145,7 @@ int run_deform(const DeformCliOptions& o, const GlobalOptions& global) {
     bind::check_body_matches(binding, body, inputs[i].string());
     if (!deformer) deformer = std::make_unique<bind::GarmentDeformer>(binding, body.F);
     deformer->deform(body.V, garment.V);
-    const fs::path out = sequence ? fs::path(o.out) / (inputs[i].stem().string() + "_garment.obj") : fs::path(o.out);
-    io::write_mesh(out, garment);
+    io::write_mesh(outputs[i], garment);
     if ((i + 1) % 25 == 0) log_info(global, "deformed " + std::to_string(i + 1) + "/" + std::to_string(inputs.size()));
   }
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -152,15 +164,17 @@ Subcommand register_bind(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("-o,--out", o->out, "Binding file to write")->required();
   cmd->add_option("--config", o->config, "JSON file with m, min, max, backend, grid_stride (the flags override it)");
   cmd->add_option("--backend", o->backend, "Spatial search: aabb (default), grid (the paper's), brute");
-  cmd->add_option("--m", o->m, "Triangles per garment vertex (default 8)")->check(CLI::PositiveNumber);
-  cmd->add_option("--min", o->min, "Minimum triangle distance in metres (default 0)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--m", o->m, "Triangles per garment vertex (default 8)")->check(number_in(1, 64));
+  cmd->add_option("--min", o->min, "Minimum triangle distance in metres (default 0)")->check(number_in(0, 10));
   cmd->add_option("--max", o->max, "Maximum triangle distance in metres (default 0.05); the nearest is always kept")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--grid-stride", o->grid_stride, "Grid cell size in metres (default: mean triangle size)")
-      ->check(CLI::NonNegativeNumber);
-  o->input.add_to(*cmd);
+      ->check(number_above_at_most(0, 10));
+  cmd->add_option("--grid-stride", o->grid_stride, "Grid cell size in metres (default 0: mean triangle size)")
+      ->check(number_in(0, 10));
+  cmd->add_option("--group", o->body_groups, "Keep only these OBJ groups of the body (repeatable, or comma-separated)")
+      ->delimiter(',');
   cmd->add_option("--garment-group", o->garment_groups, "Keep only these OBJ groups of the garment (--group is the body's)")
       ->delimiter(',');
+  o->scale.add_to(*cmd);
   cmd->add_flag("--json", o->json, "Print the report as JSON");
   return {cmd, [o, &global]() { return run_bind(*o, global); }};
 }

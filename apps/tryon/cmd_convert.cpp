@@ -14,6 +14,7 @@ struct ConvertOptions {
 };
 
 int run_convert(const ConvertOptions& o, const GlobalOptions& global) {
+  PathChecks().input("IN", o.in).output("OUT", o.out, mesh_output_extensions()).check();
   io::MeshReadInfo info;
   log_info(global, "reading " + o.in);
   const TriangleMesh mesh = io::read_mesh(o.in, o.input.read_options(), &info);

@@ -19,13 +19,16 @@ namespace {
 namespace fs = std::filesystem;
 
 void add_body_options(CLI::App& cmd, body::BodyParameters& p) {
-  cmd.add_option("--height", p.height, "Standing height, metres [1.40, 2.10]")->capture_default_str();
-  cmd.add_option("--shoulder", p.shoulder_width, "Distance between the shoulder joints, metres")->capture_default_str();
-  cmd.add_option("--chest", p.chest_girth, "Chest girth, metres")->capture_default_str();
-  cmd.add_option("--waist", p.waist_girth, "Waist girth, metres")->capture_default_str();
-  cmd.add_option("--hip", p.hip_girth, "Hip girth, metres")->capture_default_str();
-  cmd.add_option("--arm", p.arm_length, "Arm length shoulder-elbow-wrist, metres")->capture_default_str();
-  cmd.add_option("--leg", p.leg_length, "Leg length hip-knee-ankle, metres")->capture_default_str();
+  // The ranges and ratios between the values are checked together (body::check_body_parameters).
+  cmd.add_option("--height", p.height, "Standing height, metres [1.40, 2.10]")->check(number_above(0))->capture_default_str();
+  cmd.add_option("--shoulder", p.shoulder_width, "Distance between the shoulder joints, metres")
+      ->check(number_above(0))
+      ->capture_default_str();
+  cmd.add_option("--chest", p.chest_girth, "Chest girth, metres")->check(number_above(0))->capture_default_str();
+  cmd.add_option("--waist", p.waist_girth, "Waist girth, metres")->check(number_above(0))->capture_default_str();
+  cmd.add_option("--hip", p.hip_girth, "Hip girth, metres")->check(number_above(0))->capture_default_str();
+  cmd.add_option("--arm", p.arm_length, "Arm length shoulder-elbow-wrist, metres")->check(number_above(0))->capture_default_str();
+  cmd.add_option("--leg", p.leg_length, "Leg length hip-knee-ankle, metres")->check(number_above(0))->capture_default_str();
 }
 
 struct GenerateOptions {
@@ -40,6 +43,14 @@ struct GenerateOptions {
 int run_generate(const GenerateOptions& o, const GlobalOptions& global) {
   if (!o.garment.empty() && o.garment_out.empty()) throw InvalidInput("--garment needs --garment-out FILE");
   if (o.garment.empty() && !o.garment_out.empty()) throw InvalidInput("--garment-out needs --garment shirt|trousers|suit");
+  PathChecks()
+      .output("--body", o.body_out, mesh_output_extensions())
+      .output("--garment-out", o.garment_out, mesh_output_extensions())
+      .output("--joints", o.joints_out, {"json"})
+      .check();
+  body::check_body_parameters(o.parameters);
+  if (o.faces < 1000 || o.faces > 600000)
+    throw InvalidInput("--faces " + std::to_string(o.faces) + " is outside the accepted range [1000, 600000]");
   // Everything is computed (and every input checked) before anything is written.
   std::optional<body::GarmentType> type;
   if (!o.garment.empty()) type = body::parse_garment_type(o.garment);
@@ -81,10 +92,10 @@ struct PopulationOptions {
 };
 
 int run_population(const PopulationOptions& o, const GlobalOptions& global) {
+  PathChecks().output_folder("--out", o.out).check();
   const std::vector<body::PopulationMember> members = body::sample_population(o.count, o.seed);
   if (o.faces < 1000 || o.faces > 600000)
     throw InvalidInput("--faces " + std::to_string(o.faces) + " is outside the accepted range [1000, 600000]");
-  if (fs::exists(o.out) && !fs::is_directory(o.out)) throw InvalidInput("--out " + o.out + ": exists and is not a folder");
   fs::create_directories(o.out);
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (std::size_t i = 0; i < members.size(); ++i) {
@@ -135,10 +146,12 @@ Subcommand register_generate(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--garment", o->garment, "Garment to fit: shirt, trousers or suit");
   cmd->add_option("--garment-out", o->garment_out, "Output garment mesh");
   add_body_options(*cmd, o->parameters);
-  cmd->add_option("--faces", o->faces, "Body triangles [1000, 600000]")->capture_default_str();
+  cmd->add_option("--faces", o->faces, "Body triangles")->check(number_in(1000, 600000))->capture_default_str();
   cmd->add_option("--seed", o->seed, "Secondary shape (0: neutral)")->capture_default_str();
-  cmd->add_option("--ease", o->ease, "Garment distance from the skin, metres [0.005, 0.03]")->capture_default_str();
-  cmd->add_option("--garment-faces", o->garment_faces, "Garment triangles (0: 5973, suit 18890)")->capture_default_str();
+  cmd->add_option("--ease", o->ease, "Garment distance from the skin, metres")->check(number_in(0.005, 0.03))->capture_default_str();
+  cmd->add_option("--garment-faces", o->garment_faces, "Garment triangles (0: 5973, suit 18890)")
+      ->check(number_in(0, 1e7))
+      ->capture_default_str();
   cmd->add_option("--joints", o->joints_out, "Output joints (skeleton file, JSON)");
   return {cmd, [o, &global]() { return run_generate(*o, global); }};
 }
@@ -147,10 +160,10 @@ Subcommand register_population(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<PopulationOptions>();
   CLI::App* cmd = app.add_subcommand("population", "Write N mannequins in correspondence (same faces) with their "
                                                    "parameters (parameters.json)");
-  cmd->add_option("--count", o->count, "Number of bodies [1, 10000]")->required();
+  cmd->add_option("--count", o->count, "Number of bodies")->required()->check(number_in(1, 10000));
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->add_option("--out", o->out, "Output folder (created if missing)")->required();
-  cmd->add_option("--faces", o->faces, "Triangles per body [1000, 600000]")->capture_default_str();
+  cmd->add_option("--faces", o->faces, "Triangles per body")->check(number_in(1000, 600000))->capture_default_str();
   return {cmd, [o, &global]() { return run_population(*o, global); }};
 }
 

@@ -98,6 +98,7 @@ void print_report(std::ostream& out, const validate::MeshReport& r, const Triang
 
 int run_info(const InfoOptions& o, const GlobalOptions& global) {
   if (o.path.empty() == o.builtin.empty()) throw InvalidInput("give either a MESH file or --builtin NAME");
+  PathChecks().input("MESH", o.path).output("--repair", o.repair_out, mesh_output_extensions()).check();
   TriangleMesh mesh;
   io::MeshReadInfo read_info;
   std::string name;
@@ -196,7 +197,7 @@ Subcommand register_info(CLI::App& app, const GlobalOptions& global) {
                   "result to this file");
   cmd->add_option("--merge-tolerance", o->merge_tolerance,
                   "Distance below which --repair merges vertices (default 0: identical positions only)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0, 1e6));
   return {cmd, [o, &global]() { return run_info(*o, global); }};
 }
 

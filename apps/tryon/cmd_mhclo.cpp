@@ -16,6 +16,12 @@ struct MhcloOptions {
 };
 
 int run_mhclo_place(const MhcloOptions& o, const GlobalOptions& global) {
+  PathChecks()
+      .input("--base", o.base)
+      .input("--mhclo", o.mhclo)
+      .input("--garment", o.garment)
+      .output("-o", o.out, mesh_output_extensions())
+      .check();
   // The fitting refers to base.obj's full vertex list, in its own units: the
   // base is read whole and unscaled, the result scaled at the end.
   const TriangleMesh base = io::read_mesh(o.base);
@@ -42,7 +48,7 @@ Subcommand register_mhclo_place(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--garment", o->garment, "The garment's .obj (its faces are kept)")->required();
   cmd->add_option("-o,--out", o->out, "Output mesh")->required();
   cmd->add_option("--scale", o->scale, "Multiply the placed coordinates (0.1: decimetres to metres)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above(0));
   return {cmd, [o, &global]() { return run_mhclo_place(*o, global); }};
 }
 

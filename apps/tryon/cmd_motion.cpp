@@ -80,6 +80,7 @@ BvhMotion read_motion(const std::string& path, bool strict, std::vector<std::str
 }
 
 int run_motion_info(const MotionInfoOptions& o, const GlobalOptions& global) {
+  PathChecks().input("BVH", o.path).input("--mapping", o.mapping_file).check();
   log_info(global, "reading " + o.path);
   std::vector<std::string> warnings;
   const BvhMotion m = read_motion(o.path, o.strict, warnings);
@@ -168,6 +169,7 @@ struct SkeletonOptions {
 };
 
 int run_motion_skeleton(const SkeletonOptions& o, const GlobalOptions& global) {
+  PathChecks().input("--makehuman", o.makehuman).output("--out", o.out, {"json"}).check();
   log_info(global, "reading " + o.makehuman);
   const Skeleton s = skeleton_from_makehuman(o.makehuman);
   write_skeleton(o.out, s);
@@ -193,6 +195,12 @@ struct RetargetCliOptions {
 
 int run_retarget(const RetargetCliOptions& o, const GlobalOptions& global) {
   // Every input is read and checked before anything is written.
+  PathChecks()
+      .input("BVH", o.path)
+      .input("--skeleton", o.skeleton)
+      .input("--mapping", o.mapping_file)
+      .output("--out", o.out, {"bvh"})
+      .check();
   const RetargetOptions options = [&] {
     RetargetOptions r;
     r.conventions.up = parse_up_axis(o.up);
@@ -249,7 +257,7 @@ Subcommand register_motion(CLI::App& app, const GlobalOptions& global) {
                        "JSON file overriding the automatic mapping: {\"mapping\": {\"l_elbow\": \"LeftForeArm\"}}");
   info_cmd->add_option("--up", info->up, "Source up axis: auto (default), y, z, -y, -z, x, -x");
   info_cmd->add_option("--units", info->unit_m, "Metres per source unit (default: detected from the height)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above_at_most(0, 1e3));
   info_cmd->add_flag("--strict", info->strict, "More frames of data than 'Frames:' announces is an error");
   info_cmd->add_flag("--json", info->json, "Print the report as JSON on stdout");
 
@@ -277,15 +285,15 @@ Subcommand register_retarget(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--mapping", o->mapping_file, "JSON file overriding the automatic joint mapping");
   cmd->add_option("--up", o->up, "Source up axis: auto (default), y, z, -y, -z, x, -x");
   cmd->add_option("--units", o->unit_m, "Metres per source unit (default: detected; only used without legs)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above_at_most(0, 1e3));
   cmd->add_option("--root-scale", o->root_scale, "Scale of the root translation (default: leg-length ratio)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_above_at_most(0, 1e6));
   cmd->add_option("--rest-alignment", o->rest_alignment,
                   "relative (default: the source's rest pose gives our bind pose) or absolute (our bones take the "
                   "source's bone directions)");
   cmd->add_option("--order", o->order, "Rotation channel order written, e.g. ZXY (default), XYZ");
   cmd->add_option("--decimals", o->decimals, "Digits after the decimal point in the output (default 6; -1: exact)")
-      ->check(CLI::Range(-1, 17));
+      ->check(number_in(-1, 17));
   cmd->add_flag("--strict", o->strict, "More frames of data than 'Frames:' announces is an error");
   cmd->add_flag("--json", o->json, "Print a JSON report (mapping, conventions, scale) on stdout");
   return {cmd, [o, &global]() { return run_retarget(*o, global); }};

@@ -4,6 +4,8 @@
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/exit_codes.h"
+#include "tryon/verify/garment_scale.h"
 #include "tryon/refit/refit_garment.h"
 
 #include <iostream>
@@ -15,9 +17,8 @@ namespace {
 
 struct RefitCliOptions {
   std::string template_body, body, garment, out, report;
-  MeshInputOptions input;
-  std::vector<std::string> garment_groups;
-  double garment_scale = 0;  // 0: --scale
+  std::vector<std::string> body_groups, garment_groups;
+  PairScaleOptions scale;  // --body-scale: both bodies
   refit::RefitOptions refit;
   bool json = false;
   bool no_self_check = false;
@@ -113,14 +114,24 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
   RefitCliOptions o = cli;
   if (o.no_self_check) o.refit.check_self_intersections = false;
   refit::check_refit_options(o.refit);
-  const io::MeshReadOptions body_read = o.input.read_options();
-  io::MeshReadOptions garment_read = o.input.read_options();
+  PathChecks()
+      .input("--template-body", o.template_body)
+      .input("--body", o.body)
+      .input("--garment", o.garment)
+      .output("-o", o.out, mesh_output_extensions())
+      .output("--report", o.report)
+      .check();
+  io::MeshReadOptions body_read, garment_read;
+  body_read.groups = o.body_groups;
+  body_read.scale = o.scale.body();
   garment_read.groups = o.garment_groups;
-  if (o.garment_scale > 0) garment_read.scale = o.garment_scale;
+  garment_read.scale = o.scale.garment();
   log_info(global, "reading " + o.template_body + ", " + o.body + " and " + o.garment);
   const TriangleMesh template_body = io::read_mesh(o.template_body, body_read);
   const TriangleMesh body = io::read_mesh(o.body, body_read);
   const TriangleMesh garment = io::read_mesh(o.garment, garment_read);
+  warn_if_implausible_body_height(template_body, o.template_body);
+  verify::check_garment_on_body(template_body.V, garment.V, o.template_body, o.garment);
   if (body.num_vertices() != template_body.num_vertices() || body.num_faces() != template_body.num_faces())
     throw InvalidInput(o.body + ": " + std::to_string(body.num_vertices()) + " vertices and " +
                        std::to_string(body.num_faces()) + " triangles, but the template body " + o.template_body +
@@ -148,7 +159,8 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
               << r.self_intersections_after << "; " << r.timings.total_ms << " ms\n";
   }
   log_info(global, "wrote " + o.out + (o.report.empty() ? "" : " and " + o.report));
-  return r.is_clean ? 0 : 3;
+  if (r.is_clean) return exit_code::kOk;
+  return r.verdict.status == verify::FrameStatus::Undecided ? exit_code::kUndecided : exit_code::kViolation;
 }
 
 }  // namespace
@@ -165,22 +177,23 @@ Subcommand register_refit(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("-o,--out", o->out, "The refitted garment (.obj or .ply)")->required();
   cmd->add_option("--report", o->report, "Write the full report (JSON): iterations, moves, ease per region, verdict");
   cmd->add_option("--min-clearance", o->refit.min_clearance, "Minimum garment-to-body distance, metres")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--max-iterations", o->refit.max_iterations, "Iteration limit")->check(CLI::PositiveNumber);
+      ->check(number_above_at_most(0, 0.05));
+  cmd->add_option("--max-iterations", o->refit.max_iterations, "Iteration limit")->check(number_in(1, 1000));
   cmd->add_option("--max-distance", o->refit.binding.max_distance,
-                  "Binding range, metres: a garment farther than this everywhere is refused");
+                  "Binding range, metres: a garment farther than this everywhere is refused")
+      ->check(number_above_at_most(0, 10));
   cmd->add_option("--smoothing-rings", o->refit.smoothing_rings, "Rings of the Laplacian smoothing (0: none)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_in(0, 100));
+  cmd->add_option("--group", o->body_groups, "Keep only these OBJ groups of both bodies (repeatable, or comma-separated)")
+      ->delimiter(',');
   cmd->add_option("--garment-group", o->garment_groups, "Keep only these OBJ groups of the garment")->delimiter(',');
-  cmd->add_option("--garment-scale", o->garment_scale,
-                  "Scale of the garment file if it differs from --scale (e.g. 1 for mhclo-place --scale 0.1 output)")
-      ->check(CLI::PositiveNumber);
+  o->scale.add_to(*cmd, "bodies");
   cmd->add_flag("--json", o->json, "Print the report as JSON on stdout");
   cmd->add_flag("--no-self-intersection-check", o->no_self_check,
                 "Skip the exact garment self-intersection tests (and the undoing of crossings the refit introduced)");
-  o->input.add_to(*cmd);
-  cmd->footer("--group and --scale apply to both bodies (and to the garment unless --garment-scale). Exit code 3: "
-              "written, but the verifier could not prove the result clean within the iteration limit.");
+  cmd->footer("--group applies to both bodies, --scale to the bodies and the garment (--body-scale, --garment-scale "
+              "for one side: e.g. --garment-scale 1 for mhclo-place --scale 0.1 output). Exit code 3: written, but "
+              "a penetration remains after the iteration limit; 5: written, but the verifier could not decide.");
   return {cmd, [o, &global]() { return run_refit(*o, global); }};
 }
 

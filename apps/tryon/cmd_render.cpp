@@ -26,6 +26,10 @@ struct RenderCliOptions {
 
 int run_render(const RenderCliOptions& o, const GlobalOptions& global) {
   // Every option is checked before the (slow) work and before anything is written.
+  PathChecks paths;
+  paths.input("BODY", o.body);
+  for (const std::string& g : o.garments) paths.input("--garment", g);
+  paths.output("-o", o.out, {"png"}).check();
   render::RenderOptions ro;
   ro.width = o.width;
   ro.height = o.height;
@@ -73,17 +77,19 @@ Subcommand register_render(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<RenderCliOptions>();
   CLI::App* cmd = app.add_subcommand("render", "Render a body and its garments to a PNG picture (ray casting with "
                                                "ambient occlusion; camera fitted to the meshes)");
-  cmd->add_option("body", o->body, "Body mesh (.obj, .ply, .off, .stl)")->required()->check(CLI::ExistingFile);
-  cmd->add_option("--garment", o->garments, "Garment mesh (repeatable); drawn in distinct colours")
-      ->check(CLI::ExistingFile);
+  cmd->add_option("body", o->body, "Body mesh (.obj, .ply, .off, .stl)")->required();
+  cmd->add_option("--garment", o->garments, "Garment mesh (repeatable); drawn in distinct colours");
   cmd->add_option("-o,--out", o->out, "Output picture (.png)")->required();
   o->input.add_to(*cmd);
-  cmd->add_option("--width", o->width, "Picture width, pixels [1, 16384]")->capture_default_str();
-  cmd->add_option("--height", o->height, "Picture height, pixels [1, 16384]")->capture_default_str();
+  cmd->add_option("--width", o->width, "Picture width, pixels")->check(number_in(1, 16384))->capture_default_str();
+  cmd->add_option("--height", o->height, "Picture height, pixels")->check(number_in(1, 16384))->capture_default_str();
   cmd->add_option("--view", o->view, "front, three-quarter, side or back")->capture_default_str();
   cmd->add_option("--projection", o->projection, "perspective or orthographic")->capture_default_str();
-  cmd->add_option("--supersampling", o->supersampling, "n x n rays per edge pixel (adaptive anti-aliasing) [1, 8]; 1: one ray per pixel")->capture_default_str();
-  cmd->add_option("--ao-samples", o->ao_samples, "Ambient-occlusion rays per vertex [0, 1024]; 0: off")
+  cmd->add_option("--supersampling", o->supersampling, "n x n rays per edge pixel (adaptive anti-aliasing); 1: one ray per pixel")
+      ->check(number_in(1, 8))
+      ->capture_default_str();
+  cmd->add_option("--ao-samples", o->ao_samples, "Ambient-occlusion rays per vertex; 0: off")
+      ->check(number_in(0, 1024))
       ->capture_default_str();
   cmd->add_flag("--show-penetration", o->show_penetration,
                 "Paint garment faces that intersect the body red (exact triangle tests)");

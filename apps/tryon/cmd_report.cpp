@@ -20,9 +20,10 @@ struct ReportCliOptions {
 };
 
 int run_report_html(const ReportCliOptions& o, const GlobalOptions& global) {
+  const fs::path out = o.out.empty() ? fs::path(o.json_path).replace_extension(".html") : fs::path(o.out);
+  PathChecks().input("REPORT", o.json_path).output("-o", out.string(), {"html", "htm"}).check();
   const nlohmann::json report = read_json_file(o.json_path);
   if (!report.is_object()) throw InvalidInput(o.json_path + ": expected a JSON object");
-  const fs::path out = o.out.empty() ? fs::path(o.json_path).replace_extension(".html") : fs::path(o.out);
   // Pictures named in the report are looked up beside the JSON file.
   const std::string folder = fs::path(o.json_path).parent_path().string();
   const std::string html =
@@ -38,7 +39,7 @@ Subcommand register_report_html(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<ReportCliOptions>();
   CLI::App* cmd = app.add_subcommand("report-html", "Build the self-contained report.html from a report.json "
                                                     "(pictures beside the JSON are embedded)");
-  cmd->add_option("report", o->json_path, "report.json")->required()->check(CLI::ExistingFile);
+  cmd->add_option("report", o->json_path, "report.json")->required();
   cmd->add_option("-o,--out", o->out, "Output page (default: the JSON's name with .html)");
   cmd->add_flag("--no-embed", o->no_embed, "Link the pictures instead of embedding them");
   return {cmd, [o, &global]() { return run_report_html(*o, global); }};

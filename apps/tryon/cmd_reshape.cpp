@@ -42,6 +42,12 @@ int run_train(const TrainOptions& o, const GlobalOptions& global) {
     throw InvalidInput("--count " + std::to_string(o.count) + " is outside [10, 100000]");
   if (has_mq && (o.mannequin_count < 10 || o.mannequin_count > 10000))
     throw InvalidInput("--mannequin " + std::to_string(o.mannequin_count) + " is outside [10, 10000]");
+  // Training takes seconds to minutes: the paths are checked first.
+  PathChecks()
+      .input_folder("--makehuman", o.makehuman_dir)
+      .output("-o", o.out)
+      .output("--population", o.population_out, {"json"})
+      .check();
   const auto t0 = std::chrono::steady_clock::now();
   reshape::TrainingSet training;
   if (has_mh) {
@@ -137,6 +143,14 @@ int run_reshape(const ReshapeCliOptions& o, const GlobalOptions& global) {
     }
   }
   reshape::check_parameter_values(p);
+  PathChecks()
+      .input("--model", o.model)
+      .input("--params", o.params)
+      .input_folder("--makehuman", o.makehuman_dir)
+      .output("-o", o.out, mesh_output_extensions())
+      .output("--report", o.report, {"json"})
+      .output("--base-out", o.base_out, mesh_output_extensions())
+      .check();
   const reshape::ShapeModel model = reshape::read_shape_model(o.model);
   if (!o.template_name.empty() && model.shape_template.name != o.template_name)
     throw InvalidInput(o.model + ": the model is of template \"" + model.shape_template.name + "\", not \"" +
@@ -198,8 +212,9 @@ struct MeasureCliOptions {
 };
 
 int run_measure(const MeasureCliOptions& o, const GlobalOptions& global) {
-  TriangleMesh mesh = io::read_mesh(o.body, o.input.read_options());
   if (!o.template_name.empty() && !o.definition.empty()) throw InvalidInput("give --template or --definition, not both");
+  PathChecks().input("BODY", o.body).input("--definition", o.definition).output("--svg", o.svg, {"svg"}).check();
+  TriangleMesh mesh = io::read_mesh(o.body, o.input.read_options());
   std::optional<reshape::MeasureDefinition> def;
   if (!o.definition.empty())
     def = reshape::read_measure_definition(o.definition);
@@ -224,6 +239,7 @@ int run_measure(const MeasureCliOptions& o, const GlobalOptions& global) {
     throw InvalidInput(o.body + ": " + std::to_string(mesh.num_vertices()) + " vertices and " +
                        std::to_string(mesh.num_faces()) + " triangles, template \"" + def->name + "\" has " +
                        std::to_string(def->num_vertices) + " and " + std::to_string(def->num_faces));
+  warn_if_implausible_body_height(mesh, o.body);
   const reshape::BodyMeasurements m = reshape::measure_body(mesh, *def);
   std::string svg;
   if (!o.svg.empty()) svg = reshape::measurement_svg(mesh, m, "tape measure, template " + def->name);
@@ -254,8 +270,8 @@ Subcommand register_train_model(CLI::App& app, const GlobalOptions& global) {
   CLI::App* cmd = app.add_subcommand("train-model", "Fit the linear shape model (PCA + least squares, Chu et al.) "
                                                     "on a sampled, measured population and save it");
   cmd->add_option("--makehuman", o->makehuman_dir, "MakeHuman data folder (base.obj, targets/)");
-  cmd->add_option("--mannequin", o->mannequin_count, "Train on N generated mannequins instead [10, 10000]");
-  cmd->add_option("--count", o->count, "MakeHuman bodies to sample [10, 100000]")->capture_default_str();
+  cmd->add_option("--mannequin", o->mannequin_count, "Train on N generated mannequins instead")->check(number_in(10, 10000));
+  cmd->add_option("--count", o->count, "MakeHuman bodies to sample")->check(number_in(10, 100000))->capture_default_str();
   cmd->add_option("--seed", o->seed, "Population seed")->capture_default_str();
   cmd->add_option("-o,--out", o->out, "Output model file")->required();
   cmd->add_option("--population", o->population_out,
@@ -274,7 +290,8 @@ Subcommand register_reshape(CLI::App& app, const GlobalOptions& global) {
                                       "Arm length (shoulder point to wrist)", "Leg length (inseam, crotch to floor)"};
   for (int i = 0; i < kNumParameters; ++i)
     cmd->add_option_function<double>(
-        flags[i], [o, i](const double& v) { o->values[i] = v; }, std::string(help[i]) + ", metres");
+           flags[i], [o, i](const double& v) { o->values[i] = v; }, std::string(help[i]) + ", metres")
+        ->check(number_above(0));
   cmd->add_option("--params", o->params,
                   "Parameters JSON file (height, shoulder_width, chest_girth, waist_girth, hip_girth, arm_length, "
                   "leg_length) instead of the seven flags");

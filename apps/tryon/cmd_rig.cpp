@@ -45,9 +45,11 @@ motion::Skeleton embedded_skeleton(const TriangleMesh& body, const std::string& 
 }
 
 int run_rig(const RigCliOptions& o, const GlobalOptions& global) {
+  PathChecks().input("BODY", o.body).input("--skeleton", o.skeleton).output_folder("-o", o.out).check();
   const auto t0 = Clock::now();
   log_info(global, "reading " + o.body);
   const TriangleMesh body = io::read_mesh(o.body, o.input.read_options());
+  warn_if_implausible_body_height(body, o.body);
   const double read_ms = ms_since(t0);
   auto t1 = Clock::now();
   const motion::Skeleton skeleton =
@@ -141,6 +143,12 @@ std::pair<std::string, Eigen::Vector3d> parse_rotation(const std::string& text) 
 int run_pose(const PoseCliOptions& o, const GlobalOptions& global) {
   const fs::path dir(o.rig);
   if (!fs::is_directory(dir)) throw InvalidInput(o.rig + ": not a rig folder (run tryon rig first)");
+  PathChecks()
+      .input("RIG skeleton", (dir / "skeleton.json").string())
+      .input("RIG weights", (dir / "weights.bin").string())
+      .input("BODY", o.body)
+      .output("-o", o.out, mesh_output_extensions())
+      .check();
   const motion::Skeleton skeleton = motion::read_skeleton(dir / "skeleton.json");
   const rig::SkinWeights weights = rig::load_skin_weights(dir / "weights.bin");
   if (weights.joint_names.size() != skeleton.joints.size())
@@ -192,10 +200,10 @@ Subcommand register_rig(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("-o,--out", o->out, "Rig folder to write (created if missing)")->required();
   cmd->add_option("--skeleton", o->skeleton, "Use these joints (skeleton JSON, docs/motion.md) instead of embedding");
   cmd->add_option("--max-influences", o->heat.max_influences, "Joints per vertex, k (default 4)")
-      ->check(CLI::Range(1, 8));
-  cmd->add_option("--heat", o->heat.heat, "Heat constant c of H = c / d^2 (default 1)")->check(CLI::PositiveNumber);
+      ->check(number_in(1, 8));
+  cmd->add_option("--heat", o->heat.heat, "Heat constant c of H = c / d^2 (default 1)")->check(number_above_at_most(0, 1e6));
   cmd->add_option("--min-weight", o->heat.min_weight, "Weights fade out at this level (subtracted before normalising, default 0.01)")
-      ->check(CLI::Range(0.0, 0.49));
+      ->check(number_in(0.0, 0.49));
   o->input.add_to(*cmd);
   cmd->add_flag("--json", o->json, "Print the summary (rig.json without the vertex list) as JSON");
   return {cmd, [o, &global]() { return run_rig(*o, global); }};

@@ -114,7 +114,7 @@ TEST_CASE("tryon train-model and reshape: body, report, params file, bad input",
     };
     test::write_text(dir / "junk.model", "not a model");
     const std::vector<Case> cases = {
-        {base + with(values, "--waist", "-0.8"), "waist_girth"},
+        {base + with(values, "--waist", "-0.8"), "--waist: must be a finite number > 0"},
         {base + with(values, "--height", "nan"), "height"},
         {base + without(values, "--hip"), "missing --hip"},
         {base + with(values, "--waist", "1.60"), "not reasonable"},

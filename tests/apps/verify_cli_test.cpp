@@ -78,22 +78,27 @@ TEST_CASE("tryon verify over a folder of frames", "[cli][verify]") {
   INFO(r.output);
   REQUIRE(r.exit_code == 3);
   const nlohmann::json j = read_json(dir / "r.json");
-  REQUIRE(j["frames"].size() == 10);
+  REQUIRE(j["frames"].size() == 11);  // the rest pose first
+  REQUIRE(j["frames"][0]["frame"] == "rest");
+  REQUIRE(j["frames"][0]["status"] == "clean");
   // Numeric order of the frame keys (0, 1, ..., 9), not file-system order.
   for (int k = 0; k < 10; ++k) {
-    REQUIRE(j["frames"][k]["frame"] == std::to_string(k));
-    REQUIRE(j["frames"][k]["status"] == (k < 6 ? "clean" : "penetrating"));
+    REQUIRE(j["frames"][k + 1]["frame"] == std::to_string(k));
+    REQUIRE(j["frames"][k + 1]["status"] == (k < 6 ? "clean" : "penetrating"));
   }
-  // A frame with another vertex count is undecided: exit 1, still reported.
+  // A frame with another vertex count is not a frame of this garment: bad
+  // input for the whole run, before any proof (no report).
   io::write_mesh(dir / "frames" / "garment_10.obj", make_icosphere(1, 1.3));
   const auto mismatch = run_tryon({"-q", "verify", "--body", (dir / "body.obj").string(), "--garment",
                                    (dir / "garment.obj").string(), "--frames", (dir / "frames").string(),
                                    "--report", (dir / "m.json").string(), "--no-clearance"});
-  REQUIRE(mismatch.exit_code == 3);  // penetrating frames win over undecided ones
-  REQUIRE(read_json(dir / "m.json")["summary"]["undecided"] == 1);
+  INFO(mismatch.output);
+  REQUIRE(mismatch.exit_code == 1);
+  REQUIRE(mismatch.output.find("garment_10.obj: 42 vertices") != std::string::npos);
+  REQUIRE_FALSE(fs::exists(dir / "m.json"));
 }
 
-TEST_CASE("tryon verify refuses an open body as undecided and bad files with exit 1", "[cli][verify]") {
+TEST_CASE("tryon verify calls an open body undecided (exit 5) and refuses bad files with exit 1", "[cli][verify]") {
   test::ScratchDir dir;
   TriangleMesh open = make_icosphere(2);
   open.F.conservativeResize(open.num_faces() - 1, 3);
@@ -101,7 +106,7 @@ TEST_CASE("tryon verify refuses an open body as undecided and bad files with exi
   io::write_mesh(dir / "garment.obj", make_icosphere(1, 1.5));
   const auto r = run_tryon({"verify", "--body", (dir / "open.obj").string(), "--garment",
                             (dir / "garment.obj").string(), "--report", (dir / "r.json").string()});
-  REQUIRE(r.exit_code == 1);
+  REQUIRE(r.exit_code == 5);
   REQUIRE(r.out.find("undecided") != std::string::npos);
   REQUIRE(read_json(dir / "r.json")["frames"][0]["reason"].get<std::string>().find("not closed") != std::string::npos);
   test::write_text(dir / "bad.obj", "v 0 0 0\nf 1 2 3\n");

@@ -210,3 +210,32 @@ TEST_CASE("a YAML manifest plans the same jobs as its JSON twin and its problems
   REQUIRE(any_contains(problems("a: &x 1\nb: *x\n"), "m.yaml:2: YAML aliases are not supported"));
   REQUIRE(any_contains(problems("bodies: 1\nbodies: 2\n"), "m.yaml:2: duplicate key \"bodies\""));
 }
+
+TEST_CASE("fuzzer findings in manifests: huge numbers, long scalars, deep nesting, size", "[batch][manifest]") {
+  auto first_problem = [&](const std::string& text, const std::string& name) {
+    try {
+      batch::plan_jobs_from_text(text, name, "/nonexistent");
+    } catch (const batch::ManifestError& e) {
+      return e.problems().empty() ? std::string("no problem listed") : e.problems().front();
+    }
+    return std::string("accepted");
+  };
+  // 1e400: a line and a reason, not out_of_range.406 or std::stod's "stod".
+  CHECK_THAT(first_problem("{\n\"version\": 1e400}", "m.json"), Catch::StartsWith("m.json:2: not valid JSON"));
+  CHECK_THAT(first_problem("format: tryon-batch-manifest\nversion: 1e400\n", "m.yaml"),
+             Catch::Contains("m.yaml:2: the number 1e400 is outside the range of a double"));
+  // A plain scalar of 60,000 digits overflowed the stack in std::regex_match.
+  const std::string digits(60000, '7');
+  CHECK_THAT(first_problem("version: " + digits + "\n", "m.yaml"), Catch::Contains("outside the range of a double"));
+  CHECK_THAT(first_problem("version: " + digits + "x\n", "m.yaml"), Catch::Contains("/version"));
+  // Nesting: refused at the limit's depth, in time linear in the input.
+  CHECK_THAT(first_problem(std::string(200000, '['), "m.json"), Catch::Contains("nesting deeper than 64"));
+  CHECK_THAT(first_problem(std::string(200000, '['), "m.yaml"), Catch::Contains("nesting deeper than 64"));
+  std::string block;
+  for (int d = 0; d < 100; ++d) block += std::string(static_cast<std::size_t>(2 * d), ' ') + "a:\n";
+  CHECK_THAT(first_problem(block, "m.yaml"), Catch::Contains("nesting deeper than 64"));
+  // Size: a manifest larger than 16 MiB is refused before it is parsed.
+  CHECK_THAT(first_problem(std::string(batch::kMaxManifestBytes + 1, ' '), "m.json"),
+             Catch::Contains("larger than the limit of 16777216 bytes"));
+}
+

@@ -1,4 +1,5 @@
 #include "support/test_support.h"
+#include "fuzz/fuzz_entries.h"
 #include "validate/fixtures.h"
 
 #include "tryon/bind/binding_io.h"
@@ -13,6 +14,7 @@
 #include <Eigen/Geometry>
 #include <tbb/global_control.h>
 
+#include <cstring>
 #include <fstream>
 
 using namespace tryon;
@@ -240,6 +242,18 @@ TEST_CASE("binding file round trip and rejection of mismatched or corrupt files"
   REQUIRE_THROWS_WITH(bind::load_binding(dir / "corrupt.binding"), Catch::Contains("checksum"));
   test::write_text(dir / "junk.binding", "hello");
   REQUIRE_THROWS_WITH(bind::load_binding(dir / "junk.binding"), Catch::Contains("not a tryon binding"));
+
+  // A file with a valid checksum but a non-finite number (a writer's bug):
+  // refused on reading, naming the term, not blamed on a deformed output.
+  std::string payload = read_file_to_string(dir / "g.binding");
+  payload.resize(payload.size() - 8);  // without the checksum
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::memcpy(payload.data() + payload.size() - 8, &nan, 8);  // the last term's weight
+  const int last_vertex = b.num_garment_vertices() - 1;
+  const int last_term = static_cast<int>(b.terms.size()) - b.offsets[last_vertex] - 1;
+  REQUIRE_THROWS_WITH(bind::parse_binding(fuzz::with_checksum(payload), "nan.binding"),
+                      Catch::Contains("nan.binding: garment vertex " + std::to_string(last_vertex) + ", term " +
+                                      std::to_string(last_term) + " holds a non-finite number"));
 }
 
 TEST_CASE("bad binding input: clear errors", "[bind]") {

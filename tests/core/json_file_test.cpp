@@ -18,3 +18,28 @@ TEST_CASE("JSON errors name the file and the line where parsing stopped", "[core
   CHECK_THROWS_WITH(read_json_file(dir / "f.json"), Catch::Contains("f.json:3: not valid JSON"));
   CHECK_THROWS_AS(read_json_file(dir / "missing.json"), IoError);
 }
+
+TEST_CASE("JSON numbers beyond a double, deep nesting: InvalidInput with the line", "[core][json_file]") {
+  // nlohmann reports 1e400 as out_of_range.406, without a position.
+  CHECK_THROWS_WITH(parse_json_text("{\n  \"a\": 1,\n  \"b\": 1e400\n}", "big.json"),
+                    Catch::StartsWith("big.json:3: not valid JSON") && Catch::Contains("1e400"));
+  CHECK_THROWS_AS(parse_ordered_json_text("[-1e400]", "neg.json"), InvalidInput);
+  CHECK(parse_json_text("[1e308, -1e-400]", "ok.json").at(0).get<double>() == 1e308);
+  // Nesting: the limit is accepted, one more level is refused at its line.
+  const std::string at_limit = std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']');
+  CHECK(parse_json_text(at_limit, "deep.json").is_array());
+  const std::string deeper = "{\"a\":\n" + std::string(kMaxJsonDepth, '[') + std::string(kMaxJsonDepth, ']') + "}";
+  CHECK_THROWS_WITH(parse_json_text(deeper, "deeper.json"),
+                    Catch::StartsWith("deeper.json:2: not valid JSON: nesting deeper than 64"));
+  // A hostile depth costs no more than the limit.
+  const std::string hostile(200000, '[');
+  CHECK_THROWS_WITH(parse_ordered_json_text(hostile, "h.json"), Catch::Contains("nesting deeper than"));
+  // Brackets inside strings do not count.
+  const std::string quoted = "[\"" + std::string(100, '[') + "\"]";
+  CHECK(parse_json_text(quoted, "q.json").at(0).get<std::string>().size() == 100);
+  // The ordered variant keeps member order and the same error lines.
+  CHECK(parse_ordered_json_text(R"({"z": 1, "a": 2})", "o.json").begin().key() == "z");
+  CHECK_THROWS_WITH(check_text_size(std::string(11, 'x'), 10, "m.json", "a manifest"),
+                    Catch::Contains("m.json: a manifest of 11 bytes is larger than the limit of 10 bytes"));
+}
+

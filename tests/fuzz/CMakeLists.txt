@@ -3,7 +3,9 @@
 # command: the reader's sources with -fsanitize=fuzzer,address,undefined.
 # ON by default where clang++-14 can link a libFuzzer program (Debian: clang-14
 # and libclang-rt-14-dev, installed by .ci/deps). The ctest test `bvh_fuzz`
-# runs it for 20 seconds from the seed corpus in tests/fuzz/corpus.
+# runs it for 20 seconds from the seeds in tests/fuzz/seeds/bvh. Every reader's
+# target, built with the whole project instrumented, is run by
+# tests/fuzz/run_fuzzers.sh (not in the default test run).
 find_program(TRYON_CLANGXX_14 NAMES clang++-14)
 set(tryon_fuzz_default OFF)
 if(TRYON_CLANGXX_14)
@@ -58,5 +60,5 @@ file(MAKE_DIRECTORY ${work_corpus})
 add_test(NAME bvh_fuzz
          COMMAND ${fuzzer} -seed=1 -max_total_time=20 -max_len=4096 -timeout=10 -rss_limit_mb=2048
                  -dict=${CMAKE_CURRENT_SOURCE_DIR}/bvh.dict -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/
-                 ${work_corpus} ${CMAKE_CURRENT_SOURCE_DIR}/corpus)
+                 ${work_corpus} ${CMAKE_CURRENT_SOURCE_DIR}/seeds/bvh)
 set_tests_properties(bvh_fuzz PROPERTIES TIMEOUT 120 LABELS fuzz)

@@ -56,7 +56,7 @@ TEST_CASE("OBJ -> PLY -> OBJ keeps positions and connectivity", "[io][ply]") {
   }
 }
 
-TEST_CASE("OFF and STL are read through OpenMesh", "[io]") {
+TEST_CASE("OFF and STL: polygons triangulated, STL corners welded", "[io]") {
   test::ScratchDir dir;
   test::write_text(dir / "quad.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n");
   io::MeshReadInfo info;

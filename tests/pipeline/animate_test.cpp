@@ -142,10 +142,17 @@ TEST_CASE("Demo: rerunning with the written configuration gives the same bytes",
   a.erase("timings");
   b.erase("timings");
   CHECK(a == b);
-  // Once more into the same folder: the rig now comes from the cache, and
-  // nothing but the timings may change.
-  const test::CommandResult cached =
+  // The written configuration is an output of the folder: a run that reads
+  // it may not write into that folder (it would overwrite its input).
+  const test::CommandResult onto =
       test::run_tryon({"animate", "--config", (again / "config.json").string(), "--out", again.string(), "--no-fail"});
+  CHECK(onto.exit_code == 1);
+  CHECK_THAT(onto.output, Catch::Contains("is also the input --config"));
+  // Once more into the same folder, from a copy of the configuration: the rig
+  // now comes from the cache, and nothing but the timings may change.
+  fs::copy_file(again / "config.json", dir / "config.json");
+  const test::CommandResult cached =
+      test::run_tryon({"animate", "--config", (dir / "config.json").string(), "--out", again.string(), "--no-fail"});
   REQUIRE(cached.exit_code == 0);
   json c = test::read_json(again / "report.json");
   CHECK(c.at("timings").at("rig_from_cache") == true);
@@ -169,4 +176,30 @@ TEST_CASE("Animate: bad input is refused before anything is written", "[pipeline
   const test::CommandResult m = test::run_tryon({"animate", "--motion", (dir / "missing.bvh").string(), "--out", (dir / "out").string()});
   CHECK(m.exit_code == 1);
   CHECK_THAT(m.output, Catch::Contains("missing.bvh"));
+}
+
+TEST_CASE("Animate: a reused output folder keeps no file of an earlier run that this run does not write",
+          "[pipeline][animate]") {
+  const fs::path& out = quick_demo();
+  test::ScratchDir dir;
+  const fs::path reused = dir / "reused";
+  fs::copy(out, reused, fs::copy_options::recursive);
+  // An earlier run that wrote a ninth worst frame, and a file of the user's.
+  json earlier = test::read_json(reused / "report.json");
+  earlier["outputs"].push_back("worst_9.png");
+  test::write_text(reused / "report.json", earlier.dump(2));
+  fs::copy_file(reused / "rest.png", reused / "worst_9.png");
+  test::write_text(reused / "notes.txt", "mine");
+  fs::copy_file(out / "config.json", dir / "config.json");
+  const test::CommandResult r =
+      test::run_tryon({"-q", "animate", "--config", (dir / "config.json").string(), "--out", reused.string(), "--no-fail"});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_FALSE(fs::exists(reused / "worst_9.png"));
+  CHECK(fs::exists(reused / "notes.txt"));
+  // Every output the report lists exists.
+  for (const json& name : test::read_json(reused / "report.json").at("outputs")) {
+    INFO(name);
+    CHECK(fs::exists(reused / name.get<std::string>()));
+  }
 }

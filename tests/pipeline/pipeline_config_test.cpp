@@ -68,3 +68,28 @@ TEST_CASE("Pipeline config: mistakes are named by their JSON pointer", "[pipelin
   CHECK_THAT(message(json::array()), Catch::Contains("must be an object"));
   CHECK(message(json::object()) == "accepted");
 }
+
+TEST_CASE("Pipeline config: a missing file is named before any rule it breaks", "[pipeline][config]") {
+  // The order of tryon animate and run_animation: files, then the rules.
+  auto message = [](const PipelineConfig& c) -> std::string {
+    try {
+      check_pipeline_inputs(c);
+      check_pipeline_config(c);
+    } catch (const InvalidInput& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  PipelineConfig generated_on_file;  // the default garment is generated
+  generated_on_file.body.file = "b.obj";
+  CHECK_THAT(message(generated_on_file), Catch::Contains("/body/file b.obj: no such file"));
+  PipelineConfig c;
+  c.motion.bvh = "nope.bvh";
+  CHECK_THAT(message(c), Catch::Contains("/motion/bvh nope.bvh: no such file"));
+  c.motion.bvh = TRYON_SOURCE_DIR "/data";
+  CHECK_THAT(message(c), Catch::Contains("is a folder, not a file"));
+  c.motion.bvh = TRYON_SOURCE_DIR "/data/examples/arms_down.bvh";
+  CHECK(message(c) == "accepted");
+  c.garments[0].file = "g.obj";
+  CHECK_THAT(message(c), Catch::Contains("/garments/0/file g.obj: no such file"));
+}

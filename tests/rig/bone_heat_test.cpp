@@ -258,8 +258,18 @@ TEST_CASE("bone heat refuses bodies and skeletons it cannot weight", "[rig][bone
   }
   SECTION("skeleton outside the body") {
     motion::Skeleton k = r.skeleton;
-    for (auto& j : k.joints) j.position += Eigen::Vector3d(10, 0, 0);
+    for (auto& j : k.joints) j.position += Eigen::Vector3d(1.5, 0, 0);
     CHECK_THROWS_WITH(rig::bone_heat_weights(r.mesh, k), Catch::Contains("not inside the body"));
+  }
+  SECTION("a joint far beyond the body (fuzzer: 1e308 aborted inside Embree)") {
+    motion::Skeleton k = r.skeleton;
+    k.joints[3].position.x() = 1e308;
+    CHECK_THROWS_WITH(rig::bone_heat_weights(r.mesh, k),
+                      Catch::Contains("joint '" + k.joints[3].name + "'") &&
+                          Catch::Contains("outside the body's bounding box, more than the box's size"));
+    k = r.skeleton;
+    for (auto& j : k.joints) j.position *= 100.0;  // centimetres
+    CHECK_THROWS_WITH(rig::bone_heat_weights(r.mesh, k), Catch::Contains("in the same units?"));
   }
   SECTION("another skeleton") {
     motion::Skeleton k = r.skeleton;

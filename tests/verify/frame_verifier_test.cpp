@@ -202,6 +202,7 @@ verify::VerifyOptions fast_options() {
   verify::VerifyOptions o;
   o.compute_clearance = false;
   o.check_body_self_intersections = false;
+  o.require_same_units = false;  // the hard cases include garments of a few nanometres
   return o;
 }
 
@@ -356,15 +357,50 @@ TEST_CASE("bad frames are undecided with a reason, never clean", "[verify]") {
   REQUIRE_THAT(in.reason, Catch::Contains("inward"));
 }
 
+TEST_CASE("a frame whose garment is in other units is undecided, never clean", "[verify]") {
+  const TriangleMesh body = make_icosphere(3);
+  const TriangleMesh garment = make_icosphere(2, 1.1);
+  verify::VerifyOptions o = fast_options();
+  o.require_same_units = true;  // the default
+  verify::SequenceVerifier verifier(body, garment, o);
+  REQUIRE(verifier.verify(body.V, garment.V).status == FrameStatus::Clean);
+  for (const double factor : {10.0, 100.0, 1000.0, 0.001}) {
+    INFO("garment scaled by " << factor);
+    const verify::FrameReport r = verifier.verify(body.V, garment.V * factor);
+    REQUIRE(r.status == FrameStatus::Undecided);
+    REQUIRE_THAT(r.reason, Catch::StartsWith("units?") && Catch::Contains("not in the same units"));
+  }
+  // A tenth puts the garment inside the body: decided, penetrating.
+  REQUIRE(verifier.verify(body.V, garment.V * 0.1).status == FrameStatus::Penetrating);
+}
+
+TEST_CASE("orientation and verdict do not depend on the scale, down to 1e-108 m", "[verify]") {
+  const TriangleMesh body = make_icosphere(3);
+  const TriangleMesh garment = make_icosphere(2, 1.1);
+  for (const double scale : {1e-108, 1e-30, 1.0, 1e30}) {
+    INFO("scale " << scale);
+    TriangleMesh b = body, g = garment;
+    b.V *= scale;
+    g.V *= scale;
+    const verify::FrameReport r = verify::verify_frame(b, g, fast_options());
+    REQUIRE(r.status == FrameStatus::Clean);
+    REQUIRE(r.body_outward);
+    b.F.col(1).swap(b.F.col(2));
+    const verify::FrameReport inward = verify::verify_frame(b, g, fast_options());
+    REQUIRE(inward.status == FrameStatus::Undecided);
+    REQUIRE_THAT(inward.reason, Catch::Contains("inward"));
+  }
+}
+
 TEST_CASE("a self-intersecting body is reported and decided by winding number", "[verify]") {
   const TriangleMesh a = make_icosphere(3);
   TriangleMesh b = a;
   b.V.col(0).array() += 1.0;
   const TriangleMesh body = test::concatenate(a, b);  // two overlapping lobes (a skinned armpit, exaggerated)
-  // A tiny garment triangle in the overlap: inside both lobes, winding number 2.
+  // A small garment triangle in the overlap: inside both lobes, winding number 2.
   TriangleMesh garment;
   garment.V.resize(3, 3);
-  garment.V << 0.5, 0, 0, 0.52, 0, 0, 0.5, 0.02, 0;
+  garment.V << 0.5, 0, 0, 0.6, 0, 0, 0.5, 0.1, 0;
   garment.F.resize(1, 3);
   garment.F << 0, 1, 2;
   verify::VerifyOptions o = fast_options();

@@ -5,6 +5,7 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/json_file.h"
 #include "tryon/motion/bvh.h"
 #include "tryon/pipeline/pipeline_config.h"
 #include "tryon/report/html.h"
@@ -694,6 +695,11 @@ bool is_yaml_name(const std::string& name) {
 Plan plan_jobs_from_text(const std::string& text, const std::string& name, const fs::path& base_folder) {
   ojson root;
   std::map<std::string, int> lines;
+  try {
+    check_text_size(text, kMaxManifestBytes, name, "a manifest");
+  } catch (const InvalidInput& e) {
+    throw ManifestError({e.what()});
+  }
   if (is_yaml_name(name)) {
     try {
       root = internal::yaml_to_json(text, name, lines);
@@ -702,13 +708,9 @@ Plan plan_jobs_from_text(const std::string& text, const std::string& name, const
     }
   } else {
     try {
-      root = ojson::parse(text);
-    } catch (const ojson::parse_error& e) {
-      // nlohmann reports the byte; turn it into a line.
-      const std::size_t byte = std::min<std::size_t>(e.byte, text.size());
-      const int line = 1 + static_cast<int>(std::count(
-                               text.begin(), text.begin() + static_cast<std::ptrdiff_t>(byte > 0 ? byte - 1 : 0), '\n'));
-      throw ManifestError({name + ":" + std::to_string(line) + ": not valid JSON: " + e.what()});
+      root = parse_ordered_json_text(text, name);
+    } catch (const InvalidInput& e) {
+      throw ManifestError({e.what()});
     }
     lines = value_lines(text);
   }
@@ -772,6 +774,12 @@ Plan plan_jobs_from_text(const std::string& text, const std::string& name, const
 }
 
 Plan plan_jobs(const fs::path& manifest) {
+  // The size is checked before the file is read into memory.
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(manifest, ec);
+  if (!ec && size > kMaxManifestBytes)
+    throw ManifestError({manifest.string() + ": a manifest of " + std::to_string(size) +
+                         " bytes is larger than the limit of " + std::to_string(kMaxManifestBytes) + " bytes"});
   const std::string text = read_file_to_string(manifest);
   const fs::path absolute = fs::weakly_canonical(fs::absolute(manifest));
   Plan plan = plan_jobs_from_text(text, manifest.string(), absolute.parent_path());
@@ -836,12 +844,7 @@ Plan read_plan(const fs::path& run_dir) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec))
     throw InvalidInput(run_dir.string() + ": not a run folder (no plan.json; create one with `tryon batch plan`)");
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(read_file_to_string(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InvalidInput(path.string() + ": " + e.what());
-  }
+  const nlohmann::json j = read_json_file(path);
   Plan plan;
   try {
     if (j.at("format") != "tryon-batch-plan") throw InvalidInput(path.string() + ": /format: expected \"tryon-batch-plan\"");

@@ -1,12 +1,16 @@
 #include "manifest_yaml.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/core/json_file.h"
 
 #include <yaml.h>
 
 #include <cmath>
 #include <memory>
-#include <regex>
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <functional>
 #include <vector>
 
 namespace tryon::batch::internal {
@@ -20,22 +24,58 @@ std::string token(const std::string& key) {
   return out;
 }
 
-// YAML 1.2 core schema for plain scalars.
-ojson plain_scalar(const std::string& s) {
-  static const std::regex integer(R"([-+]?[0-9]+)");
-  static const std::regex floating(R"([-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?)");
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+// YAML 1.2 core schema: [-+]?[0-9]+ (an integer).
+bool is_integer_literal(const std::string& s) {
+  const std::size_t start = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
+  if (start == s.size()) return false;
+  return std::all_of(s.begin() + static_cast<std::ptrdiff_t>(start), s.end(), is_digit);
+}
+
+// YAML 1.2 core schema: [-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?
+// Scanned by hand: std::regex recurses once per character and overflows the
+// stack on long scalars.
+bool is_float_literal(const std::string& s) {
+  std::size_t i = (!s.empty() && (s[0] == '-' || s[0] == '+')) ? 1 : 0;
+  auto digits = [&] {
+    const std::size_t from = i;
+    while (i < s.size() && is_digit(s[i])) ++i;
+    return i - from;
+  };
+  const std::size_t integer_digits = digits();
+  std::size_t fraction_digits = 0;
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    fraction_digits = digits();
+  }
+  if (integer_digits == 0 && fraction_digits == 0) return false;
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '-' || s[i] == '+')) ++i;
+    if (digits() == 0) return false;
+  }
+  return i == s.size();
+}
+
+// YAML 1.2 core schema for plain scalars. A number must be a finite double
+// (1e400 is refused, not made infinite); an integer beyond 64 bits is one.
+ojson plain_scalar(const std::string& s, const std::function<void(const std::string&)>& fail) {
   if (s.empty() || s == "~" || s == "null" || s == "Null" || s == "NULL") return nullptr;
   if (s == "true" || s == "True" || s == "TRUE") return true;
   if (s == "false" || s == "False" || s == "FALSE") return false;
-  if (std::regex_match(s, integer)) {
-    try {
-      return std::stoll(s);
-    } catch (const std::out_of_range&) {
-      return s;
-    }
+  const bool integer = is_integer_literal(s);
+  if (!integer && !is_float_literal(s)) return s;
+  errno = 0;
+  if (integer) {
+    const long long v = std::strtoll(s.c_str(), nullptr, 10);
+    if (errno == 0) return v;
+    errno = 0;
   }
-  if (std::regex_match(s, floating)) return std::stod(s);
-  return s;
+  const double v = std::strtod(s.c_str(), nullptr);
+  if (errno == ERANGE && !std::isfinite(v))
+    fail("the number " + s.substr(0, 40) + (s.size() > 40 ? "..." : "") + " is outside the range of a double");
+  return v;
 }
 
 struct Level {
@@ -119,13 +159,16 @@ ojson yaml_to_json(const std::string& text, const std::string& name, std::map<st
         const std::string s(reinterpret_cast<const char*>(event.data.scalar.value), event.data.scalar.length);
         const bool plain = event.data.scalar.style == YAML_PLAIN_SCALAR_STYLE;
         const bool is_key = !stack.empty() && stack.back().is_mapping && !stack.back().has_key;
-        place(is_key || !plain ? ojson(s) : plain_scalar(s), line, true);
+        place(is_key || !plain ? ojson(s) : plain_scalar(s, [&](const std::string& what) { fail(line, what); }), line,
+              true);
         break;
       }
       case YAML_MAPPING_START_EVENT:
       case YAML_SEQUENCE_START_EVENT: {
         if (!stack.empty() && stack.back().is_mapping && !stack.back().has_key)
           fail(line, "a mapping key must be a plain string");
+        if (static_cast<int>(stack.size()) >= kMaxJsonDepth)
+          fail(line, "nesting deeper than " + std::to_string(kMaxJsonDepth) + " levels of mappings and sequences");
         Level l;
         l.is_mapping = event.type == YAML_MAPPING_START_EVENT;
         l.pointer = child_pointer();

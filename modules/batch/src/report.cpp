@@ -6,6 +6,7 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/exit_codes.h"
 #include "tryon/report/html.h"
 
 #include <nlohmann/json.hpp>
@@ -355,7 +356,10 @@ ReportSummary write_batch_report(const fs::path& run_dir) {
       }
     entries.push_back(std::move(e));
   }
-  s.exit_code = s.failed + s.missing > 0 ? 4 : (s.penetrating + s.too_close + s.undecided > 0 ? 3 : 0);
+  s.exit_code = s.failed + s.missing > 0            ? exit_code::kFailedJobs
+                : s.penetrating + s.too_close > 0 ? exit_code::kViolation
+                : s.undecided > 0                 ? exit_code::kUndecided
+                                                  : exit_code::kOk;
   const std::string json = report_json(plan, entries, s);
   const std::string junit = junit_xml(plan, entries, s);
   const std::string html = html_report(plan, entries, s);

@@ -8,6 +8,7 @@
 #include "tryon/core/errors.h"
 #include "tryon/io/mesh_io.h"
 #include "tryon/motion/bvh.h"
+#include "tryon/verify/garment_scale.h"
 
 #include <nlohmann/json.hpp>
 
@@ -161,6 +162,8 @@ JobResult run_rest_pose_job(const JobSpec& spec, JobTimings& timings) {
     }
     res.fit.emplace_back(it.name + ".vertices", garments.back().num_vertices());
     res.fit.emplace_back(it.name + ".faces", garments.back().num_faces());
+    // In the body's units, on the body: a job of another unit fails, never clean.
+    verify::check_garment_on_body(body_mesh.V, garments.back().V, "body " + spec.body.id, "garment " + it.name);
   }
   timings.add("garments", ms_since(t0));
 

@@ -1,8 +1,11 @@
 #include "tryon/bind/binding_io.h"
 
+#include "tryon/core/atomic_file.h"
 #include "tryon/core/binary_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
+
+#include <cmath>
 
 namespace tryon::bind {
 
@@ -36,7 +39,11 @@ void save_binding(const std::filesystem::path& path, const GarmentBinding& b) {
 }
 
 GarmentBinding load_binding(const std::filesystem::path& path) {
-  BinaryFileReader r(path, kMagic, kVersion, "binding");
+  return parse_binding(read_file_to_string(path), path.string());
+}
+
+GarmentBinding parse_binding(std::string bytes, const std::string& file) {
+  BinaryFileReader r(std::move(bytes), file, kMagic, kVersion, "binding");
   const std::string& name = r.name();
   GarmentBinding b;
   b.options.max_triangles = r.get<std::int32_t>("m");
@@ -45,7 +52,8 @@ GarmentBinding load_binding(const std::filesystem::path& path) {
   const int backend = r.get<std::int32_t>("backend");
   if (backend < 0 || backend > 2) throw InvalidInput(name + ": unknown backend id " + std::to_string(backend));
   b.options.spatial.backend = static_cast<spatial::Backend>(backend);
-  if (b.options.max_triangles < 1 || !(b.options.min_distance >= 0) || !(b.options.max_distance >= b.options.min_distance))
+  if (b.options.max_triangles < 1 || !(b.options.min_distance >= 0) || !(b.options.max_distance >= b.options.min_distance) ||
+      !std::isfinite(b.options.max_distance))
     throw InvalidInput(name + ": invalid binding options (m " + std::to_string(b.options.max_triangles) + ", range [" +
                        std::to_string(b.options.min_distance) + ", " + std::to_string(b.options.max_distance) + "])");
   b.body_vertices = r.get<std::int32_t>("body vertex count");
@@ -73,16 +81,25 @@ GarmentBinding load_binding(const std::filesystem::path& path) {
   const std::size_t terms = static_cast<std::size_t>(b.offsets[nv]);
   if (static_cast<long double>(terms) * 52 > r.remaining()) throw InvalidInput(name + ": inconsistent term count");
   b.terms.resize(terms);
-  for (BoundTriangle& t : b.terms) {
-    t.face = r.get<std::int32_t>("term face");
-    if (t.face < 0 || t.face >= b.body_faces) throw InvalidInput(name + ": a term refers to body face " + std::to_string(t.face));
-    t.l1 = r.get<double>("l1");
-    t.l2 = r.get<double>("l2");
-    t.l3 = r.get<double>("l3");
-    t.d = r.get<double>("d");
-    t.area0 = r.get<double>("A0");
-    t.weight = r.get<double>("weight");
-  }
+  for (int v = 0; v < nv; ++v)
+    for (int k = b.offsets[v]; k < b.offsets[v + 1]; ++k) {
+      BoundTriangle& t = b.terms[static_cast<std::size_t>(k)];
+      const std::string where = name + ": garment vertex " + std::to_string(v) + ", term " + std::to_string(k - b.offsets[v]);
+      t.face = r.get<std::int32_t>("term face");
+      if (t.face < 0 || t.face >= b.body_faces) throw InvalidInput(where + " refers to body face " + std::to_string(t.face));
+      t.l1 = r.get<double>("l1");
+      t.l2 = r.get<double>("l2");
+      t.l3 = r.get<double>("l3");
+      t.d = r.get<double>("d");
+      t.area0 = r.get<double>("A0");
+      t.weight = r.get<double>("weight");
+      // A non-finite value would only surface as a non-finite vertex of a
+      // deformed garment, blamed on the output file.
+      for (const double x : {t.l1, t.l2, t.l3, t.d, t.area0, t.weight})
+        if (!std::isfinite(x)) throw InvalidInput(where + " holds a non-finite number");
+      if (!(t.weight >= 0) || !(t.area0 >= 0))
+        throw InvalidInput(where + " has a negative weight or rest area");
+    }
   r.expect_end();
   return b;
 }

@@ -4,6 +4,7 @@
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
 
+#include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
 #include <chrono>
@@ -42,17 +43,6 @@ BoundTriangle project_onto_triangle(const Eigen::Vector3d& p, const Eigen::Vecto
   return t;
 }
 
-void check_options(const BindOptions& o) {
-  if (o.max_triangles < 1) throw InvalidInput("m (triangles per vertex) must be >= 1, got " + std::to_string(o.max_triangles));
-  if (!(o.min_distance >= 0) || !std::isfinite(o.min_distance))
-    throw InvalidInput("min distance must be finite and >= 0, got " + std::to_string(o.min_distance));
-  if (!(o.max_distance >= 0) || std::isnan(o.max_distance))
-    throw InvalidInput("max distance must be >= 0, got " + std::to_string(o.max_distance));
-  if (o.min_distance > o.max_distance)
-    throw InvalidInput("min distance " + std::to_string(o.min_distance) + " is larger than max distance " +
-                       std::to_string(o.max_distance));
-}
-
 }  // namespace
 
 std::uint64_t mesh_checksum(const MatrixX3dR* V, const MatrixX3iR& F) {
@@ -63,7 +53,7 @@ std::uint64_t mesh_checksum(const MatrixX3dR* V, const MatrixX3iR& F) {
 
 GarmentBinding bind_garment_to_body(const TriangleMesh& body, const TriangleMesh& garment, const BindOptions& options,
                                     BindReport* report) {
-  check_options(options);
+  check_bind_options(options);
   check_mesh(body, "body");
   check_mesh(garment, "garment");
   if (body.num_faces() == 0) throw InvalidInput("body has no faces");
@@ -217,6 +207,54 @@ MatrixX3dR apply_binding(const GarmentBinding& binding, const TriangleMesh& defo
   MatrixX3dR V;
   deformer.deform(deformed_body.V, V);
   return V;
+}
+
+void check_bind_options(const BindOptions& o) {
+  if (o.max_triangles < 1 || o.max_triangles > 64)
+    throw InvalidInput("m (triangles per vertex) must be in [1, 64], got " + std::to_string(o.max_triangles));
+  if (!(o.min_distance >= 0) || !std::isfinite(o.min_distance))
+    throw InvalidInput("min distance must be a finite number >= 0, got " + std::to_string(o.min_distance));
+  if (!(o.max_distance >= 0) || !std::isfinite(o.max_distance))
+    throw InvalidInput("max distance must be a finite number >= 0, got " + std::to_string(o.max_distance));
+  if (o.min_distance > o.max_distance)
+    throw InvalidInput("min distance " + std::to_string(o.min_distance) + " is larger than max distance " +
+                       std::to_string(o.max_distance));
+  if (!(o.spatial.grid_stride >= 0) || !std::isfinite(o.spatial.grid_stride))
+    throw InvalidInput("grid stride must be a finite number >= 0 (0: automatic), got " +
+                       std::to_string(o.spatial.grid_stride));
+}
+
+BindOptions parse_bind_config(const nlohmann::json& j, const std::string& name, BindOptions b) {
+  if (!j.is_object()) throw InvalidInput(name + ": expected a JSON object");
+  for (const auto& [key, value] : j.items()) {
+    auto number = [&]() {
+      if (!value.is_number()) throw InvalidInput(name + ": key '" + key + "' must be a number");
+      return value.get<double>();
+    };
+    if (key == "m") {
+      if (!value.is_number_integer()) throw InvalidInput(name + ": key 'm' must be an integer");
+      const long long m = value.get<long long>();
+      if (m < 1 || m > 64) throw InvalidInput(name + ": m must be in [1, 64], got " + std::to_string(m));
+      b.max_triangles = static_cast<int>(m);
+    } else if (key == "min") {
+      b.min_distance = number();
+    } else if (key == "max") {
+      b.max_distance = number();
+    } else if (key == "grid_stride") {
+      b.spatial.grid_stride = number();
+    } else if (key == "backend") {
+      if (!value.is_string()) throw InvalidInput(name + ": key 'backend' must be a string");
+      b.spatial.backend = spatial::parse_backend(value.get<std::string>());
+    } else {
+      throw InvalidInput(name + ": unknown key '" + key + "' (expected m, min, max, backend, grid_stride)");
+    }
+  }
+  try {
+    check_bind_options(b);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(name + ": " + e.what());
+  }
+  return b;
 }
 
 }  // namespace tryon::bind

@@ -25,7 +25,11 @@ void BinaryFileWriter::write(const std::filesystem::path& path) {
 
 BinaryFileReader::BinaryFileReader(const std::filesystem::path& path, const char (&magic)[8], std::uint32_t version,
                                    const std::string& kind)
-    : data_(read_file_to_string(path)), name_(path.string()), kind_(kind) {
+    : BinaryFileReader(read_file_to_string(path), path.string(), magic, version, kind) {}
+
+BinaryFileReader::BinaryFileReader(std::string bytes, std::string name, const char (&magic)[8], std::uint32_t version,
+                                   const std::string& kind)
+    : data_(std::move(bytes)), name_(std::move(name)), kind_(kind) {
   if (data_.size() < 8 || std::memcmp(data_.data(), magic, 8) != 0)
     throw InvalidInput(name_ + ": not a tryon " + kind_ + " file (no " + std::string(magic, 8) + " header)");
   constexpr std::size_t kHeader = 8 + sizeof(std::uint32_t), kTrailer = sizeof(std::uint64_t);

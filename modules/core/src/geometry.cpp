@@ -105,4 +105,34 @@ ClosestPointOnTriangle closest_point_on_triangle(const Eigen::Vector3d& p, const
   return make_result(p, a, b, c, 1 - v - w, v, w, F::Face);
 }
 
+int unit_scale_exponent(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& V) {
+  if (V.rows() < 2) return 0;
+  const double extent = (V.rowwise() - V.row(0)).cwiseAbs().maxCoeff();
+  if (!(extent > 0) || !std::isfinite(extent)) return 0;
+  int e = 0;
+  std::frexp(extent, &e);  // extent = m 2^e, m in [0.5, 1)
+  return e - 1;
+}
+
+double unit_scaled_signed_volume(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& V,
+                                 const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& F) {
+  if (V.rows() == 0) return 0;
+  const double s = std::ldexp(1.0, -unit_scale_exponent(V));
+  // Relative to one vertex (smaller round-off), then rescaled exactly.
+  const Eigen::RowVector3d o = V.row(0);
+  double v = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = ((V.row(F(f, 0)) - o) * s).transpose();
+    const Eigen::Vector3d b = ((V.row(F(f, 1)) - o) * s).transpose();
+    const Eigen::Vector3d c = ((V.row(F(f, 2)) - o) * s).transpose();
+    v += a.dot(b.cross(c));
+  }
+  return v / 6.0;
+}
+
+double signed_volume(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& V,
+                     const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& F) {
+  return std::ldexp(unit_scaled_signed_volume(V, F), 3 * unit_scale_exponent(V));
+}
+
 }  // namespace tryon

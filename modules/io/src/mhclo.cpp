@@ -3,16 +3,42 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 
+#include "text_scan.h"
+
+#include <cstdio>
+
 #include <cmath>
 #include <sstream>
 
 namespace tryon::io {
 
+namespace {
+
+// A base-vertex index as read (a double, so 1.1e46 or 99999999999 is
+// range-checked before any cast).
+template <class Fail>
+int vertex_index(double v, const Fail& fail) {
+  if (!(v >= 0) || v != std::floor(v) || v > 2147483647.0) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    fail(std::string("vertex index ") + text + " is not an integer in [0, 2147483647]");
+  }
+  return static_cast<int>(v);
+}
+
+// MakeHuman's base mesh has 19,158 vertices; a list of millions is damage.
+constexpr std::size_t kMaxDeleteVerts = std::size_t{1} << 24;
+
+}  // namespace
+
 MhcloFitting read_mhclo(const std::filesystem::path& path) {
-  const std::string text = read_file_to_string(path);
-  const std::string name = path.string();
+  return parse_mhclo(read_file_to_string(path), path.string());
+}
+
+MhcloFitting parse_mhclo(std::string_view text, const std::string& name) {
   MhcloFitting fit;
-  std::istringstream in(text);
+  fit.source = name;
+  std::istringstream in{std::string(text)};
   std::string line;
   int line_number = 0;
   enum class Section { Header, Verts, Delete } section = Section::Header;
@@ -33,33 +59,55 @@ MhcloFitting read_mhclo(const std::filesystem::path& path) {
       section = Section::Delete;
       continue;
     }
-    const bool numeric = std::isdigit(static_cast<unsigned char>(first[0])) || first[0] == '-';
+    double first_value = 0;
+    const bool numeric = internal::parse_number(first, first_value);  // also "nan" and "inf", refused below
     if (section == Section::Verts && numeric) {
       std::vector<double> values;
-      std::istringstream all(line);
-      double v;
-      while (all >> v) values.push_back(v);
-      if (!all.eof()) fail("malformed number in a verts row");
+      std::string_view rest = line;
+      for (std::string_view t = internal::next_token(rest); !t.empty(); t = internal::next_token(rest)) {
+        double v = 0;
+        if (!internal::parse_number(t, v)) fail("malformed number " + internal::quoted(t) + " in a verts row");
+        if (!std::isfinite(v)) fail("the verts row holds the non-finite number " + internal::quoted(t));
+        values.push_back(v);
+      }
       MhcloFitting::Row row;
-      if (values.size() == 1) {
-        row.vertex = {static_cast<int>(values[0]), 0, 0};
-      } else if (values.size() == 9) {
+      row.line = line_number;
+      if (values.size() != 1 && values.size() != 9)
+        fail("a verts row needs 1 or 9 numbers, found " + std::to_string(values.size()));
+      for (std::size_t k = 0; k < 3 && k < values.size(); ++k) row.vertex[k] = vertex_index(values[k], fail);
+      if (values.size() == 9)
         for (int k = 0; k < 3; ++k) {
-          row.vertex[k] = static_cast<int>(values[k]);
-          if (values[k] != std::floor(values[k]) || values[k] < 0) fail("vertex index is not a non-negative integer");
           row.weight[k] = values[3 + k];
           row.offset(k) = values[6 + k];
         }
-      } else {
-        fail("a verts row needs 1 or 9 numbers, found " + std::to_string(values.size()));
-      }
       fit.rows.push_back(row);
       continue;
     }
     if (section == Section::Delete && numeric) {
-      std::istringstream all(line);
-      long long v;
-      while (all >> v) fit.delete_verts.push_back(static_cast<int>(v));
+      // Indices and ranges "a - b" (inclusive), as MakeHuman writes them.
+      std::string_view rest = line;
+      bool range = false;
+      for (std::string_view t = internal::next_token(rest); !t.empty(); t = internal::next_token(rest)) {
+        if (t == "-") {
+          if (range || fit.delete_verts.empty()) fail("a '-' in delete_verts without a first index");
+          range = true;
+          continue;
+        }
+        double v = 0;
+        if (!internal::parse_number(t, v)) fail("malformed number " + internal::quoted(t) + " in delete_verts");
+        const int last = vertex_index(v, fail);
+        if (!range) {
+          fit.delete_verts.push_back(last);
+          continue;
+        }
+        const int first = fit.delete_verts.back();
+        if (last < first) fail("delete_verts range " + std::to_string(first) + " - " + std::to_string(last) + " is backwards");
+        if (fit.delete_verts.size() + static_cast<std::size_t>(last - first) > kMaxDeleteVerts)
+          fail("delete_verts lists more than " + std::to_string(kMaxDeleteVerts) + " vertices");
+        for (int k = first + 1; k <= last; ++k) fit.delete_verts.push_back(k);
+        range = false;
+      }
+      if (range) fail("a delete_verts range without its last index");
       continue;
     }
     section = Section::Header;  // any keyword ends a numeric section
@@ -67,9 +115,13 @@ MhcloFitting read_mhclo(const std::filesystem::path& path) {
     else if (first == "obj_file") tokens >> fit.obj_file;
     else if (first == "x_scale" || first == "y_scale" || first == "z_scale") {
       MhcloFitting::AxisScale& s = fit.scale[first[0] - 'x'];
-      if (!(tokens >> s.i >> s.j >> s.reference) || s.i < 0 || s.j < 0) fail("expected '" + first + " i j reference'");
-      if (!(s.reference > 0)) fail(first + " reference distance must be > 0");
+      double i = 0, j = 0;
+      if (!(tokens >> i >> j >> s.reference)) fail("expected '" + first + " i j reference'");
+      s.i = vertex_index(i, fail);
+      s.j = vertex_index(j, fail);
+      if (!(s.reference > 0) || !std::isfinite(s.reference)) fail(first + " reference distance must be finite and > 0");
       s.is_given = true;
+      s.line = line_number;
     }
   }
   if (fit.rows.empty()) throw InvalidInput(name + ": no verts section (not an .mhclo file?)");
@@ -78,17 +130,18 @@ MhcloFitting read_mhclo(const std::filesystem::path& path) {
 
 MatrixX3dR place_mhclo_garment(const MhcloFitting& fit, const MatrixX3dR& V_base) {
   const int nb = static_cast<int>(V_base.rows());
-  auto check = [&](int v, const std::string& what) {
+  auto check = [&](int v, int line, const std::string& what) {
     if (v < 0 || v >= nb)
-      throw InvalidInput("mhclo " + what + " uses base vertex " + std::to_string(v) + ", the base mesh has " +
-                         std::to_string(nb));
+      throw InvalidInput(fit.source + ":" + std::to_string(line) + ": " + what + " uses base vertex " +
+                         std::to_string(v) + ", but the base mesh has " + std::to_string(nb) +
+                         " vertices (is it MakeHuman's base mesh?)");
   };
   Eigen::Vector3d s = Eigen::Vector3d::Ones();
   for (int axis = 0; axis < 3; ++axis) {
     const MhcloFitting::AxisScale& a = fit.scale[axis];
     if (!a.is_given) continue;
-    check(a.i, "scale line");
-    check(a.j, "scale line");
+    check(a.i, a.line, "the scale line");
+    check(a.j, a.line, "the scale line");
     s(axis) = std::abs(V_base(a.i, axis) - V_base(a.j, axis)) / a.reference;
   }
   MatrixX3dR V(static_cast<int>(fit.rows.size()), 3);
@@ -97,7 +150,7 @@ MatrixX3dR place_mhclo_garment(const MhcloFitting& fit, const MatrixX3dR& V_base
     Eigen::RowVector3d p = Eigen::RowVector3d::Zero();
     for (int c = 0; c < 3; ++c) {
       if (r.weight[c] == 0) continue;
-      check(r.vertex[c], "row " + std::to_string(k));
+      check(r.vertex[c], r.line, "verts row " + std::to_string(k));
       p += r.weight[c] * V_base.row(r.vertex[c]);
     }
     p += r.offset.cwiseProduct(s).transpose();

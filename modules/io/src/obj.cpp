@@ -3,6 +3,8 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 
+#include "text_scan.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -15,24 +17,9 @@ namespace tryon::io {
 
 namespace {
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && is_space(s.front())) s.remove_prefix(1);
-  while (!s.empty() && is_space(s.back())) s.remove_suffix(1);
-  return s;
-}
-
-// Splits off the next whitespace-separated token of `s` (advancing `s`).
-std::string_view next_token(std::string_view& s) {
-  std::size_t i = 0;
-  while (i < s.size() && is_space(s[i])) ++i;
-  std::size_t j = i;
-  while (j < s.size() && !is_space(s[j])) ++j;
-  const std::string_view token = s.substr(i, j - i);
-  s.remove_prefix(j);
-  return token;
-}
+using internal::next_token;
+using internal::quoted;
+using internal::trim;
 
 // Statements we accept and ignore: texture/normal data, naming, materials,
 // smoothing, and the free-form geometry statements of the OBJ specification.
@@ -53,20 +40,10 @@ class ObjParser {
     throw InvalidInput(name_ + ":" + std::to_string(line_number_) + ": " + what);
   }
 
-  std::string quoted(std::string_view token) const {
-    std::string t(token.substr(0, 40));
-    for (char& c : t)
-      if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
-    return "'" + t + (token.size() > 40 ? "...'" : "'");
-  }
-
   double parse_coordinate(std::string_view token, const char* axis) const {
     if (token.empty()) fail(std::string("vertex has no ") + axis + " coordinate (needs x y z)");
-    std::string_view t = token;
-    if (t.front() == '+') t.remove_prefix(1);
     double value = 0;
-    const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), value);
-    if (ec != std::errc() || end != t.data() + t.size())
+    if (!internal::parse_number(token, value))
       fail(std::string("vertex ") + axis + " coordinate " + quoted(token) + " is not a number");
     if (!std::isfinite(value))
       fail(std::string("vertex ") + axis + " coordinate " + quoted(token) + " is not finite");

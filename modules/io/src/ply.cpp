@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <ostream>
 #include <sstream>
@@ -61,6 +62,16 @@ struct Element {
   std::vector<Property> properties;
 };
 
+// A value for a message: integers without a fraction, others as %g.
+std::string number_text(double v) {
+  char buf[40];
+  if (std::abs(v) < 1e15 && v == std::floor(v))
+    std::snprintf(buf, sizeof buf, "%.0f", v);
+  else
+    std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 class PlyParser {
  public:
   PlyParser(std::string_view data, const std::string& name) : data_(data), name_(name) {}
@@ -87,8 +98,14 @@ class PlyParser {
     // Corrupt counts must not drive allocation: each element needs at least
     // one byte (binary) or two characters (ASCII) per property.
     long double least = 0;
-    for (const Element& e : elements_)
+    for (const Element& e : elements_) {
+      if (e.count > 0 && e.properties.empty()) {
+        line_ = header_lines_;
+        fail_line("element '" + e.name.substr(0, 30) + "' declares " + std::to_string(e.count) +
+                  " records but no properties");
+      }
       least += static_cast<long double>(e.count) * e.properties.size() * (format_ == Format::Ascii ? 2 : 1);
+    }
     if (least > static_cast<long double>(data_.size() - pos_)) {
       line_ = header_lines_;
       fail_line("the header declares more elements than the " + std::to_string(data_.size()) +
@@ -128,6 +145,10 @@ class PlyParser {
               const double v = read_value(prop.type, e.name, i);
               if (is_face && static_cast<int>(p) == indices) {
                 if (v != std::floor(v)) report(e.name, i, "vertex index " + std::to_string(v) + " is not an integer");
+                // Range-checked as a double: casting 1e300 to an integer is undefined.
+                if (v < 0 || v >= static_cast<double>(vertex->count))
+                  report(e.name, i, "face uses vertex " + number_text(v) + ", the file has " +
+                                        std::to_string(vertex->count) + " vertices");
                 polygon.push_back(static_cast<long long>(v));
               }
             }
@@ -180,7 +201,7 @@ class PlyParser {
     if (eol == std::string_view::npos) eol = data_.size();
     line.assign(data_.substr(pos_, eol - pos_));
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    pos_ = eol + 1;
+    pos_ = std::min(eol + 1, data_.size());  // a last line without '\n' ends at the end of the data
     ++line_;
     return true;
   }
@@ -196,6 +217,8 @@ class PlyParser {
       tokens >> word;
       if (word == "end_header") break;
       if (word.empty() || word == "comment" || word == "obj_info") continue;
+      // Blender 2.4's exporter writes its banner without the comment keyword.
+      if (word == "Created" && line.find("Blender") != std::string::npos) continue;
       if (word == "format") {
         std::string fmt, version;
         tokens >> fmt >> version;

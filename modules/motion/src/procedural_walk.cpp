@@ -67,7 +67,7 @@ RetargetedMotion generate_walk(const Skeleton& skeleton, const WalkOptions& o) {
   RetargetedMotion m;
   m.skeleton = skeleton;
   m.frame_time = 1.0 / o.fps;
-  m.num_frames = std::max(1, static_cast<int>(std::lround(o.duration_s * o.fps)));
+  m.num_frames = walk_frame_count(o);
   const int nj = skeleton.num_joints();
   m.q_local.assign(static_cast<std::size_t>(m.num_frames) * nj, Eigen::Quaterniond::Identity());
   m.root_position.assign(m.num_frames, skeleton.joints[pelvis].position);
@@ -113,5 +113,7 @@ RetargetedMotion generate_walk(const Skeleton& skeleton, const WalkOptions& o) {
   }
   return m;
 }
+
+int walk_frame_count(const WalkOptions& o) { return std::max(1, static_cast<int>(std::lround(o.duration_s * o.fps))); }
 
 }  // namespace tryon::motion

@@ -7,9 +7,12 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/json_file.h"
 #include "tryon/io/mesh_io.h"
 #include "tryon/motion/bvh.h"
 #include "tryon/motion/joint_mapping.h"
+#include "tryon/motion/procedural_walk.h"
+#include "tryon/motion/skeleton.h"
 #include "tryon/motion/retarget.h"
 #include "tryon/refit/refit_garment.h"
 #include "tryon/render/image.h"
@@ -22,6 +25,7 @@
 #include "tryon/rig/skin_weights_io.h"
 #include "tryon/rig/skinning.h"
 #include "tryon/verify/frame_verifier.h"
+#include "tryon/verify/garment_scale.h"
 
 #include <algorithm>
 #include <chrono>
@@ -31,6 +35,7 @@
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <set>
 
 namespace tryon::pipeline {
 
@@ -62,8 +67,34 @@ struct Inputs {
   json files = json::array();
 };
 
+// The source frames the motion has, known before any mesh work: a frame
+// range past its end is refused, not clamped.
+void check_frame_range(const PipelineConfig& c, int num_frames, const std::string& source) {
+  if (c.motion.first_frame > num_frames - 1)
+    throw InvalidInput("motion: first_frame " + std::to_string(c.motion.first_frame) + " is past the last frame " +
+                       std::to_string(num_frames - 1) + " of " + source);
+  if (c.motion.last_frame > num_frames - 1)
+    throw InvalidInput("motion: last_frame " + std::to_string(c.motion.last_frame) + " is past the last frame " +
+                       std::to_string(num_frames - 1) + " of " + source + " (-1 means the last frame)");
+}
+
 Inputs prepare_inputs(const PipelineConfig& c) {
   Inputs in;
+  // The motion and the files that shape it first: a bad or short motion is
+  // found before the bodies are made (seconds to minutes).
+  if (!c.motion.bvh.empty()) {
+    in.files.push_back(input_file_json("motion", c.motion.bvh));
+    in.bvh = motion::read_bvh(c.motion.bvh);
+    check_frame_range(c, in.bvh->num_frames, c.motion.bvh);
+    if (!c.motion.mapping.empty()) {
+      // Checked against the built-in skeleton, whose joints every rig has.
+      motion::JointMapping mapping = motion::automatic_joint_mapping(*in.bvh, motion::human_skeleton());
+      motion::apply_mapping_overrides(mapping, *in.bvh, motion::human_skeleton(), std::filesystem::path(c.motion.mapping));
+    }
+  } else {
+    check_frame_range(c, motion::walk_frame_count(c.motion.walk), "the generated walk");
+  }
+  if (!c.rig.skeleton.empty()) motion::read_skeleton(c.rig.skeleton);
   std::optional<body::Mannequin> template_mannequin;
   if (c.body.file.empty()) {
     body::MannequinOptions mo;
@@ -111,10 +142,13 @@ Inputs prepare_inputs(const PipelineConfig& c) {
     used_names[unique] = 1;
     in.garment_names.push_back(unique);
   }
-  if (!c.motion.bvh.empty()) {
-    in.files.push_back(input_file_json("motion", c.motion.bvh));
-    in.bvh = motion::read_bvh(c.motion.bvh);
-  }
+  // Every garment is worn on the body in the same units (a garment in
+  // centimetres on a body in metres is never called clean).
+  for (std::size_t g = 0; g < in.garments.size(); ++g)
+    verify::check_garment_on_body(in.template_body.V, in.garments[g].V,
+                                  c.body.file.empty() ? std::string("the generated mannequin") : c.body.file,
+                                  c.garments[g].file.empty() ? "the generated " + c.garments[g].generate
+                                                             : c.garments[g].file);
   if (!c.motion.mapping.empty()) in.files.push_back(input_file_json("joint mapping", c.motion.mapping));
   if (!c.rig.skeleton.empty()) in.files.push_back(input_file_json("skeleton", c.rig.skeleton));
   return in;
@@ -143,7 +177,7 @@ Rig rig_body(const TriangleMesh& body, const PipelineConfig& c, const std::files
     r.skeleton = motion::read_skeleton(dir / "skeleton.json");
     r.weights = rig::load_skin_weights(dir / "weights.bin");
     rig::check_body_matches(r.weights, body, "the rig cache " + dir.string());
-    r.info = json::parse(read_file_to_string(dir / "rig.json"));
+    r.info = read_json_file(dir / "rig.json");
     r.from_cache = true;
     timings["rig_ms"] = ms_since(t0);
   } else {
@@ -199,10 +233,8 @@ Motion prepare_motion(const PipelineConfig& c, const std::optional<motion::BvhMo
     m.info["mapped_joints"] = mapping.num_mapped();
     m.info["root_scale"] = m.full.root_scale;
   }
-  const int last = c.motion.last_frame < 0 ? m.full.num_frames - 1 : std::min(c.motion.last_frame, m.full.num_frames - 1);
-  if (c.motion.first_frame > last)
-    throw InvalidInput("motion: first_frame " + std::to_string(c.motion.first_frame) + " is past the last frame " +
-                       std::to_string(m.full.num_frames - 1));
+  check_frame_range(c, m.full.num_frames, c.motion.bvh.empty() ? "the generated walk" : c.motion.bvh);
+  const int last = c.motion.last_frame < 0 ? m.full.num_frames - 1 : c.motion.last_frame;
   // Subsample to the requested rate (never upsample): every step-th frame.
   const double source_fps = 1.0 / m.full.frame_time;
   const int step =
@@ -285,15 +317,87 @@ std::vector<render::SceneMesh> scene_of(const TriangleMesh& body, const MatrixX3
   return scene;
 }
 
+// ---------------------------------------------------------------- outputs
+
+// A file name the run writes into its folder (worst_<k>.png for the worst
+// frames, and the caller's violation pictures, which are PNG files too).
+bool is_output_name(const std::string& name) {
+  const std::vector<std::string>& fixed = output_file_names();
+  return std::find(fixed.begin(), fixed.end(), name) != fixed.end() ||
+         (name.rfind("worst_", 0) == 0 && name.size() > 10 && name.compare(name.size() - 4, 4, ".png") == 0);
+}
+
+// The output folder must be a folder, and no input may be a file the run
+// writes there (a --config out/config.json rerun would overwrite it).
+void check_output_folder(const std::filesystem::path& out_dir, const PipelineConfig& c) {
+  std::error_code ec;
+  if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec))
+    throw InvalidInput(out_dir.string() + ": the output folder exists and is not a folder");
+  std::vector<std::string> inputs = {c.body.file, c.motion.bvh, c.motion.mapping, c.rig.skeleton};
+  for (const GarmentSource& g : c.garments) inputs.push_back(g.file);
+  const std::filesystem::path folder = std::filesystem::weakly_canonical(std::filesystem::absolute(out_dir), ec);
+  for (const std::string& in : inputs) {
+    if (in.empty()) continue;
+    const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(in), ec);
+    if (p.parent_path() == folder && is_output_name(p.filename().string()))
+      throw InvalidInput(in + " is an input, and the run writes a file of that name into " + out_dir.string() +
+                         ": choose another output folder; inputs are never overwritten");
+  }
+}
+
+// What an earlier run wrote into the folder (its report.json's "outputs"),
+// so that what this run does not write again is removed instead of being
+// shown beside the new report.
+std::vector<std::string> earlier_outputs(const std::filesystem::path& out_dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  const std::filesystem::path report = out_dir / "report.json";
+  if (!std::filesystem::is_regular_file(report, ec)) return names;
+  try {
+    const json j = read_json_file(report);
+    if (j.contains("outputs") && j.at("outputs").is_array()) {
+      for (const json& n : j.at("outputs"))
+        if (n.is_string()) names.push_back(n.get<std::string>());
+    } else if (j.contains("verdict") && j.contains("frames")) {
+      // A report of a version that did not list its outputs: our names only.
+      for (const auto& e : std::filesystem::directory_iterator(out_dir, ec))
+        if (e.is_regular_file(ec)) names.push_back(e.path().filename().string());
+    }
+  } catch (const Error&) {
+    // Not a report of ours: nothing in the folder is taken for ours.
+  }
+  return names;
+}
+
+void remove_stale_outputs(const std::filesystem::path& out_dir, const std::vector<std::string>& earlier,
+                          const std::vector<std::string>& written) {
+  const std::set<std::string> now(written.begin(), written.end());
+  for (const std::string& name : earlier) {
+    // Plain names of files of ours only, never a path that leads elsewhere.
+    if (name.find('/') != std::string::npos || !is_output_name(name) || now.count(name)) continue;
+    std::error_code ec;
+    std::filesystem::remove(out_dir / name, ec);
+  }
+}
+
 }  // namespace
+
+const std::vector<std::string>& output_file_names() {
+  static const std::vector<std::string> names = {"config.json",   "report.json",   "timings.json", "report.html",
+                                                 "animation.glb", "animation.mp4", "rest.png",     "strip.png"};
+  return names;
+}
 
 // ---------------------------------------------------------------- the run
 
 AnimationResult run_animation(const PipelineConfig& config, const std::filesystem::path& out_dir,
                               const ProgressCallback& progress, const AnimateOptions& options) {
+  check_pipeline_inputs(config);
   check_pipeline_config(config);
   // Absolute file names: the written config.json must name the same files wherever it is read.
   const PipelineConfig c = with_absolute_paths(config);
+  check_output_folder(out_dir, c);
+  const std::vector<std::string> earlier = earlier_outputs(out_dir);
   const auto t_total = Clock::now();
   AnimationResult result;
   json timings = json::object();
@@ -404,7 +508,12 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   }
   // "All clean" covers the rest pose too: a garment that penetrates at rest fails.
   result.all_clean = true;
-  for (const verify::FrameReport& r : rest_reports) result.all_clean = result.all_clean && r.status == verify::FrameStatus::Clean;
+  auto tally = [&](verify::FrameStatus s) {
+    result.all_clean = result.all_clean && s == verify::FrameStatus::Clean;
+    result.any_violation = result.any_violation || s == verify::FrameStatus::Penetrating || s == verify::FrameStatus::TooClose;
+    result.any_undecided = result.any_undecided || s == verify::FrameStatus::Undecided;
+  };
+  for (const verify::FrameReport& r : rest_reports) tally(r.status);
   json frames_json = json::array();
   for (int k = 0; k < num_frames; ++k) {
     report_progress(progress, "frames", k, num_frames);
@@ -430,10 +539,11 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         gv.other_violations = static_cast<int>(r.touching_vertices.size() + r.too_close_vertices.size());
         gv.min_clearance = r.clearance.is_computed ? r.clearance.min : std::nan("");
         fv.is_clean = fv.is_clean && r.status == verify::FrameStatus::Clean;
+        fv.is_undecided = fv.is_undecided || r.status == verify::FrameStatus::Undecided;
+        tally(r.status);
         fv.garments.push_back(gv);
       }
       verify_ms += ms_since(tv);
-      result.all_clean = result.all_clean && fv.is_clean;
     }
     result.frames.push_back(fv);
   }
@@ -472,11 +582,12 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     }
     frames_json.push_back(f);
   }
-  int verified = 0, clean = 0;
+  int verified = 0, clean = 0, undecided = 0;
   for (const FrameVerdict& fv : result.frames)
     if (!fv.garments.empty()) {
       ++verified;
       clean += fv.is_clean ? 1 : 0;
+      undecided += !fv.is_clean && fv.is_undecided && !fv.has_violation() ? 1 : 0;
     }
   json rest = json::array();
   for (std::size_t g = 0; g < garments.size(); ++g)
@@ -489,7 +600,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   report["verdict"] = {{"all_clean", result.all_clean},
                        {"frames_verified", verified},
                        {"frames_clean", clean},
-                       {"frames_penetrating", verified - clean},
+                       {"frames_penetrating", verified - clean - undecided},
+                       {"frames_undecided", undecided},
                        {"rest_pose", rest}};
   report["frames"] = frames_json;
 
@@ -735,11 +847,15 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   report["timings"] = timings;
 
   // The configuration used, the machine-readable report, then the page.
+  result.written.insert(result.written.end(), {"config.json", "report.json", "timings.json", "report.html"});
+  std::vector<std::string> outputs = result.written;
+  std::sort(outputs.begin(), outputs.end());
+  report["outputs"] = outputs;
   write_file_atomically(out_dir / "config.json", config_to_json(c).dump(2) + "\n");
   write_file_atomically(out_dir / "report.json", report.dump(2) + "\n");
   write_file_atomically(out_dir / "timings.json", timings.dump(2) + "\n");
   write_file_atomically(out_dir / "report.html", report::report_html(report, report::image_loader_from_folder(out_dir.string())));
-  result.written.insert(result.written.end(), {"config.json", "report.json", "timings.json", "report.html"});
+  remove_stale_outputs(out_dir, earlier, result.written);
   return result;
 }
 

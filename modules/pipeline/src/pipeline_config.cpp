@@ -320,12 +320,27 @@ json config_to_json(const PipelineConfig& c) {
             {"pictures", c.output.pictures}}}};
 }
 
+void check_pipeline_inputs(const PipelineConfig& c) {
+  auto existing_file = [](const std::string& path, const std::string& at) {
+    std::error_code ec;
+    if (path.empty()) return;
+    if (!std::filesystem::exists(path, ec)) throw InvalidInput("pipeline configuration: " + at + " " + path + ": no such file");
+    if (std::filesystem::is_directory(path, ec))
+      throw InvalidInput("pipeline configuration: " + at + " " + path + ": is a folder, not a file");
+  };
+  existing_file(c.body.file, "/body/file");
+  for (std::size_t i = 0; i < c.garments.size(); ++i) existing_file(c.garments[i].file, "/garments/" + std::to_string(i) + "/file");
+  existing_file(c.motion.bvh, "/motion/bvh");
+  existing_file(c.motion.mapping, "/motion/mapping");
+  existing_file(c.rig.skeleton, "/rig/skeleton");
+}
+
 void check_pipeline_config(const PipelineConfig& c) {
   if (c.body.file.empty()) {
     body::check_body_parameters(c.body.mannequin);
     require(c.body.faces >= 1000 && c.body.faces <= 600000, "/body/faces must be in [1000, 600000]");
   } else {
-    require(c.body.scale > 0, "/body/scale must be > 0");
+    require(c.body.scale > 0 && std::isfinite(c.body.scale), "/body/scale must be a finite number > 0");
   }
   if (c.reshape) body::check_body_parameters(*c.reshape);
   require(!c.garments.empty(), "/garments must list at least one garment");
@@ -339,7 +354,7 @@ void check_pipeline_config(const PipelineConfig& c) {
       body::check_garment_options(body::parse_garment_type(g.generate), o);
       require(c.body.file.empty(), at + ": a generated garment needs the generated mannequin body");
     } else {
-      require(g.scale > 0, at + "/scale must be > 0");
+      require(g.scale > 0 && std::isfinite(g.scale), at + "/scale must be a finite number > 0");
     }
   }
   require(c.motion.first_frame >= 0, "/motion/first_frame must be >= 0");
@@ -353,7 +368,8 @@ void check_pipeline_config(const PipelineConfig& c) {
   require(c.rig.skinning == "lbs" || c.rig.skinning == "dqs", "/rig/skinning must be 'lbs' or 'dqs'");
   require(c.bind.max_triangles >= 1 && c.bind.max_triangles <= 64, "/bind/max_triangles must be in [1, 64]");
   require(c.bind.max_distance > 0 && c.bind.max_distance <= 1, "/bind/max_distance must be in (0, 1] m");
-  require(c.verify.clearance_threshold >= 0, "/verify/clearance_threshold must be >= 0");
+  require(c.verify.clearance_threshold >= 0 && c.verify.clearance_threshold <= 1,
+          "/verify/clearance_threshold must be in [0, 1] m");
   require(c.output.glb_fps > 0 && c.output.glb_fps <= 120, "/output/glb_fps must be in (0, 120]");
   require(c.output.glb_max_frames >= 1 && c.output.glb_max_frames <= 10000, "/output/glb_max_frames must be in [1, 10000]");
   require(c.output.width >= 16 && c.output.width <= 8192 && c.output.height >= 16 && c.output.height <= 8192,

@@ -63,13 +63,6 @@ void check_closed_oriented(const TriangleMesh& mesh, const std::string& what) {
                         "); refitting needs a closed body (inside and outside must mean something)");
 }
 
-double signed_volume(const TriangleMesh& m) {
-  double v = 0;
-  for (int f = 0; f < m.num_faces(); ++f)
-    v += row(m.V, m.F(f, 0)).dot(row(m.V, m.F(f, 1)).cross(row(m.V, m.F(f, 2))));
-  return v / 6.0;
-}
-
 // Angle-weighted vertex normals (Thuermer and Wuethrich): the normal field
 // pushes follow, smooth across edges.
 MatrixX3dR vertex_normals(const TriangleMesh& m) {
@@ -328,8 +321,8 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
                          std::to_string(f) + " is (" + std::to_string(T.F(f, 0)) + ", " + std::to_string(T.F(f, 1)) +
                          ", " + std::to_string(T.F(f, 2)) + "): a reshaped body must keep the template's faces");
   check_closed_oriented(T, "template body");
-  if (signed_volume(T) <= 0) throw TopologyError("template body faces point inward (negative volume): orient it outward");
-  if (signed_volume(B) <= 0) throw TopologyError("body faces point inward (negative volume) or the body is inside out");
+  if (unit_scaled_signed_volume(T.V, T.F) <= 0) throw TopologyError("template body faces point inward (negative volume): orient it outward");
+  if (unit_scaled_signed_volume(B.V, B.F) <= 0) throw TopologyError("body faces point inward (negative volume) or the body is inside out");
   const int n = garment.num_vertices();
   const double c_min = o.min_clearance;
   const double margin = o.target_margin * c_min;

@@ -3,6 +3,7 @@
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/json_file.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/convex_hull_2.h>
@@ -81,12 +82,7 @@ GirthRule parse_rule(const json& j, const std::string& what, const MeasureDefini
 }  // namespace
 
 MeasureDefinition parse_measure_definition(std::string_view json_text, const std::string& what) {
-  json j;
-  try {
-    j = json::parse(json_text.begin(), json_text.end());
-  } catch (const json::parse_error& e) {
-    throw InvalidInput(what + ": not valid JSON: " + e.what());
-  }
+  const json j = parse_json_text(json_text, what);
   MeasureDefinition d;
   d.source_json = std::string(json_text);
   try {

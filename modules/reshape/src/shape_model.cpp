@@ -5,6 +5,7 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/json_file.h"
 #include "tryon/validate/intersections.h"
 
 #include <Eigen/Eigenvalues>
@@ -390,8 +391,10 @@ void write_shape_model(const std::filesystem::path& path, const ShapeModel& m) {
 }
 
 ShapeModel read_shape_model(const std::filesystem::path& path) {
-  const std::string in = read_file_to_string(path);
-  const std::string file = path.string();
+  return parse_shape_model(read_file_to_string(path), path.string());
+}
+
+ShapeModel parse_shape_model(const std::string& in, const std::string& file) {
   if (in.size() < sizeof kMagic + 12 || std::memcmp(in.data(), kMagic, sizeof kMagic) != 0)
     throw InvalidInput(file + ": not a tryon shape model (train one with tryon train-model)");
   std::uint64_t stored;
@@ -440,6 +443,23 @@ ShapeModel read_shape_model(const std::filesystem::path& path) {
     }
   }
   if (b.pos != body.size()) throw InvalidInput(file + ": unexpected bytes after the model");
+  // A checksum proves the bytes are those written, not that the writer was
+  // sane: every stored number must be finite.
+  auto require_finite = [&](const auto& a, const char* what) {
+    if (!a.allFinite()) throw InvalidInput(file + ": the " + std::string(what) + " holds a non-finite number");
+  };
+  require_finite(m.mean, "mean shape");
+  require_finite(m.basis, "PCA basis");
+  require_finite(m.variances, "PCA variances");
+  require_finite(m.coefficient_map, "parameter-to-coefficient map");
+  require_finite(m.feasibility.mean, "feasibility mean");
+  require_finite(m.feasibility.covariance_inverse, "feasibility covariance");
+  require_finite(m.feasibility.min, "feasibility minimum");
+  require_finite(m.feasibility.max, "feasibility maximum");
+  if (!std::isfinite(m.feasibility.threshold)) throw InvalidInput(file + ": the feasibility threshold is not finite");
+  for (const FeasibilityGroup& g : m.feasibility.groups)
+    if (!g.mean.allFinite() || !g.covariance_inverse.allFinite() || !std::isfinite(g.threshold))
+      throw InvalidInput(file + ": feasibility group '" + g.name + "' holds a non-finite number");
   for (int v : m.shape_template.body_vertices)
     if (v < 0 || v >= m.shape_template.num_vertices) throw InvalidInput(file + ": body vertex index out of range");
   if (m.definition.num_vertices != static_cast<int>(m.shape_template.body_vertices.size()))
@@ -510,12 +530,7 @@ ReshapeResult reshape_body(const ShapeModel& model, const ParameterVector& reque
 
 ParameterVector read_parameters_json(const std::filesystem::path& path) {
   const std::string text = read_file_to_string(path);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InvalidInput(path.string() + ": not valid JSON: " + e.what());
-  }
+  nlohmann::json j = parse_json_text(text, path.string());
   if (j.is_object() && j.contains("parameters") && j.at("parameters").is_object()) j = j.at("parameters");
   if (!j.is_object()) throw InvalidInput(path.string() + ": expected an object with the seven parameters");
   ParameterVector p;

@@ -14,6 +14,7 @@
 #include <bitset>
 #include <chrono>
 #include <memory>
+#include <sstream>
 #include <cmath>
 #include <ctime>
 
@@ -86,7 +87,28 @@ bool check_body(const TriangleMesh& body) {
                         " inconsistent edges)" + hint);
   // An inward-oriented body is accepted: areas, cotangents and rays do not
   // depend on the orientation, so its weights are those of the outward body.
-  return r.components[0].signed_volume < 0;
+  return !r.components[0].is_outward;  // closed and oriented: the sign of its volume, at any scale
+}
+
+// Joints (and leaf bone ends) farther outside the body's box than the box's
+// own size are a wrong skeleton or wrong units, not a pose: refused before
+// any ray is cast (Embree aborts on rays with huge origins).
+void check_skeleton_near_body(const motion::Skeleton& s, const TriangleMesh& body) {
+  const Eigen::AlignedBox3d box = bounding_box(body);
+  const double size = box.diagonal().norm();
+  auto check = [&](const Eigen::Vector3d& p, const std::string& what) {
+    if (box.exteriorDistance(p) > size) {
+      std::ostringstream msg;
+      msg << "skeleton '" << s.name << "': " << what << " (" << p.x() << ", " << p.y() << ", " << p.z()
+          << ") lies " << box.exteriorDistance(p) << " m outside the body's bounding box, more than the box's size ("
+          << size << " m): is the skeleton for this body, in the same units?";
+      throw InvalidInput(msg.str());
+    }
+  };
+  for (const auto& joint : s.joints) {
+    check(joint.position, "joint '" + joint.name + "'");
+    if (joint.end) check(*joint.end, "the end of joint '" + joint.name + "'");
+  }
 }
 
 void check_skeleton(const motion::Skeleton& s) {
@@ -146,6 +168,7 @@ SkinWeights bone_heat_weights(const TriangleMesh& body, const motion::Skeleton& 
   check_options(options);
   report.is_inward = check_body(body);
   check_skeleton(skeleton);
+  check_skeleton_near_body(skeleton, body);
   const std::vector<Bone> bones = skeleton_bones(skeleton, options.leaf_bone_fraction);
   TRYON_ASSERT(static_cast<int>(bones.size()) <= kMaxBones, "too many bones for the per-vertex bone mask");
   report.num_bones = static_cast<int>(bones.size());

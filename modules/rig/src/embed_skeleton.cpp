@@ -33,8 +33,8 @@ std::string fmt(double v, int digits = 3) {
 }
 
 // The input checks of the issue: one closed, 2-manifold, consistently
-// oriented component. Returns the signed volume.
-double check_body_topology(const TriangleMesh& body) {
+// oriented component. Returns its report (signed volume, orientation).
+validate::ComponentReport check_body_topology(const TriangleMesh& body) {
   validate::MeshAnalysisOptions ao;
   ao.check_self_intersections = false;
   const validate::MeshReport r = validate::analyse_mesh(body, ao);
@@ -70,7 +70,7 @@ double check_body_topology(const TriangleMesh& body) {
     for (std::size_t i = 0; i < problems.size(); ++i) msg += (i ? "; " : "") + problems[i];
     throw TopologyError(msg + repair);
   }
-  return r.components[0].signed_volume;
+  return r.components[0];
 }
 
 // The checks that catch a wrong skeleton (section "Result checks" of docs/rig.md).
@@ -127,11 +127,12 @@ EmbedResult embed_skeleton(const TriangleMesh& input, const EmbedOptions& option
   };
 
   // 1. Input checks; faces pointing inward are flipped.
-  const double volume = check_body_topology(input);
+  const validate::ComponentReport component = check_body_topology(input);
+  const double volume = component.signed_volume;
   TriangleMesh body;
   body.V = input.V;
   body.F = input.F;
-  if (volume < 0) {
+  if (!component.is_outward) {  // closed and oriented: inward (the sign at any scale)
     body.F.col(1).swap(body.F.col(2));
     result.are_faces_flipped = true;
     result.messages.push_back("the faces pointed inward (signed volume " + fmt(volume) +

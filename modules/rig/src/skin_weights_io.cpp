@@ -1,5 +1,6 @@
 #include "tryon/rig/skin_weights_io.h"
 
+#include "tryon/core/atomic_file.h"
 #include "tryon/core/binary_file.h"
 #include "tryon/core/errors.h"
 
@@ -30,7 +31,11 @@ void save_skin_weights(const std::filesystem::path& path, const SkinWeights& w) 
 }
 
 SkinWeights load_skin_weights(const std::filesystem::path& path) {
-  BinaryFileReader r(path, kMagic, kVersion, "skin weights");
+  return parse_skin_weights(read_file_to_string(path), path.string());
+}
+
+SkinWeights parse_skin_weights(std::string bytes, const std::string& file) {
+  BinaryFileReader r(std::move(bytes), file, kMagic, kVersion, "skin weights");
   const std::string& name = r.name();
   SkinWeights w;
   w.body.num_vertices = r.get<std::int32_t>("body vertex count");

@@ -1,9 +1,11 @@
 #include "tryon/validate/mesh_report.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
 #include "tryon/validate/intersections.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <queue>
 
@@ -265,14 +267,18 @@ MeshReport analyse_mesh(const TriangleMesh& mesh, const MeshAnalysisOptions& opt
   for (int root : inconsistent_root) bad_orientation[component_of_root[root]]++;
   for (int v : report.non_manifold_vertices) bad_vertices[component_of_root[vertex_sets.find(v)]]++;
 
-  // Signed volume relative to a vertex of the component (smaller round-off).
+  // Signed volume relative to a vertex of the component (smaller round-off),
+  // on coordinates rescaled by a power of two (exact) to unit size, so the
+  // orientation does not depend on the mesh's scale (core/geometry.h).
+  const int exponent = unit_scale_exponent(mesh.V);
+  const double unit = std::ldexp(1.0, -exponent);
   std::vector<double> volume(report.components.size(), 0.0);
   for (int f = 0; f < nf; ++f) {
     const int c = report.face_component[f];
     const Eigen::Vector3d o = mesh.V.row(mesh.F(report.components[c].first_face, 0)).transpose();
-    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)).transpose() - o;
-    const Eigen::Vector3d b = mesh.V.row(mesh.F(f, 1)).transpose() - o;
-    const Eigen::Vector3d d = mesh.V.row(mesh.F(f, 2)).transpose() - o;
+    const Eigen::Vector3d a = (mesh.V.row(mesh.F(f, 0)).transpose() - o) * unit;
+    const Eigen::Vector3d b = (mesh.V.row(mesh.F(f, 1)).transpose() - o) * unit;
+    const Eigen::Vector3d d = (mesh.V.row(mesh.F(f, 2)).transpose() - o) * unit;
     volume[c] += a.dot(b.cross(d)) / 6.0;
   }
   for (std::size_t c = 0; c < report.components.size(); ++c) {
@@ -283,8 +289,8 @@ MeshReport analyse_mesh(const TriangleMesh& mesh, const MeshAnalysisOptions& opt
     comp.euler_characteristic = comp.num_vertices - comp.num_edges + comp.num_faces;
     if (comp.is_closed && comp.is_manifold && comp.is_oriented && comp.euler_characteristic % 2 == 0)
       comp.genus = (2 - comp.euler_characteristic) / 2;
-    comp.signed_volume = volume[c];
-    comp.is_outward = comp.is_closed && comp.is_oriented && comp.signed_volume > 0;
+    comp.signed_volume = std::ldexp(volume[c], 3 * exponent);  // may underflow to 0 for tiny meshes
+    comp.is_outward = comp.is_closed && comp.is_oriented && volume[c] > 0;
   }
 
   if (options.check_self_intersections) {

@@ -3,8 +3,10 @@
 #include "tryon/core/cgal_adapter.h"
 #include "tryon/core/embree_scene.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
 #include "tryon/validate/intersections.h"
 #include "tryon/validate/mesh_report.h"
+#include "tryon/verify/garment_scale.h"
 #include "tryon/verify/point_in_mesh.h"
 
 #include <tbb/parallel_for.h>
@@ -74,17 +76,6 @@ bool is_tolerated_contact(const TriangleMesh& garment, int g, const TriangleMesh
          !CGAL::do_intersect(tg, cgal::Segment(b2, b0));
 }
 
-double signed_volume(const TriangleMesh& m) {
-  double v = 0;
-  const Eigen::Vector3d o = m.V.row(0).transpose();
-  for (int f = 0; f < m.num_faces(); ++f) {
-    const Eigen::Vector3d a = m.V.row(m.F(f, 0)).transpose() - o, b = m.V.row(m.F(f, 1)).transpose() - o,
-                          c = m.V.row(m.F(f, 2)).transpose() - o;
-    v += a.dot(b.cross(c));
-  }
-  return v / 6.0;
-}
-
 }  // namespace
 
 struct SequenceVerifier::Impl {
@@ -145,6 +136,9 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
   if (s.body.num_faces() == 0 || s.garment.num_vertices() == 0) return undecided("empty mesh");
   if (!all_finite(V_body)) return undecided("body has non-finite coordinates");
   if (!all_finite(V_garment)) return undecided("garment has non-finite coordinates");
+  // A garment in other units than the body lies outside it, "clean": never.
+  if (o.require_same_units)
+    if (const auto problem = garment_scale_problem(V_body, V_garment)) return undecided("units? " + *problem);
   s.body.V = V_body;
   s.garment.V = V_garment;
 
@@ -156,8 +150,9 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
                      (topo.non_manifold_edges.empty() ? "" : ", non-manifold edges") + ")");
   if (!r.body_manifold) return undecided("body is not 2-manifold");
   if (!r.body_oriented) return undecided("body faces are not consistently oriented");
-  const double volume = signed_volume(s.body);
-  r.body_outward = volume > 0;
+  // The sign on coordinates rescaled to unit size: a valid body of any scale
+  // is outward (core/geometry.h).
+  r.body_outward = unit_scaled_signed_volume(s.body.V, s.body.F) > 0;
   if (!r.body_outward) return undecided("body faces point inward (negative volume): orient it outward first");
   if (o.check_body_self_intersections && (s.frames_done == 0 || o.body_self_intersections_every_frame)) {
     r.body_self_intersections_checked = true;

@@ -12,6 +12,7 @@
 #include "tryon/batch/job.h"
 #include "tryon/core/errors.h"
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -36,6 +37,11 @@ struct Plan {
   std::vector<std::string> bodies, garments, motions;
   std::vector<JobSpec> jobs;
 };
+
+/// Longest manifest accepted (16 MiB: a manifest lists files and parameters;
+/// one of a million bodies would still fit). Nesting is limited to
+/// kMaxJsonDepth levels (core/json_file.h), in JSON and YAML alike.
+inline constexpr std::size_t kMaxManifestBytes = std::size_t{16} << 20;
 
 /// Reads, checks and expands a manifest; relative paths in it are relative to
 /// its folder. Throws ManifestError listing every problem, IoError if the

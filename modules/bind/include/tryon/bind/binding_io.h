@@ -18,6 +18,8 @@ void save_binding(const std::filesystem::path& path, const GarmentBinding& bindi
 /// Throws IoError (unreadable) or InvalidInput (not a binding file, another
 /// version, truncated, corrupt checksum, inconsistent counts).
 GarmentBinding load_binding(const std::filesystem::path& path);
+/// The same from the file's bytes (`name` in messages).
+GarmentBinding parse_binding(std::string bytes, const std::string& name);
 
 /// Throws InvalidInput, naming both counts, when `body` (a deformed frame)
 /// does not have the bound body's vertex count and faces.

@@ -11,6 +11,8 @@
 #include "tryon/core/mesh.h"
 #include "tryon/spatial/nearest_triangles.h"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -26,6 +28,16 @@ struct BindOptions {
   double max_distance = 0.05;
   spatial::SpatialOptions spatial;
 };
+
+/// Throws InvalidInput unless m is in [1, 64], the distances are finite with
+/// 0 <= min <= max, and the grid stride is finite and >= 0.
+void check_bind_options(const BindOptions& options);
+
+/// A binding configuration file's object, {"m": 8, "min": 0.0, "max": 0.05,
+/// "backend": "aabb", "grid_stride": 0.0}, every key optional, over
+/// `defaults`; an unknown key, a wrong type or a value out of range is an
+/// InvalidInput naming `name` and the key.
+BindOptions parse_bind_config(const nlohmann::json& j, const std::string& name, BindOptions defaults = {});
 
 /// One (garment vertex, body triangle) term of the sum.
 struct BoundTriangle {

@@ -37,6 +37,9 @@ class BinaryFileReader {
   /// or a checksum mismatch.
   BinaryFileReader(const std::filesystem::path& path, const char (&magic)[8], std::uint32_t version,
                    const std::string& kind);
+  /// The same checks on bytes already in memory (`name` in messages).
+  BinaryFileReader(std::string bytes, std::string name, const char (&magic)[8], std::uint32_t version,
+                   const std::string& kind);
   template <class T>
   T get(const char* what) {
     need(sizeof(T), what);

@@ -39,4 +39,23 @@ ClosestPointOnTriangle closest_point_on_triangle(const Eigen::Vector3d& p, const
 double closest_point_on_segment(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
                                 const Eigen::Vector3d& b);
 
+/// The power of two that brings a point set to unit size: the exponent e
+/// with max |V(i, k) - V(0, k)| / 2^e in [1, 2) (0 for a single point or an
+/// empty set). Dividing by 2^e is exact in floating point, so quantities
+/// computed on the rescaled points have the same sign as on the originals
+/// without their underflow: the orientation of a body 1e-108 m tall.
+int unit_scale_exponent(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& V);
+
+/// Signed volume enclosed by the triangles F of V, in units of 2^(3e) where
+/// e = unit_scale_exponent(V) (positive: a closed surface oriented outward).
+/// Its sign is the orientation whatever the mesh's scale; the volume in the
+/// mesh's own units is std::ldexp(result, 3 * e), which may underflow.
+double unit_scaled_signed_volume(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& V,
+                                 const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& F);
+
+/// Signed volume in the mesh's own units (cubic metres); see
+/// unit_scaled_signed_volume for the orientation of tiny meshes.
+double signed_volume(const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& V,
+                     const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>& F);
+
 }  // namespace tryon

@@ -1,18 +1,32 @@
 #pragma once
 // JSON text and files parsed with an error that names the file and the line
-// (nlohmann-json reports a byte offset).
+// (nlohmann-json reports a byte offset). Every failure is an InvalidInput:
+// syntax errors, numbers outside the range of a double (1e400), nesting
+// deeper than kMaxJsonDepth and text longer than the caller's limit.
 #include <nlohmann/json_fwd.hpp>
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
 
 namespace tryon {
 
-/// `text` parsed; InvalidInput "<name>:<line>: not valid JSON: <parser's message>".
+/// Deepest nesting of arrays and objects accepted. Our files nest at most
+/// five levels; the limit keeps a hostile `[[[[...` from costing time and
+/// memory that grow with its depth.
+inline constexpr int kMaxJsonDepth = 64;
+
+/// `text` parsed; InvalidInput "<name>:<line>: not valid JSON: <what is wrong>".
 nlohmann::json parse_json_text(std::string_view text, const std::string& name);
+/// The same, keeping the order of object members.
+nlohmann::ordered_json parse_ordered_json_text(std::string_view text, const std::string& name);
 
 /// The file read (IoError if unreadable) and parsed as by parse_json_text.
 nlohmann::json read_json_file(const std::filesystem::path& path);
+
+/// Throws InvalidInput "<name>: <what> of <size> bytes is larger than the
+/// limit of <limit> bytes" when text is longer than `limit`.
+void check_text_size(std::string_view text, std::size_t limit, const std::string& name, const std::string& what);
 
 }  // namespace tryon

@@ -1,7 +1,9 @@
 #pragma once
-// Mesh files in and out. OBJ is read and written by our own code (we need its
-// groups and exact error lines), PLY too (OpenMesh 9 rounds PLY coordinates to
-// single precision); OFF and STL are read through OpenMesh.
+// Mesh files in and out, all by our own readers: OBJ (we need its groups),
+// PLY (OpenMesh 9 rounds PLY coordinates to single precision), OFF and STL
+// (OpenMesh drops faces it cannot add to a manifold half-edge mesh and stops
+// on some malformed OFF files). Every reader keeps every face of the file and
+// names the file and line (or byte) of what it refuses.
 #include "tryon/core/mesh.h"
 
 #include <filesystem>

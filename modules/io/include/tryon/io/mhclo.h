@@ -12,34 +12,42 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace tryon::io {
 
 struct MhcloFitting {
+  std::string source;    ///< the file read (for messages)
   std::string name;
   std::string obj_file;  ///< the garment OBJ named by the file, relative to it
   struct Row {
     std::array<int, 3> vertex = {0, 0, 0};
     std::array<double, 3> weight = {1, 0, 0};
     Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< base-mesh units (decimetres)
+    int line = 0;                                      ///< in `source`
   };
   std::vector<Row> rows;  ///< one per garment vertex
   struct AxisScale {
     bool is_given = false;
     int i = 0, j = 0;
     double reference = 1;
+    int line = 0;  ///< in `source`
   };
   std::array<AxisScale, 3> scale;  ///< x, y, z
   std::vector<int> delete_verts;   ///< base vertices MakeHuman hides under the garment
 };
 
-/// Throws IoError or InvalidInput ("file:line: ...").
+/// Throws IoError or InvalidInput ("file:line: ..."): malformed rows, vertex
+/// indices that are not non-negative integers below 2^31, non-finite weights,
+/// offsets or scale references.
 MhcloFitting read_mhclo(const std::filesystem::path& path);
+/// The same from the file's text (`name` in messages).
+MhcloFitting parse_mhclo(std::string_view text, const std::string& name);
 
 /// Garment vertex positions on a base mesh (#V_base by 3, base.obj's full
-/// vertex list in its own units). Throws InvalidInput if a row names a vertex
-/// the base does not have.
+/// vertex list in its own units). Throws InvalidInput naming the .mhclo file
+/// and line if a row names a vertex the base does not have.
 MatrixX3dR place_mhclo_garment(const MhcloFitting& fitting, const MatrixX3dR& V_base);
 
 }  // namespace tryon::io

@@ -37,4 +37,7 @@ void check_walk_options(const WalkOptions& options);
 /// skeleton that lacks a joint the gait drives. Deterministic.
 RetargetedMotion generate_walk(const Skeleton& skeleton, const WalkOptions& options = {});
 
+/// The number of frames generate_walk makes with these options.
+int walk_frame_count(const WalkOptions& options);
+
 }  // namespace tryon::motion

@@ -39,14 +39,29 @@ struct FrameVerdict {
   double time_s = 0;     ///< seconds from the first output frame
   std::vector<GarmentFrameVerdict> garments;
   bool is_clean = false;  ///< verified, and every garment Clean
+  bool is_undecided = false;  ///< a garment Undecided
+  /// A garment Penetrating or TooClose.
+  bool has_violation() const {
+    for (const GarmentFrameVerdict& g : garments)
+      if (g.status == "penetrating" || g.status == "too_close") return true;
+    return false;
+  }
 };
 
 struct AnimationResult {
   nlohmann::json report;   ///< what report.json holds (timings under "timings")
   std::vector<FrameVerdict> frames;
   bool all_clean = false;  ///< the rest pose and every verified frame of every garment Clean
+  /// A frame (or the rest pose) of a garment Penetrating or TooClose.
+  bool any_violation = false;
+  /// A frame (or the rest pose) of a garment Undecided: no proof either way.
+  bool any_undecided = false;
   std::vector<std::string> written;  ///< output files, relative to the folder
 };
+
+/// The files a run always or sometimes writes into its folder under these
+/// names (besides worst_<k>.png): an input must not be one of them.
+const std::vector<std::string>& output_file_names();
 
 /// Every verdict as the verifier gave it: `source_frame` -1 for the rest pose,
 /// `garment` the index in the configuration's garment list.

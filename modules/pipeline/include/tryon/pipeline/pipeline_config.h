@@ -139,7 +139,12 @@ PipelineConfig parse_pipeline_config(const nlohmann::json& j, const std::string&
 PipelineConfig read_pipeline_config(const std::filesystem::path& path);
 /// Every field, so that parse_pipeline_config(config_to_json(c)) == c.
 nlohmann::json config_to_json(const PipelineConfig& config);
-/// Throws InvalidInput naming the first field out of range.
+/// Throws InvalidInput naming the first field out of range (no file access).
 void check_pipeline_config(const PipelineConfig& config);
+/// Throws InvalidInput "<pointer> <path>: no such file" for the first file
+/// the configuration names (body, garments, motion, mapping, skeleton) that
+/// does not exist or is a folder: checked before check_pipeline_config, so
+/// that a typo is named as such and not by a rule the missing file breaks.
+void check_pipeline_inputs(const PipelineConfig& config);
 
 }  // namespace tryon::pipeline

@@ -106,6 +106,8 @@ void write_shape_model(const std::filesystem::path& path, const ShapeModel& mode
 /// Throws IoError (cannot open) or InvalidInput (not a model, another version,
 /// truncated, checksum mismatch), naming the file.
 ShapeModel read_shape_model(const std::filesystem::path& path);
+/// The same from the file's bytes (`name` in messages).
+ShapeModel parse_shape_model(const std::string& bytes, const std::string& name);
 
 struct ReshapeOptions {
   /// Correction iterations after the linear prediction (0: linear model only). Default 6.

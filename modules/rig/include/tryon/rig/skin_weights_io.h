@@ -18,5 +18,7 @@ void save_skin_weights(const std::filesystem::path& path, const SkinWeights& wei
 /// Throws IoError (unreadable) or InvalidInput naming the file (not a weights
 /// file, another version, truncated, checksum mismatch, inconsistent content).
 SkinWeights load_skin_weights(const std::filesystem::path& path);
+/// The same from the file's bytes (`name` in messages).
+SkinWeights parse_skin_weights(std::string bytes, const std::string& name);
 
 }  // namespace tryon::rig

@@ -44,6 +44,11 @@ struct VerifyOptions {
   /// only on the first frame unless `body_self_intersections_every_frame`.
   bool check_body_self_intersections = true;
   bool body_self_intersections_every_frame = false;
+  /// Undecided ("units?") for a frame whose garment and body sizes differ by
+  /// the factor of a unit mistake (verify/garment_scale.h): a garment in
+  /// centimetres on a body in metres is never clean. Off only for synthetic
+  /// geometry (a single tiny triangle near a surface is a fair question).
+  bool require_same_units = true;
 };
 
 struct InsideVertex {

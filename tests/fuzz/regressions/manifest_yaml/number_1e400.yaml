@@ -1,0 +1,2 @@
+format: tryon-batch-manifest
+version: 1e400
