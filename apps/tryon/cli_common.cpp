@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -32,6 +33,11 @@ CLI::Validator number_rule(std::function<bool(double)> ok, const std::string& ru
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
         const bool parsed = end != text.c_str() && *end == '\0';
+        // "010" would be 10 here but 8 to CLI11's integer conversion (octal).
+        const std::size_t digits = text.find_first_not_of("+-");
+        const bool leading_zero = digits != std::string::npos && digits + 1 < text.size() && text[digits] == '0' &&
+                                  std::isdigit(static_cast<unsigned char>(text[digits + 1]));
+        if (leading_zero) return "must be written without leading zeros, got '" + text.substr(0, 40) + "'";
         if (parsed && std::isfinite(v) && ok(v)) return {};
         return "must be a finite number " + rule + ", got '" + text.substr(0, 40) + "'";
       },
@@ -63,9 +69,11 @@ void MeshInputOptions::add_to(CLI::App& cmd) {
       ->check(number_above(0));
 }
 
-void PairScaleOptions::add_to(CLI::App& cmd, const std::string& body_name) {
+void PairScaleOptions::add_to(CLI::App& cmd, const std::string& body_name, bool body_only) {
+  scale_is_body_only = body_only;
   cmd.add_option("--scale", scale,
-                 "Multiply every coordinate of the " + body_name + " and the garment on load (0.1: decimetres)")
+                 "Multiply every coordinate of the " + body_name + (body_only ? "" : " and the garment") +
+                     " on load (0.1: decimetres)")
       ->check(number_above(0));
   cmd.add_option("--body-scale", body_scale, "Scale of the " + body_name + " alone (overrides --scale)")
       ->check(number_above(0));

@@ -32,16 +32,18 @@ struct MeshInputOptions {
   io::MeshReadOptions read_options() const;
 };
 
-/// A body and a garment read together (verify, bind, refit, animate):
-/// --scale for both, --body-scale and --garment-scale for one of them.
+/// A body and a garment read together: --body-scale and --garment-scale for
+/// one of them, and --scale for both (verify, bind, refit) or, where it has
+/// always meant that (animate), for the body alone.
 struct PairScaleOptions {
   double scale = 1.0;
   double body_scale = 0;     // 0: --scale
-  double garment_scale = 0;  // 0: --scale
+  double garment_scale = 0;  // 0: --scale, or 1 when --scale is the body's alone
+  bool scale_is_body_only = false;
 
-  void add_to(CLI::App& cmd, const std::string& body_name = "body");
+  void add_to(CLI::App& cmd, const std::string& body_name = "body", bool scale_is_body_only = false);
   double body() const { return body_scale > 0 ? body_scale : scale; }
-  double garment() const { return garment_scale > 0 ? garment_scale : scale; }
+  double garment() const { return garment_scale > 0 ? garment_scale : scale_is_body_only ? 1.0 : scale; }
 };
 
 // ------------------------------------------------------------ paths

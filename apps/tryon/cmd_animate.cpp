@@ -71,12 +71,16 @@ int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
   pipeline::PipelineConfig c =
       o.config_file.empty() ? pipeline::PipelineConfig{} : pipeline::read_pipeline_config(o.config_file);
   // The command line overrides the configuration file.
+  // A body named here is read as the options say (scale 1 by default), not
+  // with a scale the configuration gave for its own body file.
   if (!o.body.empty()) {
     c.body.file = o.body;
     c.body.groups = o.body_groups;
+    c.body.scale = o.scale.body();
+  } else if (o.given("--scale") || o.given("--body-scale")) {
+    c.body.scale = o.scale.body();
   }
-  if (o.given("--scale") || o.given("--body-scale")) c.body.scale = o.scale.body();
-  if (o.given("--scale") || o.given("--garment-scale"))
+  if (o.given("--garment-scale"))
     for (pipeline::GarmentSource& g : c.garments) g.scale = o.scale.garment();
   if (!o.garments.empty() || !o.generated.empty()) {
     c.garments.clear();
@@ -126,7 +130,7 @@ Subcommand register_animate(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--body", o->body, "Body mesh (default: the generated mannequin)");
   cmd->add_option("--group", o->body_groups, "Keep only these OBJ groups of the body (repeatable, or comma-separated)")
       ->delimiter(',');
-  o->scale.add_to(*cmd);
+  o->scale.add_to(*cmd, "body", true);  // --scale: the body's, as it always was
   cmd->add_option("--garment", o->garments, "Garment mesh made for the body (repeat for several)");
   cmd->add_option("--generate-garment", o->generated, "Generated garment for the mannequin: shirt, trousers, suit");
   cmd->add_option("--motion", o->motion, "BVH motion (default: the generated walk)");

@@ -167,7 +167,7 @@ Subcommand register_bind(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--m", o->m, "Triangles per garment vertex (default 8)")->check(number_in(1, 64));
   cmd->add_option("--min", o->min, "Minimum triangle distance in metres (default 0)")->check(number_in(0, 10));
   cmd->add_option("--max", o->max, "Maximum triangle distance in metres (default 0.05); the nearest is always kept")
-      ->check(number_above_at_most(0, 10));
+      ->check(number_in(0, 10));
   cmd->add_option("--grid-stride", o->grid_stride, "Grid cell size in metres (default 0: mean triangle size)")
       ->check(number_in(0, 10));
   cmd->add_option("--group", o->body_groups, "Keep only these OBJ groups of the body (repeatable, or comma-separated)")

@@ -63,6 +63,9 @@ std::vector<Frame> frames_in_folder(const fs::path& dir) {
   }
   if (by_key.empty())
     throw InvalidInput("--frames " + dir.string() + ": no files named body_<frame>.<ext> or garment_<frame>.<ext>");
+  if (by_key.count("rest"))
+    throw InvalidInput("--frames " + dir.string() + ": a frame named 'rest', the name of the rest pose (--body and "
+                       "--garment); rename it");
   int paired = 0, body_only = 0, garment_only = 0;
   for (const auto& [key, f] : by_key) {
     paired += !f.body.empty() && !f.garment.empty();

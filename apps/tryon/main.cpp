@@ -23,11 +23,11 @@ std::optional<std::string> unknown_subcommand(const CLI::App& app, int argc, cha
     const std::string word = argv[i];
     if (word == "--") break;
     if (!word.empty() && word[0] == '-') continue;
-    const auto subcommands = level->get_subcommands([](const CLI::App*) { return true; });
+    const auto subcommands = level->get_subcommands([](const CLI::App* s) { return !s->get_name().empty(); });
     if (subcommands.empty()) break;  // the command's own arguments
     const CLI::App* next = nullptr;
     for (const CLI::App* s : subcommands)
-      if (s->check_name(word)) next = s;
+      if (!s->get_name().empty() && s->check_name(word)) next = s;  // option groups have no name
     if (!next) {
       std::string names;
       for (const CLI::App* s : subcommands)

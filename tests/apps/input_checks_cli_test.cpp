@@ -113,6 +113,13 @@ TEST_CASE("verify --frames: other faces and unpaired keys are refused, the rest 
   REQUIRE(r.exit_code == 1);
   REQUIRE(r.output.find("without their other half") != std::string::npos);
 
+  // A frame may not take the rest pose's name.
+  io::write_mesh(s.dir / "frames" / "garment_rest.obj", make_icosphere(2, 1.02));
+  r = run();
+  REQUIRE(r.exit_code == 1);
+  REQUIRE(r.output.find("a frame named 'rest'") != std::string::npos);
+  fs::remove(s.dir / "frames" / "garment_rest.obj");
+
   // Clean frames, but the rest garment penetrates: not clean.
   for (const char* f : {"body_1.obj", "garment_01.obj", "body_2.obj", "garment_2.obj"}) fs::remove(s.dir / "frames" / f);
   io::write_mesh(s.dir / "frames" / "garment_1.obj", make_icosphere(2, 1.02));
@@ -219,12 +226,14 @@ TEST_CASE("numeric options refuse NaN, infinity and out-of-range values in words
       {"verify", "--body", s.b(), "--garment", s.g(), "--scale", "0"},
       {"verify", "--body", s.b(), "--garment", s.g(), "--clearance", "inf"},
       {"render", s.b(), "-o", out + ".png", "--width", "nan"},
+      {"render", s.b(), "-o", out + ".png", "--width", "0100"},  // octal to CLI11's integer conversion
   };
   for (const auto& args : commands) {
     const auto r = run_tryon(args);
     INFO(r.output);
     CHECK(r.exit_code == 1);
-    CHECK(r.output.find("must be a finite number") != std::string::npos);
+    CHECK((r.output.find("must be a finite number") != std::string::npos ||
+           r.output.find("without leading zeros") != std::string::npos));
     CHECK(r.output.find("1797693") == std::string::npos);  // no 309-digit bound
   }
   REQUIRE_FALSE(fs::exists(out));

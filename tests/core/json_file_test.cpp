@@ -37,6 +37,11 @@ TEST_CASE("JSON numbers beyond a double, deep nesting: InvalidInput with the lin
   // Brackets inside strings do not count.
   const std::string quoted = "[\"" + std::string(100, '[') + "\"]";
   CHECK(parse_json_text(quoted, "q.json").at(0).get<std::string>().size() == 100);
+  // Objects are bounded in their members (ordered ones search them linearly).
+  std::string wide = "{";
+  for (std::size_t k = 0; k <= kMaxJsonObjectMembers; ++k) wide += (k ? ",\"" : "\"") + std::to_string(k) + "\":0";
+  wide += "}";
+  CHECK_THROWS_WITH(parse_ordered_json_text(wide, "wide.json"), Catch::Contains("more than 100000 members"));
   // The ordered variant keeps member order and the same error lines.
   CHECK(parse_ordered_json_text(R"({"z": 1, "a": 2})", "o.json").begin().key() == "z");
   CHECK_THROWS_WITH(check_text_size(std::string(11, 'x'), 10, "m.json", "a manifest"),

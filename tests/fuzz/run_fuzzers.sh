@@ -57,7 +57,7 @@ real_seeds manifest_yaml data/examples/*.yaml
 
 status=0
 for e in "${entries[@]}"; do
-  mkdir -p "$build/corpus/$e" "$build/findings/$e"
+  mkdir -p "$build/corpus/$e" "$build/findings/$e" "$build/real/$e"
   dict=()
   [ -f "tests/fuzz/$e.dict" ] && dict=(-dict="tests/fuzz/$e.dict")
   echo "== fuzz_$e: $seconds s"

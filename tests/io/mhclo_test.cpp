@@ -48,6 +48,9 @@ TEST_CASE("mhclo: fuzzer findings name the file and line", "[io][mhclo]") {
   REQUIRE_THROWS_WITH(read_text(dir, "y_scale 0 1 nan\nverts 0\n0\n"), Catch::Contains(":1: expected 'y_scale i j reference'"));
   REQUIRE_THROWS_WITH(read_text(dir, "verts 0\n0\ndelete_verts\n5 - 2\n"), Catch::Contains(":4: delete_verts range 5 - 2 is backwards"));
   REQUIRE_THROWS_WITH(read_text(dir, "verts 0\n0\ndelete_verts\n0 - 2147483647\n"), Catch::Contains("more than"));
+  // A range that ends at the largest index (the loop counter must not overflow).
+  REQUIRE(read_text(dir, "verts 0\n0\ndelete_verts\n2147483646 - 2147483647\n").delete_verts ==
+          std::vector<int>{2147483646, 2147483647});
   // A base vertex the base mesh does not have: the .mhclo file and line.
   const io::MhcloFitting fit = read_text(dir, "verts 0\n0 1 2 1 0 0 0 0 0\n0 1 958 0 0 1 0 0 0\n");
   MatrixX3dR base = MatrixX3dR::Zero(3, 3);

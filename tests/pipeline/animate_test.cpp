@@ -190,6 +190,7 @@ TEST_CASE("Animate: a reused output folder keeps no file of an earlier run that 
   test::write_text(reused / "report.json", earlier.dump(2));
   fs::copy_file(reused / "rest.png", reused / "worst_9.png");
   test::write_text(reused / "notes.txt", "mine");
+  test::write_text(reused / "worst_case.png", "mine too");  // like ours, but not a name of ours
   fs::copy_file(out / "config.json", dir / "config.json");
   const test::CommandResult r =
       test::run_tryon({"-q", "animate", "--config", (dir / "config.json").string(), "--out", reused.string(), "--no-fail"});
@@ -197,6 +198,7 @@ TEST_CASE("Animate: a reused output folder keeps no file of an earlier run that 
   REQUIRE(r.exit_code == 0);
   CHECK_FALSE(fs::exists(reused / "worst_9.png"));
   CHECK(fs::exists(reused / "notes.txt"));
+  CHECK(fs::exists(reused / "worst_case.png"));
   // Every output the report lists exists.
   for (const json& name : test::read_json(reused / "report.json").at("outputs")) {
     INFO(name);

@@ -115,6 +115,9 @@ ojson yaml_to_json(const std::string& text, const std::string& name, std::map<st
     if (top.is_mapping && !top.has_key) {
       if (!is_key_candidate || !value.is_string()) fail(line, "a mapping key must be a plain string");
       top.key = value.get<std::string>();
+      // The duplicate test searches the ordered members: bounded as in JSON.
+      if (top.value.size() >= kMaxJsonObjectMembers)
+        fail(line, "a mapping with more than " + std::to_string(kMaxJsonObjectMembers) + " keys");
       if (top.value.contains(top.key)) fail(line, "duplicate key \"" + top.key + "\"");
       top.has_key = true;
       top.key_line = line;

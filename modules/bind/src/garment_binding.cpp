@@ -226,7 +226,9 @@ void check_bind_options(const BindOptions& o) {
 
 BindOptions parse_bind_config(const nlohmann::json& j, const std::string& name, BindOptions b) {
   if (!j.is_object()) throw InvalidInput(name + ": expected a JSON object");
-  for (const auto& [key, value] : j.items()) {
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& key = it.key();
+    const nlohmann::json& value = it.value();
     auto number = [&]() {
       if (!value.is_number()) throw InvalidInput(name + ": key '" + key + "' must be a number");
       return value.get<double>();

@@ -59,10 +59,14 @@ class BoundedDomBuilder {
       return true;
     }
     Json& top = *stack_.back();
-    if (top.is_object())
+    if (top.is_object()) {
+      if (top.size() >= kMaxJsonObjectMembers)
+        throw InvalidInput(name_ + ": not valid JSON: an object with more than " +
+                           std::to_string(kMaxJsonObjectMembers) + " members");
       top[key_] = std::move(value);
-    else
+    } else {
       top.push_back(std::move(value));
+    }
     return true;
   }
 

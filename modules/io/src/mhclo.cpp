@@ -104,7 +104,7 @@ MhcloFitting parse_mhclo(std::string_view text, const std::string& name) {
         if (last < first) fail("delete_verts range " + std::to_string(first) + " - " + std::to_string(last) + " is backwards");
         if (fit.delete_verts.size() + static_cast<std::size_t>(last - first) > kMaxDeleteVerts)
           fail("delete_verts lists more than " + std::to_string(kMaxDeleteVerts) + " vertices");
-        for (int k = first + 1; k <= last; ++k) fit.delete_verts.push_back(k);
+        for (long long k = first + 1LL; k <= last; ++k) fit.delete_verts.push_back(static_cast<int>(k));
         range = false;
       }
       if (range) fail("a delete_verts range without its last index");

@@ -28,6 +28,7 @@
 #include "tryon/verify/garment_scale.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -319,12 +320,24 @@ std::vector<render::SceneMesh> scene_of(const TriangleMesh& body, const MatrixX3
 
 // ---------------------------------------------------------------- outputs
 
-// A file name the run writes into its folder (worst_<k>.png for the worst
-// frames, and the caller's violation pictures, which are PNG files too).
+// A file name the run writes into its folder under a name of its own: the
+// fixed names and worst_<k>.png (k a number). The caller's violation
+// pictures have the caller's names; they are ours only where a report of
+// ours lists them.
 bool is_output_name(const std::string& name) {
   const std::vector<std::string>& fixed = output_file_names();
-  return std::find(fixed.begin(), fixed.end(), name) != fixed.end() ||
-         (name.rfind("worst_", 0) == 0 && name.size() > 10 && name.compare(name.size() - 4, 4, ".png") == 0);
+  if (std::find(fixed.begin(), fixed.end(), name) != fixed.end()) return true;
+  const std::string prefix = "worst_", suffix = ".png";
+  if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+    return false;
+  const std::string k = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+  return std::all_of(k.begin(), k.end(), [](unsigned char c) { return std::isdigit(c); });
+}
+
+// A plain file name inside the folder (no path that leads elsewhere).
+bool is_plain_name(const std::string& name) {
+  return !name.empty() && name.find('/') == std::string::npos && name != "." && name != "..";
 }
 
 // The output folder must be a folder, and no input may be a file the run
@@ -345,9 +358,10 @@ void check_output_folder(const std::filesystem::path& out_dir, const PipelineCon
   }
 }
 
-// What an earlier run wrote into the folder (its report.json's "outputs"),
-// so that what this run does not write again is removed instead of being
-// shown beside the new report.
+// What an earlier run wrote into the folder: the files its report.json
+// lists under "outputs", so that what this run does not write again is
+// removed instead of being shown beside the new report. A report of a
+// version that listed nothing: the files with names of ours.
 std::vector<std::string> earlier_outputs(const std::filesystem::path& out_dir) {
   std::vector<std::string> names;
   std::error_code ec;
@@ -357,11 +371,11 @@ std::vector<std::string> earlier_outputs(const std::filesystem::path& out_dir) {
     const json j = read_json_file(report);
     if (j.contains("outputs") && j.at("outputs").is_array()) {
       for (const json& n : j.at("outputs"))
-        if (n.is_string()) names.push_back(n.get<std::string>());
+        if (n.is_string() && is_plain_name(n.get<std::string>())) names.push_back(n.get<std::string>());
     } else if (j.contains("verdict") && j.contains("frames")) {
-      // A report of a version that did not list its outputs: our names only.
       for (const auto& e : std::filesystem::directory_iterator(out_dir, ec))
-        if (e.is_regular_file(ec)) names.push_back(e.path().filename().string());
+        if (e.is_regular_file(ec) && is_output_name(e.path().filename().string()))
+          names.push_back(e.path().filename().string());
     }
   } catch (const Error&) {
     // Not a report of ours: nothing in the folder is taken for ours.
@@ -373,10 +387,9 @@ void remove_stale_outputs(const std::filesystem::path& out_dir, const std::vecto
                           const std::vector<std::string>& written) {
   const std::set<std::string> now(written.begin(), written.end());
   for (const std::string& name : earlier) {
-    // Plain names of files of ours only, never a path that leads elsewhere.
-    if (name.find('/') != std::string::npos || !is_output_name(name) || now.count(name)) continue;
+    if (now.count(name)) continue;
     std::error_code ec;
-    std::filesystem::remove(out_dir / name, ec);
+    if (std::filesystem::is_regular_file(out_dir / name, ec)) std::filesystem::remove(out_dir / name, ec);
   }
 }
 
@@ -879,7 +892,8 @@ PipelineConfig demo_config(const std::filesystem::path& bvh, bool quick) {
     c.garments[0].faces = 2000;
     c.motion.fps = 10;
     c.motion.first_frame = 0;
-    c.motion.last_frame = c.motion.bvh.empty() ? -1 : 240;  // 2 s of the 120 fps capture
+    // 2 s of a 120 fps capture, or all of a shorter motion.
+    c.motion.last_frame = c.motion.bvh.empty() ? -1 : std::min(240, motion::read_bvh(c.motion.bvh).num_frames - 1);
     c.motion.walk.duration_s = 2.0;
     c.motion.walk.fps = 10;
     c.output.width = 160;

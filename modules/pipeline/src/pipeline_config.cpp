@@ -47,6 +47,7 @@ class ObjectReader {
   void integer(const std::string& key, int& out) {
     if (const json* v = find(key)) {
       if (!v->is_number_integer()) fail(at(key), "must be an integer");
+      if (v->is_number_unsigned() && v->get<std::uint64_t>() > 2147483647ULL) fail(at(key), "is out of range");
       const auto x = v->get<long long>();
       if (x < -2147483647LL || x > 2147483647LL) fail(at(key), "is out of range");
       out = static_cast<int>(x);

@@ -194,7 +194,8 @@ std::vector<std::pair<std::string, double>> makehuman_target_weights(const Makeh
           add("macrodetails/proportions/" + stem + "-idealproportions", base * proportions[2]);
         }
     }
-  for (const auto& [name, v] : s.measures) {
+  for (const auto& [measure, v] : s.measures) {
+    const std::string& name = measure;  // a lambda may not capture a structured binding before C++20
     if (std::find_if(std::begin(kMeasures), std::end(kMeasures), [&](const char* m) { return name == m; }) ==
         std::end(kMeasures))
       throw InvalidInput("unknown MakeHuman measurement modifier \"" + name + "\"");

@@ -337,7 +337,9 @@ BodyMeasurements BodyMeasurer::measure(const MatrixX3dR& V) const {
   // A girth rule: one section (At), or the extreme girth between two heights:
   // 17 samples (in parallel), then golden-section refinement around the best.
   auto girth = [&](const GirthRule& r) {
-    const auto [lo, hi] = rule_heights(r);
+    // Named copies, not a structured binding: lambdas may not capture one before C++20.
+    const auto heights = rule_heights(r);
+    const double lo = heights[0], hi = heights[1];
     if (r.kind == GirthRule::Kind::At) return section(V, buckets, lo);
     // sign: minimise sign * girth
     const double sign = r.kind == GirthRule::Kind::MinBetween ? 1.0 : -1.0;

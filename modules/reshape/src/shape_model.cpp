@@ -177,7 +177,11 @@ struct Reader {
     if (r < 0 || c < 0 || (rows >= 0 && r != rows) || (cols >= 0 && c != cols))
       throw InvalidInput(file + ": model file has an array of unexpected size " + std::to_string(r) + " x " +
                          std::to_string(c));
-    need(static_cast<std::size_t>(r * c) * sizeof(typename M::Scalar));
+    // r * c may overflow: the element count is compared with what is left by division.
+    const std::uint64_t left = (in.size() - pos) / sizeof(typename M::Scalar);
+    if (c > 0 && static_cast<std::uint64_t>(r) > left / static_cast<std::uint64_t>(c))
+      throw InvalidInput(file + ": model file is truncated (an array of " + std::to_string(r) + " x " +
+                         std::to_string(c) + " does not fit in the rest of the file)");
     M m(r, c);
     for (Eigen::Index i = 0; i < r; ++i)
       for (Eigen::Index j = 0; j < c; ++j) m(i, j) = pod<typename M::Scalar>();

@@ -212,7 +212,8 @@ motion::Skeleton refine_embedding(const TriangleMesh& body, const DistanceField&
     Vector3d down = -up - (-up).dot(ad) * ad;
     if (down.norm() < 1e-6) down = Vector3d(0, 0, -1);
     down.normalize();
-    auto down_exit = [&](double lambda) {
+    // Copies: a lambda may not capture a structured binding before C++20.
+    auto down_exit = [&, ac = ac, ad = ad](double lambda) {
       const Vector3d q = sections.centre(ac + lambda * ad, ad, 2);
       return sections.exit(q, down);
     };

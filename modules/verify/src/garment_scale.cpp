@@ -52,12 +52,15 @@ std::optional<std::string> garment_placement_problem(const MatrixX3dR& V_body, c
   if (!grown.intersects(garment))
     return "the garment's bounding box lies " + metres(body.exteriorDistance(garment.center())) +
            " from the body's, away from it: it is not placed on this body (another origin or other units?)";
-  const Eigen::Index n = V_garment.rows();
-  const Eigen::Index step = std::max<Eigen::Index>(1, n / 256);
+  // At most 256 garment vertices against at most 4096 body vertices (every
+  // k-th): about a million distances whatever the meshes' sizes.
+  const Eigen::Index n = V_garment.rows(), nb = V_body.rows();
+  const Eigen::Index step = std::max<Eigen::Index>(1, n / 256), body_step = std::max<Eigen::Index>(1, nb / 4096);
   std::vector<double> nearest;
   for (Eigen::Index i = 0; i < n; i += step) {
     double best = std::numeric_limits<double>::infinity();
-    for (Eigen::Index j = 0; j < V_body.rows(); ++j) best = std::min(best, (V_body.row(j) - V_garment.row(i)).squaredNorm());
+    for (Eigen::Index j = 0; j < nb; j += body_step)
+      best = std::min(best, (V_body.row(j) - V_garment.row(i)).squaredNorm());
     nearest.push_back(best);
   }
   const auto mid = nearest.begin() + static_cast<std::ptrdiff_t>(nearest.size() / 2);

@@ -2,7 +2,8 @@
 // JSON text and files parsed with an error that names the file and the line
 // (nlohmann-json reports a byte offset). Every failure is an InvalidInput:
 // syntax errors, numbers outside the range of a double (1e400), nesting
-// deeper than kMaxJsonDepth and text longer than the caller's limit.
+// deeper than kMaxJsonDepth, objects of more than kMaxJsonObjectMembers
+// members and text longer than the caller's limit.
 #include <nlohmann/json_fwd.hpp>
 
 #include <cstddef>
@@ -16,6 +17,11 @@ namespace tryon {
 /// five levels; the limit keeps a hostile `[[[[...` from costing time and
 /// memory that grow with its depth.
 inline constexpr int kMaxJsonDepth = 64;
+
+/// Most members of one object accepted. Members of an object that keeps
+/// their order are found by a linear search, so a hostile object of a
+/// million keys would cost a million squared comparisons.
+inline constexpr std::size_t kMaxJsonObjectMembers = 100000;
 
 /// `text` parsed; InvalidInput "<name>:<line>: not valid JSON: <what is wrong>".
 nlohmann::json parse_json_text(std::string_view text, const std::string& name);

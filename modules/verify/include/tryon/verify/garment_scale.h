@@ -7,12 +7,17 @@
 // Sizes are the diagonals of the axis-aligned bounding boxes. A garment is
 // refused when
 //   - its size is outside [kMinGarmentSizeRatio, kMaxGarmentSizeRatio] times
-//     the body's (units differ by a factor of 10 or more: mm, cm, dm, inches
-//     against metres give 1000, 100, 10 and 39);
+//     the body's. Worn garments measure 0.1 (a glove, a hat) to 1.5 times
+//     their body; mm, cm, dm and inches against metres are factors of 1000,
+//     100, 10 and 39. So a garment in a larger unit than its body (cm on m)
+//     is always refused, and one in a smaller unit whenever it comes out
+//     below a twentieth (a shirt in metres on a body in decimetres: 0.04);
+//     a long garment on a body in decimetres (0.08) is the case left to the
+//     other two tests and to the body-height warning of the commands;
 //   - its box does not meet the body's box grown by a quarter of the body's
 //     size on every side (placed elsewhere, or another origin);
-//   - the median distance from its vertices
-//     (a deterministic sample of at most 256) to the nearest body vertex is
+//   - the median distance from its vertices (a deterministic sample of at
+//     most 256) to the nearest body vertex (of at most 4096, every k-th) is
 //     more than kMaxMedianDistanceRatio times the body's size: it does not
 //     sit on the body.
 #include "tryon/core/mesh.h"
@@ -22,7 +27,7 @@
 
 namespace tryon::verify {
 
-inline constexpr double kMinGarmentSizeRatio = 0.01;
+inline constexpr double kMinGarmentSizeRatio = 0.05;
 inline constexpr double kMaxGarmentSizeRatio = 3.0;
 inline constexpr double kMaxMedianDistanceRatio = 0.3;
 
