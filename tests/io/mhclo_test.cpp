@@ -57,3 +57,16 @@ TEST_CASE("mhclo: fuzzer findings name the file and line", "[io][mhclo]") {
   REQUIRE_THROWS_WITH(io::place_mhclo_garment(fit, base),
                       Catch::Contains(name + ":3: verts row 1 uses base vertex 958, but the base mesh has 3 vertices"));
 }
+
+TEST_CASE("mhclo: a fitting made for hm08 refuses a base with another vertex count", "[io][mhclo]") {
+  test::ScratchDir dir;
+  const io::MhcloFitting fit = read_text(dir, "basemesh hm08\nverts 0\n0 1 2 1 0 0 0 0 0\n");
+  REQUIRE(fit.basemesh == "hm08");
+  const MatrixX3dR proxy = MatrixX3dR::Zero(13652, 3);  // MakeHuman's male_generic proxy
+  REQUIRE_THROWS_WITH(io::place_mhclo_garment(fit, proxy),
+                      Catch::Contains("was made for MakeHuman's base mesh hm08 (19158 vertices") &&
+                          Catch::Contains("has 13652 vertices"));
+  REQUIRE_THROWS_WITH(io::check_mhclo_base(fit, 13380, "body.obj"), Catch::Contains("body.obj has 13380 vertices"));
+  REQUIRE(io::place_mhclo_garment(fit, MatrixX3dR::Zero(19158, 3)).rows() == 1);
+}
+

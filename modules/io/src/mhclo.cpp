@@ -112,6 +112,7 @@ MhcloFitting parse_mhclo(std::string_view text, const std::string& name) {
     }
     section = Section::Header;  // any keyword ends a numeric section
     if (first == "name") tokens >> fit.name;
+    else if (first == "basemesh") tokens >> fit.basemesh;
     else if (first == "obj_file") tokens >> fit.obj_file;
     else if (first == "x_scale" || first == "y_scale" || first == "z_scale") {
       MhcloFitting::AxisScale& s = fit.scale[first[0] - 'x'];
@@ -128,8 +129,21 @@ MhcloFitting parse_mhclo(std::string_view text, const std::string& name) {
   return fit;
 }
 
+int known_basemesh_vertices(const std::string& basemesh) { return basemesh == "hm08" ? 19158 : 0; }
+
+void check_mhclo_base(const MhcloFitting& fit, int base_vertices, const std::string& base_name) {
+  const int expected = known_basemesh_vertices(fit.basemesh);
+  if (expected > 0 && base_vertices != expected)
+    throw InvalidInput(fit.source + " was made for MakeHuman's base mesh " + fit.basemesh + " (" +
+                       std::to_string(expected) + " vertices, helpers included), but " + base_name + " has " +
+                       std::to_string(base_vertices) +
+                       " vertices: give base.obj or a reshaped copy of it (tryon reshape --base-out), not a proxy "
+                       "mesh or its body group alone");
+}
+
 MatrixX3dR place_mhclo_garment(const MhcloFitting& fit, const MatrixX3dR& V_base) {
   const int nb = static_cast<int>(V_base.rows());
+  check_mhclo_base(fit, nb, "the base mesh");
   auto check = [&](int v, int line, const std::string& what) {
     if (v < 0 || v >= nb)
       throw InvalidInput(fit.source + ":" + std::to_string(line) + ": " + what + " uses base vertex " +

@@ -21,6 +21,7 @@ struct MhcloFitting {
   std::string source;    ///< the file read (for messages)
   std::string name;
   std::string obj_file;  ///< the garment OBJ named by the file, relative to it
+  std::string basemesh;  ///< the base mesh it was made for ("hm08"), empty if the file does not say
   struct Row {
     std::array<int, 3> vertex = {0, 0, 0};
     std::array<double, 3> weight = {1, 0, 0};
@@ -45,9 +46,19 @@ MhcloFitting read_mhclo(const std::filesystem::path& path);
 /// The same from the file's text (`name` in messages).
 MhcloFitting parse_mhclo(std::string_view text, const std::string& name);
 
+/// Vertices of the base meshes .mhclo files name (`basemesh hm08`: MakeHuman's
+/// base.obj, 19,158 vertices, helpers included).
+int known_basemesh_vertices(const std::string& basemesh);
+
+/// Throws InvalidInput when the fitting names a known base mesh and the base
+/// has another vertex count (a proxy mesh, or the body group alone): placing
+/// on it would read other vertices and shred the garment.
+void check_mhclo_base(const MhcloFitting& fitting, int base_vertices, const std::string& base_name);
+
 /// Garment vertex positions on a base mesh (#V_base by 3, base.obj's full
 /// vertex list in its own units). Throws InvalidInput naming the .mhclo file
-/// and line if a row names a vertex the base does not have.
+/// and line if a row names a vertex the base does not have, or as
+/// check_mhclo_base.
 MatrixX3dR place_mhclo_garment(const MhcloFitting& fitting, const MatrixX3dR& V_base);
 
 }  // namespace tryon::io
