@@ -19,6 +19,7 @@ struct RefitCliOptions {
   std::string template_body, body, garment, out, report;
   std::vector<std::string> body_groups, garment_groups;
   PairScaleOptions scale;  // --body-scale: both bodies
+  double template_scale = 0;  // 0: the bodies' scale
   refit::RefitOptions refit;
   bool json = false;
   bool no_self_check = false;
@@ -34,6 +35,7 @@ nlohmann::json result_to_json(const RefitCliOptions& o, const refit::RefitResult
                       {"case_two_body_vertices", it.case_two_body_vertices},
                       {"self_intersection_pairs", it.self_intersection_pairs},
                       {"guarded_vertices", it.guarded_vertices},
+                      {"guard_passes_cut", it.guard_passes_cut},
                       {"boosted_vertices", it.boosted_vertices},
                       {"pushed_vertices", it.pushed_vertices},
                       {"smoothed_vertices", it.smoothed_vertices},
@@ -63,14 +65,20 @@ nlohmann::json result_to_json(const RefitCliOptions& o, const refit::RefitResult
           {"output", o.out},
           {"min_clearance", o.refit.min_clearance},
           {"is_clean", r.is_clean},
+          {"stop_reason", r.stop_reason},
+          {"diverged", r.diverged},
+          {"time_budget_s", o.refit.time_budget_s},
+          {"budget_reached", r.budget_reached},
+          {"kept_round", r.kept_round},
+          {"body_self_intersecting_pairs", r.body_self_intersections},
+          {"worse_than_input", r.is_clean && r.self_intersections_after > r.self_intersections_before},
           {"verdict",
            {{"status", verify::to_string(v.status)},
             {"reason", v.reason},
             {"intersecting_pairs", v.intersecting_pairs.size()},
             {"inside_vertices", remaining_inside},
             {"too_close_vertices", v.too_close_vertices},
-            {"min_clearance", v.clearance.min},
-            {"body_self_intersecting_pairs", v.body_self_intersecting_pairs}}},
+            {"min_clearance", v.clearance.min}}},
           {"iterations", r.iterations},
           {"rounds", rounds},
           {"inside_template", r.inside_template},
@@ -127,7 +135,9 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
   garment_read.groups = o.garment_groups;
   garment_read.scale = o.scale.garment();
   log_info(global, "reading " + o.template_body + ", " + o.body + " and " + o.garment);
-  const TriangleMesh template_body = io::read_mesh(o.template_body, body_read);
+  io::MeshReadOptions template_read = body_read;
+  if (o.template_scale > 0) template_read.scale = o.template_scale;
+  const TriangleMesh template_body = io::read_mesh(o.template_body, template_read);
   const TriangleMesh body = io::read_mesh(o.body, body_read);
   const TriangleMesh garment = io::read_mesh(o.garment, garment_read);
   warn_if_implausible_body_height(template_body, o.template_body);
@@ -143,6 +153,9 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
   } catch (const TopologyError& e) {
     throw TopologyError(o.template_body + ": " + e.what());
   }
+  if (r.body_self_intersections > 0)
+    log_warning(o.body + " intersects itself at " + std::to_string(r.body_self_intersections) +
+                " face pairs (where its parts press into each other): a garment between them cannot be outside both");
   // Outputs only once everything is known; each file is written atomically.
   const nlohmann::json j = result_to_json(o, r);
   io::write_mesh(o.out, r.garment);
@@ -159,8 +172,15 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
               << r.self_intersections_after << "; " << r.timings.total_ms << " ms\n";
   }
   log_info(global, "wrote " + o.out + (o.report.empty() ? "" : " and " + o.report));
-  if (r.is_clean) return exit_code::kOk;
-  return r.verdict.status == verify::FrameStatus::Undecided ? exit_code::kUndecided : exit_code::kViolation;
+  log_info(global, "stopped: " + r.stop_reason + " (positions of round " + std::to_string(r.kept_round) + ")");
+  if (!r.is_clean)
+    return r.verdict.status == verify::FrameStatus::Undecided ? exit_code::kUndecided : exit_code::kViolation;
+  if (r.self_intersections_after > r.self_intersections_before) {
+    log_warning("the refitted garment crosses itself at " + std::to_string(r.self_intersections_after) +
+                " face pairs, the input at " + std::to_string(r.self_intersections_before) + ": clean, but worse");
+    return exit_code::kWorseThanInput;
+  }
+  return exit_code::kOk;
 }
 
 }  // namespace
@@ -188,12 +208,21 @@ Subcommand register_refit(CLI::App& app, const GlobalOptions& global) {
       ->delimiter(',');
   cmd->add_option("--garment-group", o->garment_groups, "Keep only these OBJ groups of the garment")->delimiter(',');
   o->scale.add_to(*cmd, "bodies");
+  cmd->add_option("--template-scale", o->template_scale,
+                  "Scale of the template body alone (e.g. 0.1 for MakeHuman's base.obj beside a reshape --base-out "
+                  "body in metres)")
+      ->check(number_above(0));
+  cmd->add_option("--time-budget", o->refit.time_budget_s,
+                  "Seconds at most (0: none): then the best state so far is written and the report says so")
+      ->check(number_in(0, 86400));
   cmd->add_flag("--json", o->json, "Print the report as JSON on stdout");
   cmd->add_flag("--no-self-intersection-check", o->no_self_check,
                 "Skip the exact garment self-intersection tests (and the undoing of crossings the refit introduced)");
-  cmd->footer("--group applies to both bodies, --scale to the bodies and the garment (--body-scale, --garment-scale "
-              "for one side: e.g. --garment-scale 1 for mhclo-place --scale 0.1 output). Exit code 3: written, but "
-              "a penetration remains after the iteration limit; 5: written, but the verifier could not decide.");
+  cmd->footer("--group applies to both bodies, --scale to the bodies and the garment (--body-scale, --template-scale, "
+              "--garment-scale for one side: e.g. --garment-scale 1 for mhclo-place --scale 0.1 output). Exit code 3: "
+              "written (its best round), but a penetration remains (at the iteration limit, or the refit diverged); "
+              "5: written, but the verifier could not decide; 6: clean, but the garment crosses itself more than the "
+              "input did.");
   return {cmd, [o, &global]() { return run_refit(*o, global); }};
 }
 

@@ -13,6 +13,7 @@
 #include "tryon/validate/mesh_report.h"
 #include "tryon/verify/frame_verifier.h"
 
+#include <limits>
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -302,7 +303,65 @@ TEST_CASE("refit refuses bodies of another topology, open bodies and far garment
     refit::RefitOptions o;
     o.min_clearance = 0;
     CHECK_THROWS_AS(refit::refit_garment(body, body, garment, o), InvalidInput);
+    o = {};
+    o.time_budget_s = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH(refit::refit_garment(body, body, garment, o), Catch::Contains("time_budget_s"));
   }
+  SECTION("a body in other units than its template (a metre body read at 0.1)") {
+    TriangleMesh small = body;
+    small.V *= 0.1;
+    CHECK_THROWS_WITH(refit::refit_garment(body, small, garment), Catch::Contains("are they in the same units?"));
+    TriangleMesh large = body;
+    large.V *= 10.0;
+    CHECK_THROWS_WITH(refit::refit_garment(body, large, garment), Catch::Contains("ratio 10"));
+    large = body;
+    large.V *= 1.9;  // a big but plausible change of shape
+    CHECK_NOTHROW(refit::refit_garment(body, large, garment));
+  }
+}
+
+TEST_CASE("refit says why it stopped, keeps its best round, and reports a body that intersects itself", "[refit]") {
+  const TriangleMesh body = make_icosphere(3, 0.1);
+  TriangleMesh dented = make_icosphere(3, 0.11);
+  dented.V.row(0) *= 0.08 / 0.11;  // one vertex 2 cm inside: case one
+  const refit::RefitResult clean = refit::refit_garment(body, body, dented);
+  REQUIRE(clean.is_clean);
+  CHECK(clean.stop_reason == "clean");
+  CHECK(clean.kept_round == clean.iterations);
+  CHECK_FALSE(clean.diverged);
+  CHECK(clean.body_self_intersections == 0);
+
+  // A budget already spent: the global adjustment is returned, and said so.
+  refit::RefitOptions spent;
+  spent.time_budget_s = 1e-9;
+  const refit::RefitResult cut = refit::refit_garment(body, body, dented, spent);
+  CHECK(cut.budget_reached);
+  CHECK_FALSE(cut.is_clean);
+  CHECK(cut.iterations == 0);
+  CHECK(cut.kept_round == 0);
+  CHECK_THAT(cut.stop_reason, Catch::StartsWith("the time budget of 1e-09 s was spent after 0 rounds"));
+
+  // Clean in its only round: "clean", not "the iteration limit".
+  refit::RefitOptions one;
+  one.max_iterations = 1;
+  TriangleMesh deep = make_icosphere(3, 0.11);
+  for (int v = 0; v < deep.num_vertices(); ++v)
+    if (deep.V(v, 1) > 0.09) deep.V.row(v) *= 0.5;
+  const refit::RefitResult single = refit::refit_garment(body, body, deep, one);
+  REQUIRE(single.is_clean);
+  CHECK(single.stop_reason == "clean");
+  CHECK(single.kept_round == 1);
+
+  // Two spheres pressed into each other: the body's own crossings are counted.
+  TriangleMesh two = body;
+  const TriangleMesh other = make_icosphere(3, 0.1);
+  two.V.conservativeResize(body.num_vertices() + other.num_vertices(), 3);
+  two.V.bottomRows(other.num_vertices()) = other.V.rowwise() + Eigen::RowVector3d(0.15, 0, 0);
+  two.F.conservativeResize(body.num_faces() + other.num_faces(), 3);
+  two.F.bottomRows(other.num_faces()) = other.F.array() + body.num_vertices();
+  TriangleMesh shell = make_icosphere(3, 0.11);
+  const refit::RefitResult pressed = refit::refit_garment(two, two, shell);
+  CHECK(pressed.body_self_intersections > 0);
 }
 
 TEST_CASE("refit gives the same garment for 1 and 2 threads", "[refit]") {
@@ -321,4 +380,49 @@ TEST_CASE("refit gives the same garment for 1 and 2 threads", "[refit]") {
   }
   CHECK(one.garment.V == two.garment.V);
   CHECK(one.iterations == two.iterations);
+}
+
+TEST_CASE("refit on a body that presses into itself ends with its best round and says why", "[refit][makehuman]") {
+  TRYON_REQUIRE_DATA(dir, "makehuman");
+  const reshape::MakehumanData& mh = *test::makehuman_data();
+  const MatrixX3dR V_template = reshape::makehuman_vertices(mh, reshape::MakehumanShape{});
+  const TriangleMesh template_body = reshape::makehuman_body_mesh(mh, V_template);
+  // Issue 28's short heavy woman, forced through the reshape model: her body
+  // intersects itself where it presses into itself, and the refit used to
+  // run away on it (459,376 garment crossings, 25 s).
+  reshape::ParameterVector p;
+  p << 1.55, 0.35, 1.10, 1.02, 1.18, 0.50, 0.68;
+  reshape::ReshapeOptions forced;
+  forced.is_forced = true;
+  const reshape::ReshapeResult heavy = reshape::reshape_body(test::small_makehuman_model(), p, forced);
+  for (const char* name : {"female_casualsuit01", "female_sportsuit01", "male_casualsuit01", "male_casualsuit03"}) {
+    INFO(name);
+    const io::MhcloFitting fit = io::read_mhclo(dir / "clothes" / name / (std::string(name) + ".mhclo"));
+    TriangleMesh garment = io::read_mesh(dir / "clothes" / name / (std::string(name) + ".obj"));
+    garment.V = io::place_mhclo_garment(fit, V_template);
+    const refit::RefitResult r = refit::refit_garment(template_body, heavy.body, garment);
+    INFO(r.stop_reason << "; kept round " << r.kept_round << " of " << r.iterations);
+    CHECK_FALSE(r.stop_reason.empty());
+    CHECK(r.kept_round <= r.iterations);
+    // The verdict is the kept positions' (a fresh verifier agrees) ...
+    verify::VerifyOptions vo;
+    vo.clearance_threshold = 0.002;
+    const verify::FrameReport fresh = verify::verify_frame(heavy.body, r.garment, vo);
+    CHECK(fresh.status == r.verdict.status);
+    CHECK(fresh.intersecting_pairs.size() == r.verdict.intersecting_pairs.size());
+    // ... and, not clean, the fewest violations of any round: the best
+    // attempt is returned, not the last.
+    const auto violations = [](const refit::RefitIteration& it) {
+      return it.intersecting_pairs + it.inside_vertices + it.too_close_vertices;
+    };
+    if (!r.is_clean) {
+      int fewest = std::numeric_limits<int>::max();
+      for (const refit::RefitIteration& it : r.rounds) fewest = std::min(fewest, violations(it));
+      const int kept = static_cast<int>(r.verdict.intersecting_pairs.size() + r.verdict.inside_vertices.size() +
+                                        r.verdict.too_close_vertices.size());
+      CHECK(kept <= fewest);
+    }
+    // The garment's crossings with itself stay far from a runaway.
+    CHECK(r.self_intersections_after <= 10 * r.self_intersections_before + 2000);
+  }
 }

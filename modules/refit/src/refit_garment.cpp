@@ -15,6 +15,7 @@
 #include <chrono>
 #include <iterator>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -28,6 +29,46 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 using Vec3 = Eigen::Vector3d;
+
+// A wall-clock limit (RefitOptions::time_budget_s; 0: none).
+struct TimeBudget {
+  double seconds;
+  Clock::time_point start;
+  bool exceeded() const {
+    return seconds > 0 && std::chrono::duration<double>(Clock::now() - start).count() > seconds;
+  }
+};
+
+// Passes of the self-intersection guard per round (each reverts or carries
+// at least one vertex; what is left after this many counts as introduced).
+constexpr int kMaxGuardPasses = 64;
+// Rounds of growing violations that, far past the best round, are
+// divergence; and the crossings a garment may gain beyond ten times its own
+// before their growth is (the fine tuning makes some crossings on the way,
+// which it undoes once clean; a run that feeds on itself makes hundreds of
+// thousands).
+constexpr int kDivergenceRounds = 2;
+constexpr std::size_t kCrossingAllowance = 2000;
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// A reshaped body is the template moved by a plausible change of shape
+// (MakeHuman's most extreme height is 1.44 times its template): one 10
+// times smaller or larger is in other units (a --base-out body in metres
+// read at 0.1), and refitting to it runs away.
+void check_same_units(const TriangleMesh& T, const TriangleMesh& B) {
+  const double t = bounding_box(T).diagonal().norm(), b = bounding_box(B).diagonal().norm();
+  if (!(b >= 0.5 * t && b <= 2.0 * t)) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "the body is %.3g m across and the template body %.3g m (ratio %.3g)", b, t, b / t);
+    throw InvalidInput(std::string(buf) +
+                       ": a reshaped body within a factor 2 of its template is expected; are they in the same units?");
+  }
+}
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
@@ -283,6 +324,7 @@ void check_refit_options(const RefitOptions& o) {
   if (o.max_iterations < 1) bad("max_iterations must be >= 1");
   if (o.max_self_intersection_rounds < 0) bad("max_self_intersection_rounds must be >= 0");
   if (o.global_repair_attempts < 0) bad("global_repair_attempts must be >= 0");
+  if (!(o.time_budget_s >= 0) || !std::isfinite(o.time_budget_s)) bad("time_budget_s must be finite and >= 0 (0: none)");
   if (!(o.target_margin >= 0 && o.target_margin <= 1)) bad("target_margin must lie in [0, 1]");
   if (o.rays < 1 || o.rays > 8) bad("rays must lie in [1, 8]");
   if (!(o.case_two_radius > 0) || !std::isfinite(o.case_two_radius)) bad("case_two_radius must be finite and > 0");
@@ -321,6 +363,8 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
                          std::to_string(f) + " is (" + std::to_string(T.F(f, 0)) + ", " + std::to_string(T.F(f, 1)) +
                          ", " + std::to_string(T.F(f, 2)) + "): a reshaped body must keep the template's faces");
   check_closed_oriented(T, "template body");
+  check_same_units(T, B);
+  result.body_self_intersections = static_cast<int>(validate::self_intersecting_face_pairs(B).size());
   if (unit_scaled_signed_volume(T.V, T.F) <= 0) throw TopologyError("template body faces point inward (negative volume): orient it outward");
   if (unit_scaled_signed_volume(B.V, B.F) <= 0) throw TopologyError("body faces point inward (negative volume) or the body is inside out");
   const int n = garment.num_vertices();
@@ -410,6 +454,8 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     current.V = X;
     return current;
   };
+  // The garment's vertex stars, built once for every exact self-intersection test.
+  const validate::SelfIntersectionTopology garment_si_topology(garment.F, n);
   tm.setup_ms = ms_since(t0);
 
   // Target distance of each vertex once pushed: its template ease, at least
@@ -434,8 +480,8 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   std::vector<std::array<int, 2>> pairs_now;
   if (o.check_self_intersections) {
     t0 = Clock::now();
-    self_before = validate::self_intersecting_face_pairs(garment);
-    pairs_now = validate::self_intersecting_face_pairs(current_with(V));
+    self_before = validate::self_intersecting_face_pairs(garment, garment_si_topology);
+    pairs_now = validate::self_intersecting_face_pairs(current_with(V), garment_si_topology);
     result.self_intersections_after_global = static_cast<int>(pairs_now.size());
     // ---- 1b. Local repair of the crossings the global adjustment made (a
     // crease deepened by the new shape folds the offsets of neighbouring
@@ -508,7 +554,8 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
         std::vector<std::array<int, 2>> kept;
         for (const auto& pr : pairs_now)
           if (!moved_face[pr[0]] && !moved_face[pr[1]]) kept.push_back(pr);
-        const std::vector<std::array<int, 2>> local = validate::self_intersecting_face_pairs(current_with(V), touched);
+        const std::vector<std::array<int, 2>> local =
+            validate::self_intersecting_face_pairs(current_with(V), garment_si_topology, touched);
         pairs_now.clear();
         std::merge(kept.begin(), kept.end(), local.begin(), local.end(), std::back_inserter(pairs_now));
         pairs_now.erase(std::unique(pairs_now.begin(), pairs_now.end()), pairs_now.end());
@@ -535,12 +582,57 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     std::vector<std::array<int, 2>> introduced;
     int self_after = 0, iterations = 0;
   };
+  // The guard's incremental update: only the faces that use a vertex whose
+  // displacement changed since `next` was computed can have gained or lost a
+  // pair; their pairs are recomputed against the whole garment (exact).
+  auto recheck_changed = [&](const std::vector<Vec3>& D_current, std::vector<Vec3>& D_checked, MatrixX3dR& X,
+                             std::vector<std::array<int, 2>>& next) {
+    std::vector<char> changed(n, 0);
+    for (int v = 0; v < n; ++v)
+      if (D_checked[v] != D_current[v]) {
+        changed[v] = 1;
+        D_checked[v] = D_current[v];
+        X.row(v) = V.row(v) + D_current[v].transpose();
+      }
+    std::vector<int> faces;
+    std::vector<char> is_changed_face(garment.num_faces(), 0);
+    for (int f = 0; f < garment.num_faces(); ++f)
+      if (changed[garment.F(f, 0)] || changed[garment.F(f, 1)] || changed[garment.F(f, 2)]) {
+        faces.push_back(f);
+        is_changed_face[f] = 1;
+      }
+    if (faces.empty()) return;
+    std::vector<std::array<int, 2>> unchanged;
+    for (const auto& pr : next)
+      if (!is_changed_face[pr[0]] && !is_changed_face[pr[1]]) unchanged.push_back(pr);
+    const std::vector<std::array<int, 2>> local =
+        validate::self_intersecting_face_pairs(current_with(X), garment_si_topology, faces);
+    next.clear();
+    std::merge(unchanged.begin(), unchanged.end(), local.begin(), local.end(), std::back_inserter(next));
+    next.erase(std::unique(next.begin(), next.end()), next.end());
+  };
   std::optional<Snapshot> best;
+  // The best state that is not clean (fewest violations, then fewest garment
+  // self-intersections): returned when the refit stops short of clean, so
+  // a run that went wrong returns its best attempt, not its last.
+  std::optional<Snapshot> best_unclean;
+  int best_violations = std::numeric_limits<int>::max();
+  std::size_t best_crossings = 0;
+  int growing_rounds = 0, previous_violations = -1, crossing_growth_rounds = 0;
+  std::size_t previous_crossings = pairs_now.size();
+  const TimeBudget budget{o.time_budget_s, t_total};
   int self_rounds = 0;
   bool self_checked = false;  // the current positions' introduced pairs are known
   int self_after_count = 0;
 
+  result.stop_reason = "the iteration limit (" + std::to_string(o.max_iterations) + " rounds) was reached";
   for (int it = 1; it <= o.max_iterations; ++it) {
+    if (budget.exceeded()) {
+      result.stop_reason = "the time budget of " + number_text(o.time_budget_s) + " s was spent after " +
+                           std::to_string(it - 1) + " rounds";
+      result.budget_reached = true;
+      break;
+    }
     if (report.status == verify::FrameStatus::Clean) {
       // Clean against the body: the last word is the garment's own
       // self-intersections (exact), checked only now (they cost a search).
@@ -557,7 +649,15 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
       // clean verdict, and gives up after a few rounds.
       if (!best || introduced.size() < best->introduced.size())
         best = Snapshot{V, report, introduced, self_after_count, it - 1};
-      if (introduced.empty() || ++self_rounds > o.max_self_intersection_rounds) break;
+      if (introduced.empty()) {
+        result.stop_reason = "clean";
+        break;
+      }
+      if (++self_rounds > o.max_self_intersection_rounds) {
+        result.stop_reason = "clean; the crossings the refit made in the garment were undone for " +
+                             std::to_string(o.max_self_intersection_rounds) + " rounds, the best clean state is kept";
+        break;
+      }
     } else {
       introduced.clear();
       self_checked = false;
@@ -868,17 +968,25 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
       for (const auto& pr : pairs_now)
         if (!moved_face[pr[0]] && !moved_face[pr[1]]) kept.push_back(pr);
       MatrixX3dR X = V;
+      for (int v = 0; v < n; ++v) X.row(v) = V.row(v) + D[v].transpose();
       std::vector<std::array<int, 2>> next;
-      std::vector<char> guard_level(n, 0), carried(n, 0);
-      for (;;) {
-        for (int v = 0; v < n; ++v) X.row(v) = V.row(v) + D[v].transpose();
-        const std::vector<std::array<int, 2>> local = validate::self_intersecting_face_pairs(current_with(X), touched);
-        next.clear();
+      {
+        const std::vector<std::array<int, 2>> local =
+            validate::self_intersecting_face_pairs(current_with(X), garment_si_topology, touched);
         std::merge(kept.begin(), kept.end(), local.begin(), local.end(), std::back_inserter(next));
         next.erase(std::unique(next.begin(), next.end()), next.end());
+      }
+      std::vector<char> guard_level(n, 0), carried(n, 0);
+      std::vector<Vec3> D_checked = D;  // the displacement `next` was computed for
+      for (int pass = 0;; ++pass) {
         std::vector<std::array<int, 2>> created;
         std::set_difference(next.begin(), next.end(), pairs_now.begin(), pairs_now.end(), std::back_inserter(created));
         if (created.empty()) break;
+        if (pass >= kMaxGuardPasses || budget.exceeded()) {
+          // What is left is counted as introduced (and undone once clean).
+          ++round.guard_passes_cut;
+          break;
+        }
         std::set<int> smoothed_back, spread_back;
         // A pushed face through an unpushed one that lay farther from the body
         // in the template: that outer face is carried along the push, past
@@ -928,6 +1036,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
             guard_level[u] = 2;
           }
           round.guarded_vertices += static_cast<int>(carry.size());
+          recheck_changed(D, D_checked, X, next);
           continue;
         }
         for (const auto& pr : created)
@@ -960,6 +1069,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
           for (int v : spread_back) reverted += revert(v, false);
         round.guarded_vertices += reverted;
         if (reverted == 0) break;
+        recheck_changed(D, D_checked, X, next);
       }
       pairs_now = std::move(next);
       tm.self_intersection_ms += ms_since(t0);
@@ -985,6 +1095,44 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     round.min_clearance = report.clearance.min;
     result.rounds.push_back(round);
     result.iterations = it;
+
+    // Divergence: violations growing round after round well past the best
+    // seen, or the garment's crossings with itself growing past what it
+    // came with, mean the pushes feed on each other (a body whose parts
+    // press into each other, a garment in other units). Stop and return
+    // the best state instead of pushing on (docs/refit.md, "Stopping").
+    const int violations = round.intersecting_pairs + round.inside_vertices + round.too_close_vertices;
+    const std::size_t crossings = pairs_now.size();
+    if (report.status != verify::FrameStatus::Clean &&
+        (violations < best_violations || (violations == best_violations && crossings < best_crossings))) {
+      std::vector<std::array<int, 2>> made;
+      std::set_difference(pairs_now.begin(), pairs_now.end(), self_before.begin(), self_before.end(),
+                          std::back_inserter(made));
+      best_unclean = Snapshot{V, report, made, static_cast<int>(crossings), it};
+      best_violations = violations;
+      best_crossings = crossings;
+    }
+    if (report.status == verify::FrameStatus::Clean) best_violations = 0;
+    growing_rounds = previous_violations >= 0 && violations > previous_violations ? growing_rounds + 1 : 0;
+    previous_violations = violations;
+    // Once clean, the rounds only undo crossings (bounded by
+    // max_self_intersection_rounds, the best clean state kept): no divergence.
+    const bool violations_diverge =
+        !best && growing_rounds >= kDivergenceRounds && violations > 2 * best_violations + 20;
+    crossing_growth_rounds = crossings > previous_crossings ? crossing_growth_rounds + 1 : 0;
+    previous_crossings = crossings;
+    const bool crossings_diverge = !best && o.check_self_intersections && crossing_growth_rounds >= kDivergenceRounds &&
+                                   crossings > 10 * self_before.size() + kCrossingAllowance;
+    if (violations_diverge || crossings_diverge) {
+      result.diverged = true;
+      result.stop_reason =
+          "diverged in round " + std::to_string(it) + ": " +
+          (violations_diverge ? std::to_string(violations) + " violations after " + std::to_string(growing_rounds) +
+                                    " rounds of growth (the best round had " + std::to_string(best_violations) + ")"
+                              : "the garment crosses itself at " + std::to_string(crossings) + " face pairs (it came with " +
+                                    std::to_string(self_before.size()) + ")");
+      break;
+    }
   }
 
   if (best && (report.status != verify::FrameStatus::Clean || !self_checked ||
@@ -996,6 +1144,24 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     self_checked = true;
     result.rounds.resize(best->iterations);
     result.iterations = best->iterations;
+    result.kept_round = best->iterations;
+  } else if (report.status != verify::FrameStatus::Clean && best_unclean) {
+    // Not clean: the round with the fewest violations, not the last (every
+    // round stays in `rounds`, so the report shows how it went).
+    const int now = static_cast<int>(report.intersecting_pairs.size() + report.inside_vertices.size() +
+                                     report.too_close_vertices.size());
+    if (best_violations < now || (best_violations == now && best_crossings < pairs_now.size())) {
+      V = best_unclean->V;
+      report = std::move(best_unclean->report);
+      introduced = best_unclean->introduced;
+      self_after_count = best_unclean->self_after;
+      self_checked = o.check_self_intersections;
+      result.kept_round = best_unclean->iterations;
+    } else {
+      result.kept_round = result.iterations;
+    }
+  } else {
+    result.kept_round = result.iterations;
   }
   result.garment = garment;
   result.garment.V = V;
@@ -1024,6 +1190,13 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     result.self_intersections_before = static_cast<int>(self_before.size());
     result.introduced_self_intersections = introduced;
   }
+
+  // Clean at the iteration limit: say whether crossings it made remain.
+  if (result.is_clean && !result.budget_reached && result.stop_reason.rfind("clean", 0) != 0)
+    result.stop_reason = result.introduced_self_intersections.empty() ? std::string("clean")
+                                            : "clean; " + result.stop_reason +
+                                                  " while the crossings the refit made in the garment were undone "
+                                                  "(the best clean state is kept)";
 
   // ---- Ease after the refit, per region; boundary loop lengths.
   t0 = Clock::now();

@@ -1,7 +1,7 @@
 #pragma once
 // The exit codes of the tryon program, one meaning each, everywhere (the
 // commands that judge and the batch report that merges judgements). Where a
-// run has several outcomes, the first of 4, 3, 5 that applies wins: a failed
+// run has several outcomes, the first of 4, 3, 5, 6 that applies wins: a failed
 // job hides nothing, a proven violation outranks a missing proof.
 namespace tryon::exit_code {
 
@@ -11,5 +11,8 @@ inline constexpr int kInternalError = 2;  ///< a bug or a resource failure
 inline constexpr int kViolation = 3;      ///< a frame penetrates or is closer than the clearance asked
 inline constexpr int kFailedJobs = 4;     ///< batch: a job failed, has no result or was interrupted
 inline constexpr int kUndecided = 5;      ///< no proof either way for some frame (its reason is reported)
+/// Done and proven clean, but the output is worse than the input in a way
+/// the report names (refit: more garment self-intersections than it came with).
+inline constexpr int kWorseThanInput = 6;
 
 }  // namespace tryon::exit_code

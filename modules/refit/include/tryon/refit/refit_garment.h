@@ -97,6 +97,13 @@ struct RefitOptions {
   /// (smoothing of its displacement over the crossing faces and rings around
   /// them, wider each attempt, checked exactly); 0: no repair. >= 0.
   int global_repair_attempts = 12;
+  /// Wall-clock limit in seconds (0: none, the default). When spent the
+  /// refit stops at the next round and returns its best state, saying so
+  /// (RefitResult::stop_reason, budget_reached). The stops that bound the
+  /// work whatever the machine (divergence, the iteration limits, the
+  /// guard's passes) are deterministic; this one is not, so it is off unless
+  /// asked for.
+  double time_budget_s = 0;
 };
 
 /// Throws InvalidInput naming the first option out of range.
@@ -132,6 +139,7 @@ struct RefitIteration {
   int boosted_vertices = 0;     ///< corners of faces the verifier still found crossing
   int self_intersection_pairs = 0;  ///< garment face pairs this refit made cross, being undone
   int guarded_vertices = 0;  ///< moves reverted (smoothing, then spread) because they would make the garment cross itself
+  int guard_passes_cut = 0;  ///< 1 when the guard stopped at its pass limit with crossings left (counted as introduced)
   // The verifier's verdict after this round.
   verify::FrameStatus status = verify::FrameStatus::Undecided;
   int intersecting_pairs = 0, inside_vertices = 0, too_close_vertices = 0;
@@ -149,6 +157,18 @@ struct RefitResult {
   TriangleMesh garment;
   /// Proven by the verifier: Clean with the minimum clearance as threshold.
   bool is_clean = false;
+  /// Why the refit stopped, in words: "clean", the iteration limit, a
+  /// divergence (with what grew), the time budget.
+  std::string stop_reason;
+  bool diverged = false, budget_reached = false;
+  /// The round whose positions are returned (0: the global adjustment): the
+  /// best clean one, or, not clean, the one with the fewest violations.
+  int kept_round = 0;
+  /// Exact self-intersecting face pairs of the body itself (where its parts
+  /// press into each other, e.g. the thighs of a heavy body): a garment
+  /// between two such parts cannot be outside both, so these pairs explain
+  /// a refit that cannot be made clean there.
+  int body_self_intersections = 0;
   /// The final verdict (complete lists when not clean).
   verify::FrameReport verdict;
   int iterations = 0;
