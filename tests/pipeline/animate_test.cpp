@@ -87,6 +87,13 @@ TEST_CASE("Demo: animation.glb is valid glTF 2.0 with the body, skeleton, garmen
   // The shirt has one morph target per baked frame, as the report says.
   const int morphs = r.at("glb").at("morph_frames");
   CHECK(morphs >= 2);
+  // At the rate asked (the motion's 10 fps, glb_fps 10: every frame), not
+  // half of it; and what part of the motion the file holds is said.
+  const json& glb = r.at("glb");
+  CHECK(glb.at("fps").get<double>() == Approx(glb.at("fps_requested").get<double>()).epsilon(0.02));
+  const double covered = glb.at("covers_s")[1].get<double>(), motion = glb.at("motion_duration_s").get<double>();
+  CHECK(covered <= motion + 1e-9);
+  CHECK(glb.contains("note") == (covered + 1e-9 < motion));
   bool found = false;
   for (const tinygltf::Mesh& mesh : m.meshes)
     if (!mesh.primitives.empty() && !mesh.primitives[0].targets.empty()) {

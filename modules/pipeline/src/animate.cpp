@@ -31,6 +31,7 @@
 #include <cctype>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -319,6 +320,18 @@ std::vector<render::SceneMesh> scene_of(const TriangleMesh& body, const MatrixX3
 }
 
 // ---------------------------------------------------------------- outputs
+
+// A number for a sentence of the report: at most `digits` decimals, no trailing zeros.
+std::string decimal(double v, int digits) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  std::string s = buf;
+  if (s.find('.') != std::string::npos) {
+    while (s.back() == '0') s.pop_back();
+    if (s.back() == '.') s.pop_back();
+  }
+  return s;
+}
 
 // A file name the run writes into its folder under a name of its own: the
 // fixed names and worst_<k>.png (k a number). The caller's violation
@@ -820,15 +833,15 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
           scene.skin_joints(v, s) = rig.weights.joint(v, s);
           scene.skin_weights(v, s) = rig.weights.weight(v, s);
         }
-    // Frames at the glb rate, at most glb_max_frames.
-    const double step_s = 1.0 / c.output.glb_fps;
-    std::vector<int> ks;
-    double next = 0;
-    for (int k = 0; k < num_frames && static_cast<int>(ks.size()) < c.output.glb_max_frames; ++k)
-      if (result.frames[k].time_s + 1e-9 >= next) {
-        ks.push_back(k);
-        next = result.frames[k].time_s + step_s;
-      }
+    // Frames at the glb rate, at most glb_max_frames, chosen once by the
+    // writer's own rule (report::morph_frame_indices): choosing here too, by
+    // another rounding, halved the rate (46 frames at 5 fps for 10).
+    report::GlbOptions go;
+    go.morph_frames_per_second = c.output.glb_fps;
+    go.max_morph_frames = c.output.glb_max_frames;
+    std::vector<double> times;
+    for (const FrameVerdict& fv : result.frames) times.push_back(fv.time_s);
+    const std::vector<int> ks = report::morph_frame_indices(times, go);
     for (std::size_t g = 0; g < garments.size(); ++g) {
       report::AnimatedGarment ag;
       ag.name = in.garment_names[g];
@@ -846,15 +859,24 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       scene.root_translations.push_back(mo.full.root_position[mo.frames[k]]);
       for (std::size_t g = 0; g < garments.size(); ++g) scene.garments[g].V_frames.push_back(poser.garment(g));
     }
-    report::GlbOptions go;
-    go.morph_frames_per_second = c.output.glb_fps;
-    go.max_morph_frames = c.output.glb_max_frames;
     const report::GlbSummary s = report::write_animation_glb(out_dir / "animation.glb", scene, go);
+    // Which part of the motion the file holds, and why not all of it.
+    const double motion_s = times.empty() ? 0.0 : times.back();
+    const double held_s = result.frames[ks.back()].time_s;
+    const double fps = ks.size() > 1 ? (ks.size() - 1) / held_s : 0.0;
     report["glb"] = {{"file", "animation.glb"},
                      {"frames", s.num_frames},
                      {"morph_frames", s.num_morph_frames},
                      {"duration_s", s.duration},
+                     {"fps_requested", c.output.glb_fps},
+                     {"fps", fps},
+                     {"motion_duration_s", motion_s},
+                     {"covers_s", {times.empty() ? 0.0 : times.front(), held_s}},
                      {"bytes", s.bytes}};
+    if (held_s + 1e-9 < motion_s)
+      report["glb"]["note"] = "at most output.glb_max_frames = " + std::to_string(c.output.glb_max_frames) +
+                              " frames at " + decimal(c.output.glb_fps, 3) + " fps: the file holds " +
+                              decimal(held_s, 2) + " s of the " + decimal(motion_s, 2) + " s motion";
     result.written.push_back("animation.glb");
     timings["glb_ms"] = ms_since(t);
   }

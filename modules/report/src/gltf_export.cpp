@@ -296,17 +296,23 @@ std::vector<int> morph_frame_indices(const std::vector<double>& t, const GlbOpti
     throw InvalidInput("glb options: morph_frames_per_second " + std::to_string(o.morph_frames_per_second) + " outside (0, 240]");
   if (o.max_morph_frames < 1 || o.max_morph_frames > 1000)
     throw InvalidInput("glb options: max_morph_frames " + std::to_string(o.max_morph_frames) + " outside [1, 1000]");
+  // Sample k is the frame nearest to t0 + k * step (ties: the earlier one):
+  // frame times such as a BVH's k * 0.0083333 fall a hair short of the
+  // multiples of 0.1, and "the first frame at or after" then skipped a frame
+  // at every sample, halving the rate.
+  // A sample past the last frame by less than half a frame is the last
+  // frame's (its time may be a hair short of the multiple).
   const double step = 1.0 / o.morph_frames_per_second;
-  std::vector<int> out = {0};
-  // Sample k sits at the first frame at or after t0 + k * step; a small
-  // tolerance keeps frame times like 0.1 = 12 * (1/120) on the step.
-  const double tolerance = 1e-9 * (1 + std::abs(t.back() - t.front()));
-  int k = 1;
-  for (std::size_t f = 1; f < t.size() && static_cast<int>(out.size()) < o.max_morph_frames; ++f) {
-    if (t[f] - t[0] + tolerance >= k * step) {
-      out.push_back(static_cast<int>(f));
-      k = static_cast<int>(std::floor((t[f] - t[0] + tolerance) / step)) + 1;
-    }
+  const double end = t.back() + (t.size() > 1 ? 0.5 * (t[t.size() - 1] - t[t.size() - 2]) : 0.0);
+  std::vector<int> out;
+  for (long long k = 0; static_cast<int>(out.size()) < o.max_morph_frames; ++k) {
+    const double target = t.front() + static_cast<double>(k) * step;
+    if (target > end) break;
+    const auto it = std::lower_bound(t.begin(), t.end(), target);
+    std::size_t f = static_cast<std::size_t>(it - t.begin());
+    if (f == t.size()) f = t.size() - 1;
+    else if (f > 0 && target - t[f - 1] <= t[f] - target) f = f - 1;
+    if (out.empty() || static_cast<int>(f) > out.back()) out.push_back(static_cast<int>(f));
   }
   return out;
 }
