@@ -1,6 +1,8 @@
 #include "support/test_support.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/body/mannequin.h"
+#include "tryon/pipeline/animate.h"
 #include "tryon/pipeline/pipeline_config.h"
 
 #include <catch2/catch.hpp>
@@ -92,4 +94,26 @@ TEST_CASE("Pipeline config: a missing file is named before any rule it breaks", 
   CHECK(message(c) == "accepted");
   c.garments[0].file = "g.obj";
   CHECK_THAT(message(c), Catch::Contains("/garments/0/file g.obj: no such file"));
+}
+
+TEST_CASE("Pipeline report: the parameters of a file body are measured, never the generator's defaults",
+          "[pipeline][config]") {
+  // The generated mannequin: its configured parameters.
+  const PipelineConfig generated;
+  const json g = pipeline::reported_body_parameters(generated, TriangleMesh{});
+  CHECK(g.at("template").at("height") == generated.body.mannequin.height);
+  // The same mannequin as a file with other parameters than the defaults:
+  // the tape measure's values, not the configuration's.
+  body::BodyParameters tall = body::default_body_parameters();
+  tall.height = 1.9;
+  tall.leg_length = 0.95;
+  const TriangleMesh mesh = body::generate_mannequin(tall).mesh;
+  PipelineConfig from_file;
+  from_file.body.file = "tall.obj";
+  const json f = pipeline::reported_body_parameters(from_file, mesh);
+  CHECK(f.at("template").at("height").get<double>() == Approx(1.9).margin(0.01));
+  CHECK_THAT(f.at("source").get<std::string>(), Catch::Contains("measured on the body file (template mannequin)"));
+  // A body of no known template: nothing.
+  const json n = pipeline::reported_body_parameters(from_file, make_icosphere(2));
+  CHECK(n.at("template").is_null());
 }

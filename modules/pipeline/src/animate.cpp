@@ -20,6 +20,7 @@
 #include "tryon/render/video.h"
 #include "tryon/report/gltf_export.h"
 #include "tryon/report/report_html.h"
+#include "tryon/reshape/measure.h"
 #include "tryon/rig/bone_heat.h"
 #include "tryon/rig/embed_skeleton.h"
 #include "tryon/rig/skin_weights_io.h"
@@ -408,6 +409,22 @@ void remove_stale_outputs(const std::filesystem::path& out_dir, const std::vecto
 
 }  // namespace
 
+// ---------------------------------------------------------------- parameters
+
+json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& template_body) {
+  if (c.body.file.empty())
+    return {{"template", parameters_to_json(c.body.mannequin)},
+            {"body", c.reshape ? parameters_to_json(*c.reshape) : json(nullptr)},
+            {"source", "the generated mannequin's parameters"}};
+  const std::optional<reshape::MeasureDefinition> d =
+      reshape::recognise_template(template_body.num_vertices(), template_body.num_faces());
+  if (!d) return {{"template", nullptr}, {"body", nullptr}, {"source", "not measured: the body's template is not known"}};
+  const reshape::BodyMeasurements m = reshape::measure_body(template_body, *d);
+  json measured = json::object();
+  for (int i = 0; i < reshape::kNumParameters; ++i) measured[reshape::parameter_names()[i]] = m.values[i];
+  return {{"template", measured}, {"body", nullptr}, {"source", "measured on the body file (template " + d->name + ")"}};
+}
+
 const std::vector<std::string>& output_file_names() {
   static const std::vector<std::string> names = {"config.json",   "report.json",   "timings.json", "report.html",
                                                  "animation.glb", "animation.mp4", "rest.png",     "strip.png"};
@@ -449,8 +466,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     report["inputs"]["garments"].push_back({{"name", in.garment_names[g]},
                                             {"vertices", in.garments[g].num_vertices()},
                                             {"faces", in.garments[g].num_faces()}});
-  report["parameters"] = {{"template", parameters_to_json(c.body.mannequin)},
-                          {"body", c.reshape ? parameters_to_json(*c.reshape) : json(nullptr)}};
+  report["parameters"] = reported_body_parameters(c, in.template_body);
 
   // Refit.
   std::vector<TriangleMesh> garments = in.garments;

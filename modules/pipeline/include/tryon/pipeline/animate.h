@@ -59,6 +59,13 @@ struct AnimationResult {
   std::vector<std::string> written;  ///< output files, relative to the folder
 };
 
+/// The seven parameters report.json shows (`parameters`): the generated
+/// mannequin's as configured (and the reshape's), or, for a body read from
+/// a file, what the tape measure finds on it when its template is known
+/// (the MakeHuman body, the mannequin), else null; never the generator's
+/// defaults for a body they did not make. `source` says which.
+nlohmann::json reported_body_parameters(const PipelineConfig& config, const TriangleMesh& template_body);
+
 /// The files a run always or sometimes writes into its folder under these
 /// names (besides worst_<k>.png): an input must not be one of them.
 const std::vector<std::string>& output_file_names();
