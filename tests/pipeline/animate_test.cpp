@@ -93,7 +93,11 @@ TEST_CASE("Demo: animation.glb is valid glTF 2.0 with the body, skeleton, garmen
   CHECK(glb.at("fps").get<double>() == Approx(glb.at("fps_requested").get<double>()).epsilon(0.02));
   const double covered = glb.at("covers_s")[1].get<double>(), motion = glb.at("motion_duration_s").get<double>();
   CHECK(covered <= motion + 1e-9);
-  CHECK(glb.contains("note") == (covered + 1e-9 < motion));
+  // A note only when the frame limit cut the motion short (the quick demo's
+  // 2 s at 10 fps is 21 frames, its limit 20).
+  CHECK(glb.at("morph_frames") == 20);
+  CHECK(glb.contains("note"));
+  CHECK(covered + 1e-9 < motion);
   bool found = false;
   for (const tinygltf::Mesh& mesh : m.meshes)
     if (!mesh.primitives.empty() && !mesh.primitives[0].targets.empty()) {

@@ -116,4 +116,15 @@ TEST_CASE("Pipeline report: the parameters of a file body are measured, never th
   // A body of no known template: nothing.
   const json n = pipeline::reported_body_parameters(from_file, make_icosphere(2));
   CHECK(n.at("template").is_null());
+  // The template's counts but not a person (centimetres): nothing, with why.
+  TriangleMesh cm = mesh;
+  cm.V *= 100.0;
+  const json c = pipeline::reported_body_parameters(from_file, cm);
+  CHECK(c.at("template").is_null());
+  CHECK_THAT(c.at("source").get<std::string>(), Catch::Contains("not a person's"));
+  // The template's counts, open: the tape measure refuses it, the report says so.
+  TriangleMesh open = mesh;
+  open.F.row(0) = open.F.row(1);
+  const json o = pipeline::reported_body_parameters(from_file, open);
+  CHECK(o.at("template").is_null());
 }

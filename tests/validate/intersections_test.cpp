@@ -137,6 +137,23 @@ TEST_CASE("self-intersections of a subset of faces are the full pairs that invol
   CHECK(validate::self_intersecting_face_pairs(both, subset) == expected);
   CHECK(validate::self_intersecting_face_pairs(both, std::vector<int>{}).empty());
   CHECK_THROWS_AS(validate::self_intersecting_face_pairs(both, std::vector<int>{both.num_faces()}), InvalidInput);
+
+  // A degenerate (collinear) face among the queries is skipped as the full
+  // test skips it, also as the partner of a query of a lower index.
+  TriangleMesh flat = both;
+  const int d = 7;
+  flat.V.row(flat.F(d, 2)) = 0.5 * (flat.V.row(flat.F(d, 0)) + flat.V.row(flat.F(d, 1)));
+  const auto flat_all = validate::self_intersecting_face_pairs(flat);
+  std::vector<int> queries;
+  for (int f = 0; f < flat.num_faces(); f += 2) queries.push_back(f);
+  queries.push_back(d);
+  std::vector<char> q(flat.num_faces(), 0);
+  for (int f : queries) q[f] = 1;
+  std::vector<std::array<int, 2>> flat_expected;
+  for (const auto& p : flat_all)
+    if (q[p[0]] || q[p[1]]) flat_expected.push_back(p);
+  CHECK(validate::self_intersecting_face_pairs(flat, queries) == flat_expected);
+  for (const auto& p : validate::self_intersecting_face_pairs(flat, queries)) CHECK((p[0] != d && p[1] != d));
 }
 
 namespace {

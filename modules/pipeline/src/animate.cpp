@@ -418,8 +418,20 @@ json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& templ
             {"source", "the generated mannequin's parameters"}};
   const std::optional<reshape::MeasureDefinition> d =
       reshape::recognise_template(template_body.num_vertices(), template_body.num_faces());
-  if (!d) return {{"template", nullptr}, {"body", nullptr}, {"source", "not measured: the body's template is not known"}};
-  const reshape::BodyMeasurements m = reshape::measure_body(template_body, *d);
+  auto nothing = [](const std::string& why) {
+    return json{{"template", nullptr}, {"body", nullptr}, {"source", "not measured: " + why}};
+  };
+  if (!d) return nothing("the body's template is not known");
+  // A body is recognised by its counts alone; a mesh of those counts that
+  // is not the template (open, reordered, in other units) is not measured.
+  reshape::BodyMeasurements m;
+  try {
+    m = reshape::measure_body(template_body, *d);
+  } catch (const Error& e) {
+    return nothing(std::string("the tape measure refused the body (") + e.what() + ")");
+  }
+  if (!m.values.allFinite() || !(m.values[0] >= 0.5 && m.values[0] <= 2.6))
+    return nothing("its vertex and face counts are template " + d->name + "'s, but its measured height is not a person's");
   json measured = json::object();
   for (int i = 0; i < reshape::kNumParameters; ++i) measured[reshape::parameter_names()[i]] = m.values[i];
   return {{"template", measured}, {"body", nullptr}, {"source", "measured on the body file (template " + d->name + ")"}};
@@ -876,10 +888,14 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       for (std::size_t g = 0; g < garments.size(); ++g) scene.garments[g].V_frames.push_back(poser.garment(g));
     }
     const report::GlbSummary s = report::write_animation_glb(out_dir / "animation.glb", scene, go);
+    // The writer samples the chosen frames again: on these evenly spaced
+    // frames it keeps every one (checked, as the report's numbers rest on it).
+    TRYON_ASSERT(static_cast<std::size_t>(s.num_morph_frames) == ks.size(),
+                 "the glb writer dropped frames the pipeline chose");
     // Which part of the motion the file holds, and why not all of it.
-    const double motion_s = times.empty() ? 0.0 : times.back();
-    const double held_s = result.frames[ks.back()].time_s;
-    const double fps = ks.size() > 1 ? (ks.size() - 1) / held_s : 0.0;
+    const double motion_s = times.back() - times.front();
+    const double held_s = result.frames[ks.back()].time_s - times.front();
+    const json fps = ks.size() > 1 ? json((ks.size() - 1) / held_s) : json(nullptr);
     report["glb"] = {{"file", "animation.glb"},
                      {"frames", s.num_frames},
                      {"morph_frames", s.num_morph_frames},
@@ -887,9 +903,9 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                      {"fps_requested", c.output.glb_fps},
                      {"fps", fps},
                      {"motion_duration_s", motion_s},
-                     {"covers_s", {times.empty() ? 0.0 : times.front(), held_s}},
+                     {"covers_s", {0.0, held_s}},
                      {"bytes", s.bytes}};
-    if (held_s + 1e-9 < motion_s)
+    if (static_cast<int>(ks.size()) == c.output.glb_max_frames && held_s + 1e-9 < motion_s)
       report["glb"]["note"] = "at most output.glb_max_frames = " + std::to_string(c.output.glb_max_frames) +
                               " frames at " + decimal(c.output.glb_fps, 3) + " fps: the file holds " +
                               decimal(held_s, 2) + " s of the " + decimal(motion_s, 2) + " s motion";

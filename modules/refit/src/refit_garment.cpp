@@ -50,6 +50,14 @@ constexpr int kMaxGuardPasses = 64;
 constexpr int kDivergenceRounds = 2;
 constexpr std::size_t kCrossingAllowance = 2000;
 
+// A state's violations: what the verifier found (intersecting face pairs,
+// inside and too close vertices). An undecided verdict lists only what it
+// got to, so it ranks after every decided state.
+int violation_count(const verify::FrameReport& r) {
+  if (r.status == verify::FrameStatus::Undecided) return std::numeric_limits<int>::max() / 2;
+  return static_cast<int>(r.intersecting_pairs.size() + r.inside_vertices.size() + r.too_close_vertices.size());
+}
+
 std::string number_text(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", v);
@@ -364,7 +372,6 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
                          ", " + std::to_string(T.F(f, 2)) + "): a reshaped body must keep the template's faces");
   check_closed_oriented(T, "template body");
   check_same_units(T, B);
-  result.body_self_intersections = static_cast<int>(validate::self_intersecting_face_pairs(B).size());
   if (unit_scaled_signed_volume(T.V, T.F) <= 0) throw TopologyError("template body faces point inward (negative volume): orient it outward");
   if (unit_scaled_signed_volume(B.V, B.F) <= 0) throw TopologyError("body faces point inward (negative volume) or the body is inside out");
   const int n = garment.num_vertices();
@@ -466,6 +473,8 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   // Round 0: the verifier's view of the global adjustment.
   t0 = Clock::now();
   verify::FrameReport report = verifier.verify(B.V, V);
+  // The verifier tests the body for self-intersections on its first frame.
+  result.body_self_intersections = report.body_self_intersecting_pairs;
   tm.verify_ms += ms_since(t0);
   result.inside_after_global = static_cast<int>(report.inside_vertices.size());
 
@@ -618,7 +627,19 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   std::optional<Snapshot> best_unclean;
   int best_violations = std::numeric_limits<int>::max();
   std::size_t best_crossings = 0;
-  int growing_rounds = 0, previous_violations = -1, crossing_growth_rounds = 0;
+  auto made_by_refit = [&]() {
+    std::vector<std::array<int, 2>> made;
+    std::set_difference(pairs_now.begin(), pairs_now.end(), self_before.begin(), self_before.end(),
+                        std::back_inserter(made));
+    return made;
+  };
+  // Round 0 (the global adjustment and its repair) is a candidate too.
+  if (report.status != verify::FrameStatus::Clean) {
+    best_unclean = Snapshot{V, report, made_by_refit(), static_cast<int>(pairs_now.size()), 0};
+    best_violations = violation_count(report);
+    best_crossings = pairs_now.size();
+  }
+  int growing_rounds = 0, previous_violations = violation_count(report), crossing_growth_rounds = 0;
   std::size_t previous_crossings = pairs_now.size();
   const TimeBudget budget{o.time_budget_s, t_total};
   int self_rounds = 0;
@@ -627,12 +648,6 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
 
   result.stop_reason = "the iteration limit (" + std::to_string(o.max_iterations) + " rounds) was reached";
   for (int it = 1; it <= o.max_iterations; ++it) {
-    if (budget.exceeded()) {
-      result.stop_reason = "the time budget of " + number_text(o.time_budget_s) + " s was spent after " +
-                           std::to_string(it - 1) + " rounds";
-      result.budget_reached = true;
-      break;
-    }
     if (report.status == verify::FrameStatus::Clean) {
       // Clean against the body: the last word is the garment's own
       // self-intersections (exact), checked only now (they cost a search).
@@ -661,6 +676,17 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     } else {
       introduced.clear();
       self_checked = false;
+      // After a clean state every round counts as one of undoing crossings
+      // (a lift that made it unclean again included): bounded, the best
+      // clean state kept.
+      if (best && ++self_rounds > o.max_self_intersection_rounds) break;
+    }
+    // The budget is looked at after the clean state above was recorded.
+    if (budget.exceeded()) {
+      result.stop_reason = "the time budget of " + number_text(o.time_budget_s) + " s was spent after " +
+                           std::to_string(it - 1) + " rounds";
+      result.budget_reached = true;
+      break;
     }
     RefitIteration round;
     std::vector<Vec3> req(n, Vec3::Zero());
@@ -1101,27 +1127,26 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     // came with, mean the pushes feed on each other (a body whose parts
     // press into each other, a garment in other units). Stop and return
     // the best state instead of pushing on (docs/refit.md, "Stopping").
-    const int violations = round.intersecting_pairs + round.inside_vertices + round.too_close_vertices;
+    const int violations = violation_count(report);
     const std::size_t crossings = pairs_now.size();
+    const bool decided = report.status != verify::FrameStatus::Undecided;
     if (report.status != verify::FrameStatus::Clean &&
         (violations < best_violations || (violations == best_violations && crossings < best_crossings))) {
-      std::vector<std::array<int, 2>> made;
-      std::set_difference(pairs_now.begin(), pairs_now.end(), self_before.begin(), self_before.end(),
-                          std::back_inserter(made));
-      best_unclean = Snapshot{V, report, made, static_cast<int>(crossings), it};
+      best_unclean = Snapshot{V, report, made_by_refit(), static_cast<int>(crossings), it};
       best_violations = violations;
       best_crossings = crossings;
     }
-    if (report.status == verify::FrameStatus::Clean) best_violations = 0;
-    growing_rounds = previous_violations >= 0 && violations > previous_violations ? growing_rounds + 1 : 0;
+    growing_rounds = decided && violations > previous_violations ? growing_rounds + 1 : 0;
     previous_violations = violations;
-    // Once clean, the rounds only undo crossings (bounded by
-    // max_self_intersection_rounds, the best clean state kept): no divergence.
-    const bool violations_diverge =
-        !best && growing_rounds >= kDivergenceRounds && violations > 2 * best_violations + 20;
     crossing_growth_rounds = crossings > previous_crossings ? crossing_growth_rounds + 1 : 0;
     previous_crossings = crossings;
-    const bool crossings_diverge = !best && o.check_self_intersections && crossing_growth_rounds >= kDivergenceRounds &&
+    // Only before the first clean state and on a round that is not clean:
+    // once clean, the rounds undo crossings (bounded above).
+    const bool may_diverge = !best && report.status != verify::FrameStatus::Clean && decided;
+    const bool violations_diverge =
+        may_diverge && growing_rounds >= kDivergenceRounds && violations > 2 * best_violations + 20;
+    const bool crossings_diverge = may_diverge && o.check_self_intersections &&
+                                   crossing_growth_rounds >= kDivergenceRounds &&
                                    crossings > 10 * self_before.size() + kCrossingAllowance;
     if (violations_diverge || crossings_diverge) {
       result.diverged = true;
@@ -1135,8 +1160,17 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     }
   }
 
-  if (best && (report.status != verify::FrameStatus::Clean || !self_checked ||
-               best->introduced.size() <= introduced.size())) {
+  // The final state, when clean and not yet weighed against the best clean
+  // one (the loop ended right after the round that made it).
+  if (report.status == verify::FrameStatus::Clean && !self_checked) {
+    const std::vector<std::array<int, 2>> made =
+        o.check_self_intersections ? made_by_refit() : std::vector<std::array<int, 2>>{};
+    if (!best || made.size() < best->introduced.size())
+      best = Snapshot{V, report, made, static_cast<int>(pairs_now.size()), result.iterations};
+  }
+  if (best) {
+    // A clean state exists: the one with the fewest crossings the refit made
+    // (rounds after it stay out of `rounds`).
     V = best->V;
     report = std::move(best->report);
     introduced = best->introduced;
@@ -1145,21 +1179,15 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     result.rounds.resize(best->iterations);
     result.iterations = best->iterations;
     result.kept_round = best->iterations;
-  } else if (report.status != verify::FrameStatus::Clean && best_unclean) {
+  } else if (best_unclean && best_violations < violation_count(report)) {
     // Not clean: the round with the fewest violations, not the last (every
     // round stays in `rounds`, so the report shows how it went).
-    const int now = static_cast<int>(report.intersecting_pairs.size() + report.inside_vertices.size() +
-                                     report.too_close_vertices.size());
-    if (best_violations < now || (best_violations == now && best_crossings < pairs_now.size())) {
-      V = best_unclean->V;
-      report = std::move(best_unclean->report);
-      introduced = best_unclean->introduced;
-      self_after_count = best_unclean->self_after;
-      self_checked = o.check_self_intersections;
-      result.kept_round = best_unclean->iterations;
-    } else {
-      result.kept_round = result.iterations;
-    }
+    V = best_unclean->V;
+    report = std::move(best_unclean->report);
+    introduced = best_unclean->introduced;
+    self_after_count = best_unclean->self_after;
+    self_checked = o.check_self_intersections;
+    result.kept_round = best_unclean->iterations;
   } else {
     result.kept_round = result.iterations;
   }
@@ -1191,12 +1219,19 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     result.introduced_self_intersections = introduced;
   }
 
-  // Clean at the iteration limit: say whether crossings it made remain.
-  if (result.is_clean && !result.budget_reached && result.stop_reason.rfind("clean", 0) != 0)
-    result.stop_reason = result.introduced_self_intersections.empty() ? std::string("clean")
-                                            : "clean; " + result.stop_reason +
-                                                  " while the crossings the refit made in the garment were undone "
-                                                  "(the best clean state is kept)";
+  // Clean: say whether crossings it made remain, and why.
+  if (result.is_clean) {
+    const std::size_t left = result.introduced_self_intersections.size();
+    std::string why = left == 0 ? "clean"
+                      : self_rounds > 0
+                          ? "clean; " + std::to_string(left) + " crossings the refit made in the garment remain after " +
+                                std::to_string(std::min(self_rounds, o.max_self_intersection_rounds)) +
+                                " rounds of undoing them (the clean state with the fewest is kept)"
+                          : "clean; " + std::to_string(left) +
+                                " crossings the refit made in the garment remain (no round was left to undo them)";
+    if (result.budget_reached) why += "; " + result.stop_reason;
+    result.stop_reason = why;
+  }
 
   // ---- Ease after the refit, per region; boundary loop lengths.
   t0 = Clock::now();

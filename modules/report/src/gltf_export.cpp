@@ -302,10 +302,13 @@ std::vector<int> morph_frame_indices(const std::vector<double>& t, const GlbOpti
   // at every sample, halving the rate.
   // A sample past the last frame by less than half a frame is the last
   // frame's (its time may be a hair short of the multiple).
+  for (std::size_t f = 0; f < t.size(); ++f)
+    if (!std::isfinite(t[f]) || (f > 0 && t[f] < t[f - 1]))
+      throw InvalidInput("morph_frame_indices: frame time " + std::to_string(f) + " is not finite or goes back");
   const double step = 1.0 / o.morph_frames_per_second;
   const double end = t.back() + (t.size() > 1 ? 0.5 * (t[t.size() - 1] - t[t.size() - 2]) : 0.0);
   std::vector<int> out;
-  for (long long k = 0; static_cast<int>(out.size()) < o.max_morph_frames; ++k) {
+  for (long long k = 0; static_cast<int>(out.size()) < o.max_morph_frames;) {
     const double target = t.front() + static_cast<double>(k) * step;
     if (target > end) break;
     const auto it = std::lower_bound(t.begin(), t.end(), target);
@@ -313,6 +316,12 @@ std::vector<int> morph_frame_indices(const std::vector<double>& t, const GlbOpti
     if (f == t.size()) f = t.size() - 1;
     else if (f > 0 && target - t[f - 1] <= t[f] - target) f = f - 1;
     if (out.empty() || static_cast<int>(f) > out.back()) out.push_back(static_cast<int>(f));
+    if (f + 1 == t.size()) break;
+    // The next frame is nearest only for targets past the midpoint to it:
+    // skip the steps before (sparse frames cost their count, not the time).
+    const double next_k = std::ceil((0.5 * (t[f] + t[f + 1]) - t.front()) / step);
+    if (next_k > 1e15) break;  // beyond any animation's length
+    k = std::max(k + 1, static_cast<long long>(next_k));
   }
   return out;
 }

@@ -598,6 +598,9 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
   tbb::parallel_for(0, blocks, [&](int bl) {
     std::vector<int> near;
     for (int g = bl * block; g < std::min(nf, (bl + 1) * block); ++g) {
+      // A degenerate query was dropped from the queries; as a partner it is
+      // skipped too, as the full test skips it.
+      if (is_query[g] && degenerate[g]) continue;
       const internal::FaceBox bg = internal::face_box(mesh, g);
       if (!internal::boxes_overlap(bg, around)) continue;
       grid.overlapping(bg, near);

@@ -139,7 +139,7 @@ struct RefitIteration {
   int boosted_vertices = 0;     ///< corners of faces the verifier still found crossing
   int self_intersection_pairs = 0;  ///< garment face pairs this refit made cross, being undone
   int guarded_vertices = 0;  ///< moves reverted (smoothing, then spread) because they would make the garment cross itself
-  int guard_passes_cut = 0;  ///< 1 when the guard stopped at its pass limit with crossings left (counted as introduced)
+  int guard_passes_cut = 0;  ///< 1 when the guard stopped at its pass limit or the time budget with crossings left (counted as introduced)
   // The verifier's verdict after this round.
   verify::FrameStatus status = verify::FrameStatus::Undecided;
   int intersecting_pairs = 0, inside_vertices = 0, too_close_vertices = 0;
@@ -171,6 +171,8 @@ struct RefitResult {
   int body_self_intersections = 0;
   /// The final verdict (complete lists when not clean).
   verify::FrameReport verdict;
+  /// Rounds: clean, those up to the returned clean state; not clean, every
+  /// round run (kept_round names the one returned).
   int iterations = 0;
   std::vector<RefitIteration> rounds;
 

@@ -103,9 +103,10 @@ void top4_influences(const Eigen::MatrixXd& W, MatrixX4iR& joints, MatrixX4dR& w
 /// element (e.g. "skin_weights row 812 sums to 0").
 void check_animation_scene(const AnimationScene& scene);
 
-/// The frames that become morph targets: the first frame, then the first
-/// frame at or after each further 1 / rate step, at most max_morph_frames.
-/// @pre frame_times strictly increasing and non-empty
+/// The frames that become morph targets: the frame nearest to each multiple
+/// of 1 / rate from the first frame's time (ties: the earlier), up to half a
+/// frame past the last frame, at most max_morph_frames; each frame once.
+/// InvalidInput for no frames, a non-finite time or times that go back.
 std::vector<int> morph_frame_indices(const std::vector<double>& frame_times, const GlbOptions& options);
 
 /// The .glb file content. Deterministic: same input, same bytes.
