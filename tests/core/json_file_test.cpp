@@ -48,3 +48,15 @@ TEST_CASE("JSON numbers beyond a double, deep nesting: InvalidInput with the lin
                     Catch::Contains("m.json: a manifest of 11 bytes is larger than the limit of 10 bytes"));
 }
 
+TEST_CASE("json_integer: integers in range only (found by fuzz_measure_definition)", "[core][json_file]") {
+  using nlohmann::json;
+  CHECK(json_integer(json(42), "n", 0, 100) == 42);
+  CHECK(json_integer(json(-3), "n", -5, 5) == -3);
+  CHECK_THROWS_WITH(json_integer(json(1.33856e128), "num_vertices", 4, 1 << 30),
+                    Catch::Contains("num_vertices must be an integer in [4, 1073741824]"));
+  CHECK_THROWS_AS(json_integer(json(2.5), "n", 0, 10), InvalidInput);
+  CHECK_THROWS_AS(json_integer(json("7"), "n", 0, 10), InvalidInput);
+  CHECK_THROWS_AS(json_integer(json(11), "n", 0, 10), InvalidInput);
+  CHECK_THROWS_AS(json_integer(json(18446744073709551615ULL), "n", 0, 10), InvalidInput);
+}
+

@@ -35,6 +35,12 @@ TEST_CASE("a measure definition with a bad landmark or rule is refused naming it
   const std::string bad_rule = std::string(text).replace(text.find("min_between"), 11, "median_girth");
   REQUIRE_THROWS_WITH(parse_measure_definition(bad_rule, "d.json"), Catch::Contains("median_girth"));
   REQUIRE_THROWS_AS(parse_measure_definition("{", "d.json"), InvalidInput);
+  // Counts and indices are integers in range (1.3e128 was an undefined
+  // conversion to int; found by fuzz_measure_definition).
+  const std::string huge = std::string(text).replace(text.find("6449"), 4, "1.3e128");
+  REQUIRE_THROWS_WITH(parse_measure_definition(huge, "d.json"), Catch::Contains("d.json: num_vertices must be an integer"));
+  const std::string fraction = std::string(text).replace(text.find("3386"), 4, "3386.5");
+  REQUIRE_THROWS_WITH(parse_measure_definition(fraction, "d.json"), Catch::Contains("landmark \"l_shoulder\" must be an integer"));
 }
 
 TEST_CASE("tape measure on the mannequin: construction, invariances, bad input, picture", "[reshape][measure]") {

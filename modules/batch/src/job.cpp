@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
 
 namespace tryon::batch {
 
@@ -97,6 +98,12 @@ struct Reader {
   T get(const json& j, const std::string& key, const std::string& where) const {
     const json& v = at(j, key, where);
     try {
+      // An integer field holding 1e200 would be an undefined conversion.
+      if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool> && sizeof(T) < sizeof(long long))
+        return static_cast<T>(json_integer(v, where + "/" + key, std::numeric_limits<T>::min(),
+                                           std::numeric_limits<T>::max()));
+      else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>)
+        if (!v.is_number_integer()) fail(where + "/" + key, "must be an integer");
       return v.get<T>();
     } catch (const json::exception& e) {
       fail(where + "/" + key, std::string("wrong type: ") + e.what());

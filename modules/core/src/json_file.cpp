@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 namespace tryon {
@@ -147,6 +148,20 @@ nlohmann::ordered_json parse_ordered_json_text(std::string_view text, const std:
 
 nlohmann::json read_json_file(const std::filesystem::path& path) {
   return parse_json_text(read_file_to_string(path), path.string());
+}
+
+long long json_integer(const nlohmann::json& value, const std::string& what, long long lo, long long hi) {
+  const auto refuse = [&] {
+    throw InvalidInput(what + " must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  };
+  if (value.is_number_unsigned()) {
+    if (value.get<std::uint64_t>() > static_cast<std::uint64_t>(std::max(hi, 0LL))) refuse();
+  } else if (!value.is_number_integer()) {
+    refuse();
+  }
+  const long long v = value.get<long long>();
+  if (v < lo || v > hi) refuse();
+  return v;
 }
 
 void check_text_size(std::string_view text, std::size_t limit, const std::string& name, const std::string& what) {

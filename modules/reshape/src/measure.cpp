@@ -87,11 +87,11 @@ MeasureDefinition parse_measure_definition(std::string_view json_text, const std
   d.source_json = std::string(json_text);
   try {
     d.name = member(j, "template", what).get<std::string>();
-    d.num_vertices = member(j, "num_vertices", what).get<int>();
-    d.num_faces = member(j, "num_faces", what).get<int>();
-    if (d.num_vertices < 4 || d.num_faces < 4) throw InvalidInput(what + ": num_vertices and num_faces must be >= 4");
+    constexpr long long kMaxCount = 1LL << 30;  // what a TriangleMesh can index
+    d.num_vertices = static_cast<int>(json_integer(member(j, "num_vertices", what), what + ": num_vertices", 4, kMaxCount));
+    d.num_faces = static_cast<int>(json_integer(member(j, "num_faces", what), what + ": num_faces", 4, kMaxCount));
     for (const auto& [name, index] : member(j, "landmarks", what).items()) {
-      const int i = index.get<int>();
+      const int i = static_cast<int>(json_integer(index, what + ": landmark \"" + name + "\"", -1, kMaxCount));
       if (i < 0 || i >= d.num_vertices)
         throw InvalidInput(what + ": landmark \"" + name + "\" is vertex " + std::to_string(i) + ", the template has " +
                            std::to_string(d.num_vertices) + " vertices");

@@ -31,6 +31,11 @@ nlohmann::ordered_json parse_ordered_json_text(std::string_view text, const std:
 /// The file read (IoError if unreadable) and parsed as by parse_json_text.
 nlohmann::json read_json_file(const std::filesystem::path& path);
 
+/// The integer `value` holds, in [lo, hi]: InvalidInput "<what> must be an
+/// integer in [lo, hi]" for another type, a fraction, or a value out of the
+/// range (nlohmann's get<int>() of 1e128 is an undefined conversion).
+long long json_integer(const nlohmann::json& value, const std::string& what, long long lo, long long hi);
+
 /// Throws InvalidInput "<name>: <what> of <size> bytes is larger than the
 /// limit of <limit> bytes" when text is longer than `limit`.
 void check_text_size(std::string_view text, std::size_t limit, const std::string& name, const std::string& what);
