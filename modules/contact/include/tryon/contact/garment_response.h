@@ -1,0 +1,116 @@
+#pragma once
+// Garment contact response (issue 18, parts 2 and 3): after coat-to-mesh
+// deformation (which follows the skin and does not collide), every garment
+// vertex the verifier finds inside the body, touching it, closer than the
+// threshold, or at a corner of a garment face crossing the body is pushed
+// out, and the frame is verified again, exactly, until proven clean or the
+// round limit is reached. Nothing is called clean without the proof: the
+// result carries the verifier's own report of the positions returned.
+//
+// One round (the fine tuning of refit, docs/refit.md, on a posed frame):
+//  - an inside vertex goes to its closest body point plus `clearance` along
+//    the body's smooth normal there (the exact winding number said inside;
+//    the direction and distance are approximate, the next verification
+//    decides);
+//  - an outside vertex that is too close, touching, or a corner of a
+//    crossing face moves away from its closest body point to `clearance`,
+//    corners of crossing faces a further clearance per round (a face can
+//    cross a body edge with every corner outside);
+//  - from the second round on, what the pushes did not clear is relaxed
+//    first (its positions smoothed over a few rings): a garment caught in a
+//    crease, e.g. an armpit once the arm has come down, then bridges it;
+//  - the displacement falls off smoothly over `smoothing_rings` rings
+//    (umbrella smoothing with the pushed vertices held), so the garment
+//    keeps its folds and shows no kink.
+//
+// Temporal coherence: the correction (returned positions minus the
+// deformed garment) is carried to the next frame scaled by `decay`, so the
+// garment does not snap back and forth; a carried correction below
+// `forget_below` is dropped. A carried correction is verified like any
+// other position: where the uncorrected frame is clean and the carried one
+// cannot be made so, the uncorrected one is returned.
+#include "tryon/core/mesh.h"
+#include "tryon/validate/intersections.h"
+#include "tryon/verify/frame_verifier.h"
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+namespace tryon::contact {
+
+struct GarmentResponseOptions {
+  /// Metres a pushed vertex ends outside the body (approximate); > 0.
+  double clearance = 0.001;
+  /// Push rounds per frame at most (each verified exactly); >= 1.
+  int max_rounds = 12;
+  /// Falloff of the displacement: rings, Jacobi steps, weight in (0, 1].
+  int smoothing_rings = 2;
+  int smoothing_steps = 4;
+  double smoothing_lambda = 0.5;
+  /// From the second round on, the region within relax_rings rings of what
+  /// is left is relaxed (umbrella smoothing of positions, relax_steps
+  /// steps) before the pushes: a garment caught in a crease bridges it.
+  int relax_rings = 3;
+  int relax_steps = 8;
+  /// Fraction of the previous frame's correction carried over, [0, 1).
+  double decay = 0.8;
+  /// Carried corrections shorter than this are dropped (metres, >= 0).
+  double forget_below = 1e-5;
+};
+
+/// Throws InvalidInput naming the first option out of range.
+void check_garment_response_options(const GarmentResponseOptions& options);
+
+struct GarmentResponseResult {
+  /// The verifier's report of the returned positions: the final verdict.
+  verify::FrameReport report;
+  /// Rounds of pushes run on this frame (0: none needed).
+  int rounds = 0;
+  /// Distinct vertices pushed on this frame; vertices whose correction is
+  /// not zero (pushed, carried over or moved by the falloff).
+  int pushed_vertices = 0, moved_vertices = 0;
+  /// |correction| over the moved vertices, metres.
+  double max_correction = 0, mean_correction = 0;
+  /// max over vertices of |correction now - correction on the previous frame|.
+  double max_correction_change = 0;
+  /// Ease change of the moved vertices against the uncorrected garment:
+  /// distance to the body after minus before (signed, negative inside),
+  /// median and largest, metres.
+  double ease_change_median = 0, ease_change_max = 0;
+  /// The uncorrected garment was returned (no correction, or a carried one
+  /// that could not be kept clean).
+  bool is_uncorrected = true;
+  std::string reason;  ///< why not clean, empty when clean
+  double ms = 0;
+};
+
+/// Responds, frame after frame, for one garment (its faces fixed).
+class GarmentContactResponder {
+ public:
+  /// @pre garment passes check_mesh (InvalidInput otherwise)
+  explicit GarmentContactResponder(const TriangleMesh& garment, const GarmentResponseOptions& options = {});
+
+  /// One frame. `body`: the posed body (its faces those `verifier` was built
+  /// with); `V_deformed`: the garment as coat-to-mesh deformed it;
+  /// `deformed_report`: a verifier's report of (body.V, V_deformed);
+  /// `verifier`: one of this body's and garment's faces, for the rounds (it
+  /// may skip the clearance statistics; the caller then verifies the result
+  /// again with them). Writes the returned positions into V_out.
+  /// Deterministic for any thread count.
+  GarmentResponseResult respond(const TriangleMesh& body, const MatrixX3dR& V_deformed,
+                                const verify::FrameReport& deformed_report, verify::SequenceVerifier& verifier,
+                                MatrixX3dR& V_out);
+
+  /// Forgets the carried correction (a jump in the motion).
+  void reset();
+
+ private:
+  TriangleMesh garment_;
+  GarmentResponseOptions options_;
+  validate::SelfIntersectionTopology topology_;
+  std::vector<Eigen::Vector3d> correction_;  // of the previous frame
+};
+
+}  // namespace tryon::contact

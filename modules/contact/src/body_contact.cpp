@@ -1,0 +1,187 @@
+#include "tryon/contact/body_contact.h"
+
+#include "displacement_field.h"
+#include "tryon/core/embree_scene.h"
+#include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
+#include "tryon/rig/skinning.h"
+#include "tryon/verify/point_in_mesh.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace tryon::contact {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using internal::Vec3;
+
+bool is_corner(const TriangleMesh& m, int f, int v) { return m.F(f, 0) == v || m.F(f, 1) == v || m.F(f, 2) == v; }
+
+// The first face along origin + t dir, t in (t_near, t_far], that faces the
+// ray (its normal against n: another part's surface seen from this one) and
+// does not use vertex v; its t, or a negative number.
+double first_facing_hit(const EmbreeScene& scene, const TriangleMesh& m, int v, const Vec3& origin, const Vec3& dir,
+                        const Vec3& n, double t_near, double t_far) {
+  for (const RayHit& h : scene.all_hits(origin, dir, t_near)) {
+    if (h.t > t_far) break;
+    if (is_corner(m, h.face, v)) continue;
+    const Vec3 nf = triangle_normal(m.V.row(m.F(h.face, 0)).transpose(), m.V.row(m.F(h.face, 1)).transpose(),
+                                    m.V.row(m.F(h.face, 2)).transpose());
+    if (nf.dot(n) < 0) return h.t;
+  }
+  return -1;
+}
+
+std::vector<int> corners_of(const TriangleMesh& m, const std::vector<std::array<int, 2>>& pairs) {
+  std::vector<int> vs;
+  for (const auto& p : pairs)
+    for (int f : p)
+      for (int k = 0; k < 3; ++k) vs.push_back(m.F(f, k));
+  std::sort(vs.begin(), vs.end());
+  vs.erase(std::unique(vs.begin(), vs.end()), vs.end());
+  return vs;
+}
+
+// The faces using a vertex flagged in `moved`, by index.
+std::vector<int> faces_using(const TriangleMesh& m, const std::vector<char>& moved) {
+  std::vector<int> fs;
+  for (int f = 0; f < m.num_faces(); ++f)
+    if (moved[m.F(f, 0)] || moved[m.F(f, 1)] || moved[m.F(f, 2)]) fs.push_back(f);
+  return fs;
+}
+
+}  // namespace
+
+void check_body_contact_options(const BodyContactOptions& o) {
+  auto bad = [](const std::string& what) { throw InvalidInput("body contact: " + what); };
+  if (!(o.gap >= 0 && std::isfinite(o.gap))) bad("gap must be a finite number >= 0 (metres)");
+  if (o.max_rounds < 1) bad("max_rounds must be >= 1");
+  if (o.candidate_rings < 1) bad("candidate_rings must be >= 1");
+  if (o.falloff_rings < 0 || o.falloff_steps < 0) bad("falloff_rings and falloff_steps must be >= 0");
+  if (!(o.falloff_lambda > 0 && o.falloff_lambda <= 1)) bad("falloff_lambda must lie in (0, 1]");
+  if (!(o.search_distance > 0 && std::isfinite(o.search_distance))) bad("search_distance must be a finite number > 0");
+}
+
+BodyContactResolver::BodyContactResolver(const TriangleMesh& rest_body, const BodyContactOptions& options)
+    : mesh_(rest_body), options_(options), topology_(rest_body) {
+  check_mesh(rest_body);
+  check_body_contact_options(options);
+  rest_pairs_ = validate::self_intersecting_face_pairs(mesh_, topology_);
+}
+
+BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
+  const auto t0 = Clock::now();
+  BodyContactResult r;
+  if (V.rows() != mesh_.num_vertices())
+    throw InvalidInput("body contact: the posed body has " + std::to_string(V.rows()) + " vertices, its rest body " +
+                       std::to_string(mesh_.num_vertices()));
+  mesh_.V = V;
+  std::vector<std::array<int, 2>> pairs = validate::self_intersecting_face_pairs(mesh_, topology_);
+  r.pairs_before = static_cast<int>(pairs.size());
+  const int n = mesh_.num_vertices();
+  const BodyContactOptions& o = options_;
+  if (!pairs.empty()) {
+    const MatrixX3dR V0 = V;
+    const double volume_before = signed_volume(mesh_.V, mesh_.F);
+    const double size = bounding_box(mesh_).diagonal().norm();
+    const double eps = 1e-6 * size;  // "just outside": far below any feature, far above rounding
+    std::vector<char> ever_pushed(n, 0);
+    for (int round = 0; round < o.max_rounds && !pairs.empty(); ++round) {
+      ++r.rounds;
+      const MatrixX3dR N = rig::vertex_normals(mesh_.V, mesh_.F);
+      const EmbreeScene scene(mesh_);
+      const verify::PointInMeshClassifier inside(mesh_);
+      std::vector<int> candidates = corners_of(mesh_, pairs);
+      const std::vector<int> around = internal::ring_neighbourhood(topology_, candidates, o.candidate_rings);
+      candidates.insert(candidates.end(), around.begin(), around.end());
+      std::sort(candidates.begin(), candidates.end());
+      // Signed gap to the other part along the vertex's own normal (step 2),
+      // and the push back to the contact surface (step 3).
+      std::vector<Vec3> push(candidates.size(), Vec3::Zero());
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, candidates.size(), 32), [&](const auto& range) {
+        for (std::size_t i = range.begin(); i != range.end(); ++i) {
+          const int v = candidates[i];
+          const Vec3 x = mesh_.V.row(v).transpose(), nv = N.row(v).transpose();
+          if (nv.squaredNorm() == 0) continue;
+          double s;
+          if (inside.classify(x + eps * nv).side == verify::PointSide::Inside) {
+            const double d = first_facing_hit(scene, mesh_, v, x, -nv, nv, eps, o.search_distance);
+            if (d < 0) continue;  // no surface found behind it: left to the next round's neighbours
+            s = -d;
+          } else {
+            s = first_facing_hit(scene, mesh_, v, x, nv, nv, eps, o.gap);
+            if (s < 0) continue;
+          }
+          push[i] = -0.5 * (o.gap - s) * nv;
+        }
+      });
+      std::vector<Vec3> D(n, Vec3::Zero());
+      std::vector<int> pushed;
+      for (std::size_t i = 0; i < candidates.size(); ++i)
+        if (push[i].squaredNorm() > 0) {
+          D[candidates[i]] = push[i];
+          pushed.push_back(candidates[i]);
+          ever_pushed[candidates[i]] = 1;
+        }
+      if (pushed.empty()) {
+        r.reason = "no vertex of the " + std::to_string(pairs.size()) +
+                   " intersecting face pairs is buried in another part or within the gap of one";
+        break;
+      }
+      // Step 4: the falloff.
+      const std::vector<int> falloff = internal::ring_neighbourhood(topology_, pushed, o.falloff_rings);
+      internal::smooth_displacement(topology_, falloff, o.falloff_steps, o.falloff_lambda, D);
+      std::vector<char> moved(n, 0);
+      for (int v : pushed) moved[v] = 1;
+      for (int v : falloff) moved[v] = D[v].squaredNorm() > 0 ? 1 : 0;
+      for (int v = 0; v < n; ++v)
+        if (moved[v]) mesh_.V.row(v) += D[v].transpose();
+      // Step 5: the exact test, incrementally: a pair of two unmoved faces
+      // is as it was.
+      const std::vector<int> moved_faces = faces_using(mesh_, moved);
+      std::vector<std::array<int, 2>> next;
+      for (const auto& p : pairs) {
+        const bool touched = std::binary_search(moved_faces.begin(), moved_faces.end(), p[0]) ||
+                             std::binary_search(moved_faces.begin(), moved_faces.end(), p[1]);
+        if (!touched) next.push_back(p);
+      }
+      const std::vector<std::array<int, 2>> fresh = validate::self_intersecting_face_pairs(mesh_, topology_, moved_faces);
+      next.insert(next.end(), fresh.begin(), fresh.end());
+      std::sort(next.begin(), next.end());
+      next.erase(std::unique(next.begin(), next.end()), next.end());
+      pairs = std::move(next);
+    }
+    // What moved, over all rounds.
+    double sum = 0;
+    for (int v = 0; v < n; ++v) {
+      const double d = (mesh_.V.row(v) - V0.row(v)).norm();
+      if (d == 0) continue;
+      ++r.moved_vertices;
+      sum += d;
+      if (d > r.max_displacement) {
+        r.max_displacement = d;
+        r.most_displaced_vertex = v;
+      }
+    }
+    r.mean_displacement = r.moved_vertices > 0 ? sum / r.moved_vertices : 0;
+    r.contact_vertices = static_cast<int>(std::count(ever_pushed.begin(), ever_pushed.end(), 1));
+    r.volume_change = volume_before != 0 ? signed_volume(mesh_.V, mesh_.F) / volume_before - 1 : 0;
+    V = mesh_.V;
+  }
+  r.pairs_after = static_cast<int>(pairs.size());
+  r.is_proven_free = pairs.empty();
+  if (!r.is_proven_free && r.reason.empty())
+    r.reason = std::to_string(pairs.size()) + " self-intersecting face pairs left after " + std::to_string(r.rounds) +
+               " rounds";
+  r.remaining_pairs = std::move(pairs);
+  r.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace tryon::contact

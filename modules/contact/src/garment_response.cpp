@@ -1,0 +1,275 @@
+#include "tryon/contact/garment_response.h"
+
+#include "displacement_field.h"
+#include "tryon/core/embree_scene.h"
+#include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
+#include "tryon/rig/skinning.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+
+namespace tryon::contact {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using internal::Vec3;
+
+// A state's violations as the verifier lists them; an undecided verdict
+// ranks after every decided one.
+long long violation_count(const verify::FrameReport& r) {
+  if (r.status == verify::FrameStatus::Undecided) return std::numeric_limits<long long>::max() / 2;
+  return static_cast<long long>(r.intersecting_pairs.size() + r.inside_vertices.size() + r.touching_vertices.size() +
+                                r.too_close_vertices.size());
+}
+
+double median(std::vector<double> x) {
+  if (x.empty()) return 0;
+  const std::size_t k = x.size() / 2;
+  std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
+  return x[k];
+}
+
+// What a round pushes, read off the verifier's report: 1 inside, 2 touching
+// or too close (and not inside).
+std::vector<char> push_kinds(int num_vertices, const verify::FrameReport& r) {
+  std::vector<char> kind(num_vertices, 0);
+  for (int v : r.touching_vertices) kind[v] = 2;
+  for (int v : r.too_close_vertices) kind[v] = 2;
+  for (const verify::InsideVertex& iv : r.inside_vertices) kind[iv.vertex] = 1;
+  return kind;
+}
+
+// A garment face g crossing a body face b with its corners outside (a body
+// ridge through a coarse panel): with n_b the body face's normal, g lies
+// beyond b's plane once min_k n_b . g_k >= n_b . b_0 + clearance, and then
+// n_b separates them. Each corner of g moves along n_b by what that takes;
+// a corner in several such pairs takes the largest move.
+void separate_crossing_faces(const TriangleMesh& body, const TriangleMesh& garment, const MatrixX3dR& X,
+                             const verify::FrameReport& r, const std::vector<char>& kind, double clearance,
+                             std::vector<Vec3>& D, std::vector<char>& is_pushed) {
+  for (const auto& [g, b] : r.intersecting_pairs) {
+    const Vec3 b0 = body.V.row(body.F(b, 0)).transpose();
+    const Vec3 nb = triangle_normal(b0, body.V.row(body.F(b, 1)).transpose(), body.V.row(body.F(b, 2)).transpose());
+    if (nb.squaredNorm() == 0) continue;
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) lowest = std::min(lowest, nb.dot(X.row(garment.F(g, k)).transpose()));
+    const double h = nb.dot(b0) + clearance - lowest;
+    if (!(h > 0)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int v = garment.F(g, k);
+      if (kind[v] == 1) continue;  // inside: its own push takes it out
+      if (h > D[v].norm()) D[v] = h * nb;
+      is_pushed[v] = 1;
+    }
+  }
+}
+
+// The body as the response sees it on one frame, built on first use.
+struct BodyQueries {
+  const TriangleMesh& body;
+  std::unique_ptr<EmbreeScene> scene;
+  MatrixX3dR N;
+  void build() {
+    if (scene) return;
+    scene = std::make_unique<EmbreeScene>(body);
+    N = rig::vertex_normals(body.V, body.F);
+  }
+};
+
+}  // namespace
+
+void check_garment_response_options(const GarmentResponseOptions& o) {
+  auto bad = [](const std::string& what) { throw InvalidInput("garment contact response: " + what); };
+  if (!(o.clearance > 0 && std::isfinite(o.clearance))) bad("clearance must be a finite number > 0 (metres)");
+  if (o.max_rounds < 1) bad("max_rounds must be >= 1");
+  if (o.smoothing_rings < 0 || o.smoothing_steps < 0) bad("smoothing_rings and smoothing_steps must be >= 0");
+  if (o.relax_rings < 0 || o.relax_steps < 0) bad("relax_rings and relax_steps must be >= 0");
+  if (!(o.smoothing_lambda > 0 && o.smoothing_lambda <= 1)) bad("smoothing_lambda must lie in (0, 1]");
+  if (!(o.decay >= 0 && o.decay < 1)) bad("decay must lie in [0, 1)");
+  if (!(o.forget_below >= 0 && std::isfinite(o.forget_below))) bad("forget_below must be a finite number >= 0");
+}
+
+GarmentContactResponder::GarmentContactResponder(const TriangleMesh& garment, const GarmentResponseOptions& options)
+    : garment_(garment), options_(options), topology_(garment),
+      correction_(static_cast<std::size_t>(garment.num_vertices()), Vec3::Zero()) {
+  check_mesh(garment, "garment");
+  check_garment_response_options(options);
+}
+
+void GarmentContactResponder::reset() { std::fill(correction_.begin(), correction_.end(), Vec3::Zero()); }
+
+GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body, const MatrixX3dR& V_deformed,
+                                                       const verify::FrameReport& deformed_report,
+                                                       verify::SequenceVerifier& verifier, MatrixX3dR& V_out) {
+  const auto t0 = Clock::now();
+  const GarmentResponseOptions& o = options_;
+  const int n = garment_.num_vertices();
+  if (V_deformed.rows() != n)
+    throw InvalidInput("garment contact response: the garment has " + std::to_string(V_deformed.rows()) +
+                       " vertices, " + std::to_string(n) + " expected");
+  GarmentResponseResult r;
+  // The carried correction (temporal coherence).
+  std::vector<Vec3> C(correction_.size());
+  bool carried = false;
+  for (int v = 0; v < n; ++v) {
+    C[v] = o.decay * correction_[v];
+    if (C[v].norm() < o.forget_below) C[v].setZero();
+    carried = carried || C[v].squaredNorm() > 0;
+  }
+  MatrixX3dR X = V_deformed;
+  verify::FrameReport report = deformed_report;
+  if (carried) {
+    for (int v = 0; v < n; ++v) X.row(v) += C[v].transpose();
+    report = verifier.verify(body.V, X);
+  }
+  BodyQueries q{body, nullptr, {}};
+  MatrixX3dR best_X = X;
+  verify::FrameReport best_report = report;
+  std::vector<char> ever_pushed(n, 0);
+  auto relax_around = [&](const verify::FrameReport& rep, BodyQueries& bq, MatrixX3dR& P, std::vector<char>& kinds) {
+    std::vector<int> seeds;
+    for (int v = 0; v < n; ++v)
+      if (kinds[v]) seeds.push_back(v);
+    for (const auto& pr : rep.intersecting_pairs)
+      for (int k = 0; k < 3; ++k) seeds.push_back(garment_.F(pr[0], k));
+    std::sort(seeds.begin(), seeds.end());
+    seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+    std::vector<int> region = internal::ring_neighbourhood(topology_, seeds, o.relax_rings);
+    region.insert(region.end(), seeds.begin(), seeds.end());
+    std::sort(region.begin(), region.end());
+    std::vector<Vec3> positions(n);
+    for (int v = 0; v < n; ++v) positions[v] = P.row(v).transpose();
+    internal::smooth_displacement(topology_, region, o.relax_steps, o.smoothing_lambda, positions);
+    std::vector<char> next(n, 0);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, region.size(), 64), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        const int v = region[i];
+        P.row(v) = positions[v].transpose();
+        const ClosestSurfacePoint c = bq.scene->closest_point(positions[v]);
+        if (!c.is_found) continue;
+        const Vec3 normal = internal::smooth_normal_at(bq.body, bq.N, c.face, c.point);
+        if ((positions[v] - c.point).dot(normal) < o.clearance) next[v] = 1;
+      }
+    });
+    kinds = std::move(next);
+  };
+  while (report.status != verify::FrameStatus::Clean && r.rounds < o.max_rounds) {
+    if (report.status == verify::FrameStatus::Undecided) break;  // nothing to push: no proof either way
+    ++r.rounds;
+    q.build();
+    std::vector<char> kind = push_kinds(n, report);
+    // From the second round on, a violation the pushes alone did not clear
+    // is a garment caught in a crease (an armpit after the arm came down):
+    // the region around it is relaxed first, so that it bridges the crease
+    // instead of following it in, and its vertices on the inner side of the
+    // body surface (by the smooth normal there) are pushed out.
+    if (r.rounds >= 2) relax_around(report, q, X, kind);
+    std::vector<int> pushed;
+    for (int v = 0; v < n; ++v)
+      if (kind[v]) pushed.push_back(v);
+    std::vector<Vec3> D(n, Vec3::Zero());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pushed.size(), 32), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        const int v = pushed[i];
+        const Vec3 x = X.row(v).transpose();
+        const ClosestSurfacePoint c = q.scene->closest_point(x);
+        if (!c.is_found) continue;
+        const Vec3 normal = internal::smooth_normal_at(body, q.N, c.face, c.point);
+        Vec3 dir = normal;
+        double distance = o.clearance;
+        if (kind[v] != 1) {  // outside: away from the body, at least the clearance
+          if (c.distance > 1e-9) dir = (x - c.point) / c.distance;
+          distance = std::max(c.distance, o.clearance);
+        }
+        D[v] = c.point + distance * dir - x;
+      }
+    });
+    std::vector<char> is_pushed(kind.begin(), kind.end());
+    // Later rounds a little further: a face still crossing after a round
+    // was moved to the plane's clearance and rounding or a neighbour held it.
+    separate_crossing_faces(body, garment_, X, report, kind, o.clearance * r.rounds, D, is_pushed);
+    pushed.clear();
+    for (int v = 0; v < n; ++v)
+      if (is_pushed[v]) pushed.push_back(v);
+    for (int v : pushed) ever_pushed[v] = 1;
+    const std::vector<int> falloff = internal::ring_neighbourhood(topology_, pushed, o.smoothing_rings);
+    internal::smooth_displacement(topology_, falloff, o.smoothing_steps, o.smoothing_lambda, D);
+    for (int v = 0; v < n; ++v) X.row(v) += D[v].transpose();
+    report = verifier.verify(body.V, X);
+    // The best round so far (ties: the later, which pushed further).
+    if (violation_count(report) <= violation_count(best_report)) {
+      best_X = X;
+      best_report = report;
+    }
+  }
+  if (report.status == verify::FrameStatus::Clean) {
+    best_X = X;
+    best_report = report;
+  }
+  // A carried correction that could not be kept clean on a frame that is
+  // clean without it is dropped.
+  const bool keep_uncorrected = (best_report.status != verify::FrameStatus::Clean &&
+                                 deformed_report.status == verify::FrameStatus::Clean) ||
+                                (!carried && r.rounds == 0);
+  if (keep_uncorrected) {
+    best_X = V_deformed;
+    best_report = deformed_report;
+  }
+  r.is_uncorrected = keep_uncorrected;
+  V_out = best_X;
+  r.report = best_report;
+  r.pushed_vertices = static_cast<int>(std::count(ever_pushed.begin(), ever_pushed.end(), 1));
+
+  // Measures of the correction (part 3).
+  std::vector<int> moved;
+  double sum = 0;
+  for (int v = 0; v < n; ++v) {
+    const Vec3 now = (V_out.row(v) - V_deformed.row(v)).transpose();
+    r.max_correction_change = std::max(r.max_correction_change, (now - correction_[v]).norm());
+    correction_[v] = now;
+    const double len = now.norm();
+    if (len == 0) continue;
+    moved.push_back(v);
+    sum += len;
+    r.max_correction = std::max(r.max_correction, len);
+  }
+  r.moved_vertices = static_cast<int>(moved.size());
+  r.mean_correction = moved.empty() ? 0 : sum / static_cast<double>(moved.size());
+  if (!moved.empty()) {
+    q.build();
+    std::vector<char> inside_before(n, 0);
+    for (const verify::InsideVertex& iv : deformed_report.inside_vertices) inside_before[iv.vertex] = 1;
+    std::vector<char> inside_after(n, 0);
+    for (const verify::InsideVertex& iv : r.report.inside_vertices) inside_after[iv.vertex] = 1;
+    std::vector<double> change(moved.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, moved.size(), 64), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        const int v = moved[i];
+        const double before = q.scene->closest_point(V_deformed.row(v).transpose()).distance;
+        const double after = q.scene->closest_point(V_out.row(v).transpose()).distance;
+        change[i] = (inside_after[v] ? -after : after) - (inside_before[v] ? -before : before);
+      }
+    });
+    r.ease_change_median = median(change);
+    for (double c : change)
+      if (std::abs(c) > std::abs(r.ease_change_max)) r.ease_change_max = c;
+  }
+  if (r.report.status != verify::FrameStatus::Clean)
+    r.reason = r.report.status == verify::FrameStatus::Undecided
+                   ? r.report.reason
+                   : std::to_string(violation_count(r.report)) + " violations left after " +
+                         std::to_string(r.rounds) + " rounds";
+  r.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace tryon::contact
