@@ -24,7 +24,7 @@ struct AnimateCliOptions {
   PairScaleOptions scale;
   std::vector<std::string> garments, generated;
   std::string motion, reshape, skeleton, skinning, mapping;
-  bool walk = false, no_refit = false, no_video = false, no_glb = false, no_fail = false;
+  bool walk = false, no_refit = false, no_video = false, no_glb = false, no_fail = false, raw = false;
   int first_frame = 0, last_frame = -1, width = 0, height = 0;
   double fps = 0, min_clearance = 0;
 
@@ -38,7 +38,13 @@ void print_summary(const pipeline::AnimationResult& r, const std::string& out, c
     << (r.all_clean       ? "every verified frame is proven clean"
         : r.any_violation ? "penetration found"
                           : "undecided (no proof either way for some frames; report.json says why)")
-    << " (" << v.at("frames_clean").get<int>() << " of " << v.at("frames_verified").get<int>() << " frames clean)\n";
+    << " (" << v.at("frames_clean").get<int>() << " of " << v.at("frames_verified").get<int>() << " frames clean";
+  // With contact on, what the paper's method alone gives beside it.
+  if (v.contains("raw"))
+    s << "; raw, without contact handling: " << v.at("raw").at("frames_clean").get<int>() << " clean, "
+      << v.at("raw").at("frames_penetrating").get<int>() << " penetrating";
+  if (v.value("frames_unresolved", 0) > 0) s << "; " << v.at("frames_unresolved").get<int>() << " unresolved";
+  s << ")\n";
   s << "report: " << out << "/report.html";
   if (!global.quiet) std::cerr << s.str() << std::endl;
 }
@@ -111,6 +117,10 @@ int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
   if (o.given("--height")) c.output.height = o.height;
   if (o.no_video) c.output.video = false;
   if (o.no_glb) c.output.glb = false;
+  if (o.raw) {
+    c.rig.contact = "off";
+    c.verify.contact_response = "off";
+  }
   pipeline::check_pipeline_inputs(c);
   pipeline::check_pipeline_config(c);
   return run_pipeline(c, o.out, o.cache, global, !o.no_fail);
@@ -152,6 +162,9 @@ Subcommand register_animate(CLI::App& app, const GlobalOptions& global) {
   cmd->add_flag("--no-video", o->no_video, "Do not write animation.mp4");
   cmd->add_flag("--no-glb", o->no_glb, "Do not write animation.glb");
   cmd->add_flag("--no-fail", o->no_fail, "Exit 0 even if a frame penetrates");
+  cmd->add_flag("--raw", o->raw,
+                "No contact handling (rig.contact and verify.contact_response off): the frames as skinning and "
+                "coat-to-mesh make them, the paper's method alone");
   cmd->add_option("--cache", o->cache, "Rig cache folder (default: <out>/cache)");
   return {cmd, [o, &global]() { return run_animate(*o, global); }};
 }

@@ -5,4 +5,4 @@ tryon_module(NAME pipeline
     src/animate.cpp
     src/violation_picture.cpp
   PUBLIC_DEPS tryon::core tryon::body tryon::motion tryon::render tryon::verify nlohmann_json::nlohmann_json
-  PRIVATE_DEPS tryon::io tryon::verify tryon::bind tryon::rig tryon::refit tryon::render tryon::report tryon::reshape TBB::tbb)
+  PRIVATE_DEPS tryon::io tryon::validate tryon::verify tryon::bind tryon::rig tryon::refit tryon::contact tryon::render tryon::report tryon::reshape TBB::tbb)

@@ -4,6 +4,8 @@
 
 #include "tryon/bind/garment_binding.h"
 #include "tryon/body/garment.h"
+#include "tryon/contact/body_contact.h"
+#include "tryon/contact/garment_response.h"
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
@@ -25,6 +27,7 @@
 #include "tryon/rig/embed_skeleton.h"
 #include "tryon/rig/skin_weights_io.h"
 #include "tryon/rig/skinning.h"
+#include "tryon/validate/intersections.h"
 #include "tryon/verify/frame_verifier.h"
 #include "tryon/verify/garment_scale.h"
 
@@ -253,8 +256,30 @@ Motion prepare_motion(const PipelineConfig& c, const std::optional<motion::BvhMo
 
 // ---------------------------------------------------------------- posing
 
+// A frame's contact corrections as sparse displacements (vertex, offset):
+// of the skinned body, and of each garment after its deformation. Kept per
+// verified frame so that the pictures, the video and the glb show each
+// frame exactly as it was verified (the response carries corrections from
+// frame to frame, so a frame cannot be made again on its own).
+struct FrameCorrection {
+  std::vector<std::pair<int, Eigen::Vector3d>> body;
+  std::vector<std::vector<std::pair<int, Eigen::Vector3d>>> garments;
+};
+
+std::vector<std::pair<int, Eigen::Vector3d>> sparse_difference(const MatrixX3dR& after, const MatrixX3dR& before) {
+  std::vector<std::pair<int, Eigen::Vector3d>> d;
+  for (int v = 0; v < after.rows(); ++v)
+    if (after.row(v) != before.row(v)) d.emplace_back(v, (after.row(v) - before.row(v)).transpose());
+  return d;
+}
+
+void add_sparse(MatrixX3dR& V, const std::vector<std::pair<int, Eigen::Vector3d>>& d) {
+  for (const auto& [v, offset] : d) V.row(v) += offset.transpose();
+}
+
 // Skins the body and deforms every garment for one source frame, into
-// caller-owned buffers (no allocation once they have their size).
+// caller-owned buffers (no allocation once they have their size); with a
+// frame's corrections stored, applies them as the frame loop made them.
 class Poser {
  public:
   Poser(const TriangleMesh& body, const Rig& rig, const std::vector<bind::GarmentBinding>& bindings, bool dqs)
@@ -268,8 +293,17 @@ class Poser {
     V_body_.resize(body.V.rows(), 3);
   }
 
-  void pose(const motion::RetargetedMotion& m, int source_frame, double* skin_ms, double* deform_ms) {
-    const auto t0 = Clock::now();
+  // The frame as the loop verified it (skinning, then the stored corrections).
+  void pose(const motion::RetargetedMotion& m, int source_frame) {
+    skin(m, source_frame);
+    const auto it = corrections_.find(source_frame);
+    if (it != corrections_.end()) add_sparse(V_body_, it->second.body);
+    deform();
+    if (it != corrections_.end())
+      for (std::size_t g = 0; g < V_garments_.size(); ++g) add_sparse(V_garments_[g], it->second.garments[g]);
+  }
+
+  void skin(const motion::RetargetedMotion& m, int source_frame) {
     q_.assign(m.q_local.begin() + static_cast<std::ptrdiff_t>(source_frame) * m.num_joints(),
               m.q_local.begin() + static_cast<std::ptrdiff_t>(source_frame + 1) * m.num_joints());
     const std::vector<Eigen::Isometry3d> T = rig::skinning_transforms_from_local(skeleton_, q_, m.root_position[source_frame]);
@@ -277,14 +311,15 @@ class Poser {
       lbs_->apply(T, V_body_);
     else
       dqs_->apply(T, V_body_);
-    if (skin_ms) *skin_ms = ms_since(t0);
-    const auto t1 = Clock::now();
+  }
+  void deform() {
     for (std::size_t g = 0; g < deformers_.size(); ++g) deformers_[g].deform(V_body_, V_garments_[g]);
-    if (deform_ms) *deform_ms = ms_since(t1);
   }
 
-  const MatrixX3dR& body() const { return V_body_; }
-  const MatrixX3dR& garment(std::size_t g) const { return V_garments_[g]; }
+  MatrixX3dR& body() { return V_body_; }
+  MatrixX3dR& garment(std::size_t g) { return V_garments_[g]; }
+  std::size_t num_garments() const { return V_garments_.size(); }
+  void store(int source_frame, FrameCorrection correction) { corrections_[source_frame] = std::move(correction); }
 
  private:
   const TriangleMesh& body_;
@@ -295,7 +330,66 @@ class Poser {
   std::vector<Eigen::Quaterniond> q_;
   MatrixX3dR V_body_;
   std::vector<MatrixX3dR> V_garments_;
+  std::map<int, FrameCorrection> corrections_;
 };
+
+// ---------------------------------------------------------------- verdicts
+
+GarmentFrameVerdict garment_frame_verdict(const verify::FrameReport& r) {
+  GarmentFrameVerdict gv;
+  gv.status = verify::to_string(r.status);
+  gv.inside_vertices = static_cast<int>(r.inside_vertices.size());
+  gv.intersecting_pairs = static_cast<int>(r.intersecting_pairs.size());
+  gv.other_violations = static_cast<int>(r.touching_vertices.size() + r.too_close_vertices.size());
+  gv.min_clearance = r.clearance.is_computed ? r.clearance.min : std::nan("");
+  return gv;
+}
+
+// A garment vertex at a violation of the report: the deepest inside
+// vertex, else a corner of the first crossing face, else a touching or too
+// close vertex; -1 for a clean report.
+int violation_vertex(const verify::FrameReport& r, const TriangleMesh& garment) {
+  int v = -1;
+  double depth = -1;
+  for (const verify::InsideVertex& iv : r.inside_vertices)
+    if (iv.depth > depth) v = iv.vertex, depth = iv.depth;
+  if (v < 0 && !r.intersecting_pairs.empty()) v = garment.F(r.intersecting_pairs.front()[0], 0);
+  if (v < 0 && !r.touching_vertices.empty()) v = r.touching_vertices.front();
+  if (v < 0 && !r.too_close_vertices.empty()) v = r.too_close_vertices.front();
+  return v;
+}
+
+// A frame's totals over its garments and each garment's counts.
+json garment_totals_json(const std::vector<GarmentFrameVerdict>& garments, const std::vector<std::string>& names) {
+  int inside = 0, pairs = 0;
+  double clearance = std::numeric_limits<double>::infinity();
+  json g = json::array();
+  for (std::size_t i = 0; i < garments.size(); ++i) {
+    const GarmentFrameVerdict& gv = garments[i];
+    inside += gv.inside_vertices;
+    pairs += gv.intersecting_pairs;
+    if (std::isfinite(gv.min_clearance)) clearance = std::min(clearance, gv.min_clearance);
+    g.push_back({{"garment", names[i]},
+                 {"status", gv.status},
+                 {"inside_vertices", gv.inside_vertices},
+                 {"intersecting_pairs", gv.intersecting_pairs},
+                 {"touching_or_too_close_vertices", gv.other_violations}});
+  }
+  return {{"inside_vertices", inside},
+          {"intersecting_pairs", pairs},
+          {"min_clearance", std::isfinite(clearance) ? json(clearance) : json(nullptr)},
+          {"garments", g}};
+}
+
+// The rest body's own self-intersections, the first ten pairs named.
+json rest_body_json(const std::vector<std::array<int, 2>>& pairs) {
+  json named = json::array();
+  for (std::size_t i = 0; i < pairs.size() && i < 10; ++i) named.push_back({pairs[i][0], pairs[i][1]});
+  json j = {{"self_intersecting_pairs", pairs.size()}, {"first_pairs", named}};
+  if (!pairs.empty())
+    j["note"] = "the body intersects itself at rest: no posed frame of it is called clean";
+  return j;
+}
 
 // ---------------------------------------------------------------- pictures
 
@@ -547,7 +641,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   timings["motion_ms"] = ms_since(t);
   report["motion"] = mo.info;
 
-  // Frames: skin, deform, verify.
+  // Frames: skin, deform, verify; then, with contact on, the body's
+  // self-contact, the garments deformed again, and their contact response.
   verify::VerifyOptions vo;
   vo.clearance_threshold = c.verify.clearance_threshold;
   vo.allow_contact = c.verify.allow_contact;
@@ -555,9 +650,30 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   vo.check_body_self_intersections = c.verify.check_body_self_intersections;
   std::vector<std::unique_ptr<verify::SequenceVerifier>> verifiers;
   for (const TriangleMesh& g : garments) verifiers.push_back(std::make_unique<verify::SequenceVerifier>(in.body, g, vo));
+  // The response's own rounds need the exact verdict only; the positions it
+  // returns are verified again with the statistics.
+  verify::VerifyOptions vo_rounds = vo;
+  vo_rounds.compute_clearance = false;
+  vo_rounds.check_body_self_intersections = false;
+  std::vector<std::unique_ptr<verify::SequenceVerifier>> round_verifiers;
   Poser poser(in.body, rig, bindings, c.rig.skinning == "dqs");
   const int num_frames = static_cast<int>(mo.frames.size());
-  double skin_ms = 0, deform_ms = 0, verify_ms = 0;
+  double skin_ms = 0, deform_ms = 0, verify_ms = 0, body_contact_ms = 0, response_ms = 0;
+  std::optional<contact::BodyContactResolver> body_contact;
+  if (c.rig.contact == "resolve") {
+    contact::BodyContactOptions bco;
+    bco.gap = c.rig.contact_gap;
+    body_contact.emplace(in.body, bco);
+  }
+  std::vector<std::unique_ptr<contact::GarmentContactResponder>> responders;
+  if (c.verify.contact_response == "on") {
+    contact::GarmentResponseOptions gro;
+    gro.clearance = c.verify.response_clearance;
+    for (const TriangleMesh& g : garments) {
+      responders.push_back(std::make_unique<contact::GarmentContactResponder>(g, gro));
+      round_verifiers.push_back(std::make_unique<verify::SequenceVerifier>(in.body, g, vo_rounds));
+    }
+  }
   // Rest pose first: the verdict the refit promised, on the rigged body.
   std::vector<verify::FrameReport> rest_reports;
   for (std::size_t g = 0; g < garments.size(); ++g) {
@@ -572,36 +688,101 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     result.any_undecided = result.any_undecided || s == verify::FrameStatus::Undecided;
   };
   for (const verify::FrameReport& r : rest_reports) tally(r.status);
-  json frames_json = json::array();
+  // A body that intersects itself at rest is bad input, named before the
+  // frame loop: its posed frames rest on it, so none of them is clean.
+  const std::vector<std::array<int, 2>> rest_body_pairs =
+      body_contact ? body_contact->rest_pairs() : validate::self_intersecting_face_pairs(in.body);
+  report["rest_body"] = rest_body_json(rest_body_pairs);
+  if (!rest_body_pairs.empty()) {
+    result.all_clean = false;
+    result.any_undecided = true;
+  }
+  TriangleMesh posed_body = in.body;
   for (int k = 0; k < num_frames; ++k) {
     report_progress(progress, "frames", k, num_frames);
-    double s = 0, d = 0;
-    poser.pose(mo.full, mo.frames[k], &s, &d);
-    skin_ms += s;
-    deform_ms += d;
+    auto tp = Clock::now();
+    poser.skin(mo.full, mo.frames[k]);
+    skin_ms += ms_since(tp);
+    tp = Clock::now();
+    poser.deform();
+    deform_ms += ms_since(tp);
     FrameVerdict fv;
     fv.frame = k;
     fv.source_frame = mo.frames[k];
     fv.time_s = (mo.frames[k] - mo.frames[0]) * mo.full.frame_time;
     fv.is_clean = false;  // until proven
     if (c.verify.every_frame || k == 0 || k == num_frames - 1) {
+      // The raw verdict: the paper's method as it stands.
+      auto tv = Clock::now();
+      std::vector<verify::FrameReport> reports;
+      for (std::size_t g = 0; g < garments.size(); ++g)
+        reports.push_back(verifiers[g]->verify(poser.body(), poser.garment(g)));
+      verify_ms += ms_since(tv);
+      fv.is_raw_clean = true;
+      for (const verify::FrameReport& r : reports) {
+        fv.raw_garments.push_back(garment_frame_verdict(r));
+        fv.is_raw_clean = fv.is_raw_clean && r.status == verify::FrameStatus::Clean;
+      }
+      FrameCorrection correction;
+      correction.garments.resize(garments.size());
+      std::string body_left;  // self-intersection the body contact could not resolve
+      if (body_contact) {
+        tp = Clock::now();
+        MatrixX3dR V = poser.body();
+        const contact::BodyContactResult bc = body_contact->resolve(V);
+        fv.body_contact = {bc.pairs_before,     bc.pairs_after,           bc.contact_vertices, bc.moved_vertices,
+                           bc.max_displacement, bc.most_displaced_vertex, bc.volume_change};
+        if (!bc.is_proven_free)
+          body_left = "the body intersects itself at " + std::to_string(bc.pairs_after) + " face pairs (e.g. faces " +
+                      std::to_string(bc.remaining_pairs.front()[0]) + " and " +
+                      std::to_string(bc.remaining_pairs.front()[1]) + ")";
+        if (bc.moved_vertices > 0) {
+          correction.body = sparse_difference(V, poser.body());
+          poser.body() = V;
+          poser.deform();
+          body_contact_ms += ms_since(tp);
+          tv = Clock::now();
+          for (std::size_t g = 0; g < garments.size(); ++g)
+            reports[g] = verifiers[g]->verify(poser.body(), poser.garment(g));
+          verify_ms += ms_since(tv);
+        } else {
+          body_contact_ms += ms_since(tp);
+        }
+      }
+      if (!responders.empty()) {
+        tp = Clock::now();
+        posed_body.V = poser.body();
+        for (std::size_t g = 0; g < garments.size(); ++g) {
+          MatrixX3dR V;
+          const contact::GarmentResponseResult gr =
+              responders[g]->respond(posed_body, poser.garment(g), reports[g], *round_verifiers[g], V);
+          correction.garments[g] = sparse_difference(V, poser.garment(g));
+          if (!gr.is_uncorrected) {
+            poser.garment(g) = V;
+            reports[g] = verifiers[g]->verify(poser.body(), V);
+            TRYON_ASSERT(reports[g].status == gr.report.status, "the two verifiers disagree on a frame");
+          }
+          std::string reason = gr.reason;
+          if (!reason.empty() && !body_left.empty()) reason += "; " + body_left;
+          fv.responses.push_back({gr.rounds, gr.pushed_vertices, gr.moved_vertices, gr.max_correction,
+                                  gr.mean_correction, gr.max_correction_change, gr.ease_change_median,
+                                  gr.ease_change_max, reason, violation_vertex(reports[g], garments[g])});
+        }
+        response_ms += ms_since(tp);
+      }
+      if (!correction.body.empty() ||
+          std::any_of(correction.garments.begin(), correction.garments.end(), [](const auto& d) { return !d.empty(); }))
+        poser.store(mo.frames[k], std::move(correction));
       fv.is_clean = true;
-      const auto tv = Clock::now();
       for (std::size_t g = 0; g < garments.size(); ++g) {
-        const verify::FrameReport r = verifiers[g]->verify(poser.body(), poser.garment(g));
+        const verify::FrameReport& r = reports[g];
         if (options.observer) options.observer(mo.frames[k], g, r);
-        GarmentFrameVerdict gv;
-        gv.status = verify::to_string(r.status);
-        gv.inside_vertices = static_cast<int>(r.inside_vertices.size());
-        gv.intersecting_pairs = static_cast<int>(r.intersecting_pairs.size());
-        gv.other_violations = static_cast<int>(r.touching_vertices.size() + r.too_close_vertices.size());
-        gv.min_clearance = r.clearance.is_computed ? r.clearance.min : std::nan("");
+        fv.garments.push_back(garment_frame_verdict(r));
         fv.is_clean = fv.is_clean && r.status == verify::FrameStatus::Clean;
         fv.is_undecided = fv.is_undecided || r.status == verify::FrameStatus::Undecided;
         tally(r.status);
-        fv.garments.push_back(gv);
       }
-      verify_ms += ms_since(tv);
+      fv.is_unresolved = (body_contact || !responders.empty()) && !fv.is_clean;
     }
     result.frames.push_back(fv);
   }
@@ -609,43 +790,81 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   timings["skinning_ms"] = skin_ms;
   timings["deformation_ms"] = deform_ms;
   timings["verification_ms"] = verify_ms;
+  timings["body_contact_ms"] = body_contact_ms;
+  timings["contact_response_ms"] = response_ms;
   timings["frames"] = num_frames;
 
   // The verdict, per frame (totals over the garments, the plots of the
-  // report) and overall.
+  // report) and overall; the raw verdict beside it with what contact did.
+  const bool contact_on = body_contact.has_value() || !responders.empty();
+  json frames_json = json::array();
   for (const FrameVerdict& fv : result.frames) {
     json f = {{"frame", fv.frame},
               {"time", fv.time_s},
               {"verified", !fv.garments.empty()},
               {"clean", fv.garments.empty() ? json(nullptr) : json(fv.is_clean)}};
     if (!fv.garments.empty()) {
-      int inside = 0, pairs = 0;
-      double clearance = std::numeric_limits<double>::infinity();
-      json g = json::array();
-      for (std::size_t i = 0; i < fv.garments.size(); ++i) {
-        const GarmentFrameVerdict& gv = fv.garments[i];
-        inside += gv.inside_vertices;
-        pairs += gv.intersecting_pairs;
-        if (std::isfinite(gv.min_clearance)) clearance = std::min(clearance, gv.min_clearance);
-        g.push_back({{"garment", in.garment_names[i]},
-                     {"status", gv.status},
-                     {"inside_vertices", gv.inside_vertices},
-                     {"intersecting_pairs", gv.intersecting_pairs},
-                     {"touching_or_too_close_vertices", gv.other_violations}});
+      f.update(garment_totals_json(fv.garments, in.garment_names));
+      if (contact_on) {
+        json raw = garment_totals_json(fv.raw_garments, in.garment_names);
+        raw["clean"] = fv.is_raw_clean;
+        f["raw"] = raw;
+        f["unresolved"] = fv.is_unresolved;
       }
-      f["inside_vertices"] = inside;
-      f["intersecting_pairs"] = pairs;
-      f["min_clearance"] = std::isfinite(clearance) ? json(clearance) : json(nullptr);
-      f["garments"] = g;
+      if (body_contact && fv.body_contact.pairs_before > 0)
+        f["body_contact"] = {{"pairs_before", fv.body_contact.pairs_before},
+                             {"pairs_after", fv.body_contact.pairs_after},
+                             {"contact_vertices", fv.body_contact.contact_vertices},
+                             {"moved_vertices", fv.body_contact.moved_vertices},
+                             {"max_displacement_m", fv.body_contact.max_displacement},
+                             {"most_displaced_vertex", fv.body_contact.most_displaced_vertex},
+                             {"volume_change", fv.body_contact.volume_change}};
+      json responses = json::array();
+      for (std::size_t g = 0; g < fv.responses.size(); ++g) {
+        const GarmentResponseSummary& r = fv.responses[g];
+        if (r.moved_vertices == 0 && r.reason.empty()) continue;
+        json j = {{"garment", in.garment_names[g]},
+                  {"rounds", r.rounds},
+                  {"pushed_vertices", r.pushed_vertices},
+                  {"moved_vertices", r.moved_vertices},
+                  {"max_correction_m", r.max_correction},
+                  {"mean_correction_m", r.mean_correction},
+                  {"max_correction_change_m", r.max_correction_change},
+                  {"ease_change_median_m", r.ease_change_median},
+                  {"ease_change_max_m", r.ease_change_max}};
+        if (!r.reason.empty()) j["unresolved_reason"] = r.reason;
+        if (r.violation_vertex >= 0) j["violation_vertex"] = r.violation_vertex;
+        responses.push_back(j);
+      }
+      if (!responses.empty()) f["response"] = responses;
     }
     frames_json.push_back(f);
   }
-  int verified = 0, clean = 0, undecided = 0;
+  int verified = 0, clean = 0, undecided = 0, raw_clean = 0, raw_undecided = 0, unresolved = 0, body_contact_frames = 0,
+      responded_frames = 0;
+  double max_correction = 0, max_correction_change = 0, max_body_displacement = 0;
   for (const FrameVerdict& fv : result.frames)
     if (!fv.garments.empty()) {
       ++verified;
       clean += fv.is_clean ? 1 : 0;
       undecided += !fv.is_clean && fv.is_undecided && !fv.has_violation() ? 1 : 0;
+      raw_clean += fv.is_raw_clean ? 1 : 0;
+      bool raw_violation = false, raw_undecided_here = false;
+      for (const GarmentFrameVerdict& g : fv.raw_garments) {
+        raw_violation = raw_violation || g.status == "penetrating" || g.status == "too_close";
+        raw_undecided_here = raw_undecided_here || g.status == "undecided";
+      }
+      raw_undecided += !fv.is_raw_clean && raw_undecided_here && !raw_violation ? 1 : 0;
+      unresolved += fv.is_unresolved ? 1 : 0;
+      body_contact_frames += fv.body_contact.pairs_before > 0 ? 1 : 0;
+      max_body_displacement = std::max(max_body_displacement, fv.body_contact.max_displacement);
+      bool responded = false;
+      for (const GarmentResponseSummary& r : fv.responses) {
+        responded = responded || r.moved_vertices > 0;
+        max_correction = std::max(max_correction, r.max_correction);
+        max_correction_change = std::max(max_correction_change, r.max_correction_change);
+      }
+      responded_frames += responded ? 1 : 0;
     }
   json rest = json::array();
   for (std::size_t g = 0; g < garments.size(); ++g)
@@ -661,6 +880,19 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                        {"frames_penetrating", verified - clean - undecided},
                        {"frames_undecided", undecided},
                        {"rest_pose", rest}};
+  report["verdict"]["contact"] = {{"body_contact", c.rig.contact},
+                                  {"garment_response", c.verify.contact_response}};
+  if (contact_on) {
+    report["verdict"]["raw"] = {{"frames_clean", raw_clean},
+                                {"frames_penetrating", verified - raw_clean - raw_undecided},
+                                {"frames_undecided", raw_undecided}};
+    report["verdict"]["frames_unresolved"] = unresolved;
+    report["verdict"]["contact"].update({{"frames_with_body_self_contact", body_contact_frames},
+                                         {"frames_with_garment_response", responded_frames},
+                                         {"max_body_displacement_m", max_body_displacement},
+                                         {"max_garment_correction_m", max_correction},
+                                         {"max_garment_correction_change_m", max_correction_change}});
+  }
   report["frames"] = frames_json;
 
   // Worst frames: most inside vertices plus intersecting pairs, ties by index.
@@ -717,7 +949,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     const render::Renderer r(ro);
     Eigen::AlignedBox3d box;
     for (int k : ks) {
-      poser.pose(mo.full, mo.frames[k], nullptr, nullptr);
+      poser.pose(mo.full, mo.frames[k]);
       box.extend(Eigen::AlignedBox3d(poser.body().colwise().minCoeff().transpose(),
                                      poser.body().colwise().maxCoeff().transpose()));
       for (std::size_t g = 0; g < garments.size(); ++g)
@@ -728,7 +960,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     std::vector<render::Image> pictures;
     for (std::size_t i = 0; i < ks.size(); ++i) {
       report_progress(progress, stage, static_cast<int>(i), static_cast<int>(ks.size()));
-      poser.pose(mo.full, mo.frames[ks[i]], nullptr, nullptr);
+      poser.pose(mo.full, mo.frames[ks[i]]);
       std::vector<const MatrixX3dR*> Vg;
       for (std::size_t g = 0; g < garments.size(); ++g) Vg.push_back(&poser.garment(g));
       pictures.push_back(r.render(scene_of(in.body, poser.body(), garments, Vg, {}), camera));
@@ -760,7 +992,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   auto posed_and_verified = [&](int source_frame) {
     Posed p{in.body, garments, {}};
     if (source_frame >= 0) {
-      poser.pose(mo.full, source_frame, nullptr, nullptr);
+      poser.pose(mo.full, source_frame);
       p.body.V = poser.body();
     }
     for (std::size_t g = 0; g < garments.size(); ++g) {
@@ -880,7 +1112,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     }
     const int nj = rig.skeleton.num_joints();
     for (int k : ks) {
-      poser.pose(mo.full, mo.frames[k], nullptr, nullptr);
+      poser.pose(mo.full, mo.frames[k]);
       scene.frame_times.push_back(result.frames[k].time_s);
       scene.joint_rotations.emplace_back(mo.full.q_local.begin() + static_cast<std::ptrdiff_t>(mo.frames[k]) * nj,
                                          mo.full.q_local.begin() + static_cast<std::ptrdiff_t>(mo.frames[k] + 1) * nj);

@@ -200,6 +200,8 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     ObjectReader r = root.child("rig", *v);
     r.path("skeleton", c.rig.skeleton);
     r.string("skinning", c.rig.skinning);
+    r.string("contact", c.rig.contact);
+    r.number("contact_gap", c.rig.contact_gap);
     r.finish();
   }
   if (const json* v = root.find("bind")) {
@@ -215,6 +217,8 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     r.boolean("allow_contact", c.verify.allow_contact);
     r.boolean("compute_clearance", c.verify.compute_clearance);
     r.boolean("check_body_self_intersections", c.verify.check_body_self_intersections);
+    r.string("contact_response", c.verify.contact_response);
+    r.number("response_clearance", c.verify.response_clearance);
     r.finish();
   }
   if (const json* v = root.find("output")) {
@@ -300,14 +304,20 @@ json config_to_json(const PipelineConfig& c) {
             {"rest_alignment", c.motion.rest_alignment},
             {"mapping", c.motion.mapping}}},
           {"refit", {{"enabled", c.refit.enabled}, {"min_clearance", c.refit.min_clearance}}},
-          {"rig", {{"skeleton", c.rig.skeleton}, {"skinning", c.rig.skinning}}},
+          {"rig",
+           {{"skeleton", c.rig.skeleton},
+            {"skinning", c.rig.skinning},
+            {"contact", c.rig.contact},
+            {"contact_gap", c.rig.contact_gap}}},
           {"bind", {{"max_triangles", c.bind.max_triangles}, {"max_distance", c.bind.max_distance}}},
           {"verify",
            {{"every_frame", c.verify.every_frame},
             {"clearance_threshold", c.verify.clearance_threshold},
             {"allow_contact", c.verify.allow_contact},
             {"compute_clearance", c.verify.compute_clearance},
-            {"check_body_self_intersections", c.verify.check_body_self_intersections}}},
+            {"check_body_self_intersections", c.verify.check_body_self_intersections},
+            {"contact_response", c.verify.contact_response},
+            {"response_clearance", c.verify.response_clearance}}},
           {"output",
            {{"glb", c.output.glb},
             {"glb_fps", c.output.glb_fps},
@@ -367,10 +377,19 @@ void check_pipeline_config(const PipelineConfig& c) {
           "/motion/rest_alignment must be 'relative' or 'absolute'");
   require(c.refit.min_clearance >= 0 && c.refit.min_clearance <= 0.05, "/refit/min_clearance must be in [0, 0.05] m");
   require(c.rig.skinning == "lbs" || c.rig.skinning == "dqs", "/rig/skinning must be 'lbs' or 'dqs'");
+  require(c.rig.contact == "resolve" || c.rig.contact == "off", "/rig/contact must be 'resolve' or 'off'");
+  require(c.rig.contact_gap >= 0 && c.rig.contact_gap <= 0.05, "/rig/contact_gap must be in [0, 0.05] m");
   require(c.bind.max_triangles >= 1 && c.bind.max_triangles <= 64, "/bind/max_triangles must be in [1, 64]");
   require(c.bind.max_distance > 0 && c.bind.max_distance <= 1, "/bind/max_distance must be in (0, 1] m");
   require(c.verify.clearance_threshold >= 0 && c.verify.clearance_threshold <= 1,
           "/verify/clearance_threshold must be in [0, 1] m");
+  require(c.verify.contact_response == "on" || c.verify.contact_response == "off",
+          "/verify/contact_response must be 'on' or 'off'");
+  require(c.verify.response_clearance > 0 && c.verify.response_clearance <= 0.05,
+          "/verify/response_clearance must be in (0, 0.05] m");
+  require(c.verify.contact_response == "off" || c.verify.response_clearance > c.verify.clearance_threshold,
+          "/verify/response_clearance must exceed /verify/clearance_threshold (a pushed vertex must end beyond "
+          "the threshold it is judged by)");
   require(c.output.glb_fps > 0 && c.output.glb_fps <= 120, "/output/glb_fps must be in (0, 120]");
   require(c.output.glb_max_frames >= 1 && c.output.glb_max_frames <= 10000, "/output/glb_max_frames must be in [1, 10000]");
   require(c.output.width >= 16 && c.output.width <= 8192 && c.output.height >= 16 && c.output.height <= 8192,

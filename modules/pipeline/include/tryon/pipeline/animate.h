@@ -33,13 +33,43 @@ struct GarmentFrameVerdict {
   double min_clearance = 0;  ///< metres, approximate; NaN when not computed
 };
 
+/// What the body self-contact did on one frame (contact/body_contact.h).
+struct BodyContactSummary {
+  int pairs_before = 0, pairs_after = 0;  ///< exact self-intersecting face pairs of the skinned body
+  int contact_vertices = 0, moved_vertices = 0;
+  double max_displacement = 0;  ///< metres
+  int most_displaced_vertex = -1;
+  double volume_change = 0;     ///< relative
+};
+
+/// What the garment contact response did on one frame (contact/garment_response.h).
+struct GarmentResponseSummary {
+  int rounds = 0, pushed_vertices = 0, moved_vertices = 0;
+  double max_correction = 0, mean_correction = 0, max_correction_change = 0;  ///< metres
+  double ease_change_median = 0, ease_change_max = 0;                          ///< metres
+  std::string reason;  ///< why the final verdict is not clean
+  /// A violation left (garment vertex of the deepest inside vertex, else
+  /// a corner of the first crossing face), -1 when clean.
+  int violation_vertex = -1;
+};
+
 struct FrameVerdict {
   int frame = 0;         ///< output frame index
   int source_frame = 0;  ///< frame of the motion source
   double time_s = 0;     ///< seconds from the first output frame
+  /// The final verdict, per garment: of the frame as written (after the
+  /// contact response when it is on).
   std::vector<GarmentFrameVerdict> garments;
   bool is_clean = false;  ///< verified, and every garment Clean
   bool is_undecided = false;  ///< a garment Undecided
+  /// The raw verdict: the paper's method (skin, deform, verify) with no
+  /// contact handling; the same as `garments` when contact is off.
+  std::vector<GarmentFrameVerdict> raw_garments;
+  bool is_raw_clean = false;
+  BodyContactSummary body_contact;
+  std::vector<GarmentResponseSummary> responses;  ///< per garment; empty when the response is off
+  /// The response ran and the frame is still not clean (see responses' reasons).
+  bool is_unresolved = false;
   /// A garment Penetrating or TooClose.
   bool has_violation() const {
     for (const GarmentFrameVerdict& g : garments)

@@ -14,9 +14,10 @@
 //    "motion": {"bvh": "", "walk": {"duration_s": 4, ...}, "first_frame": 0, "last_frame": -1,
 //               "fps": 30, "rest_alignment": "absolute", "mapping": ""},
 //    "refit": {"enabled": true, "min_clearance": 0.002},
-//    "rig": {"skeleton": "", "skinning": "lbs"},
+//    "rig": {"skeleton": "", "skinning": "lbs", "contact": "resolve", "contact_gap": 0.01},
 //    "bind": {"max_triangles": 8, "max_distance": 0.05},
-//    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false},
+//    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
+//               "contact_response": "on", "response_clearance": 0.001},
 //    "output": {"glb": true, "glb_fps": 10, "glb_max_frames": 120, "width": 640, "height": 480,
 //               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3}}
 #include "tryon/body/mannequin.h"
@@ -75,6 +76,11 @@ struct RefitSettings {
 struct RigSettings {
   std::string skeleton;  ///< skeleton file to use instead of embedding; empty = embed
   std::string skinning = "lbs";  ///< "lbs" (linear blend) or "dqs" (dual quaternion)
+  /// Body self-contact after skinning (contact/body_contact.h): "resolve"
+  /// (parts pushed to a shared contact surface, then proven free of
+  /// self-intersection) or "off" (the skinned body as it is).
+  std::string contact = "resolve";
+  double contact_gap = 0.01;  ///< metres left between parts in contact (room for the garments there), [0, 0.05]
 };
 
 struct BindSettings {
@@ -88,6 +94,13 @@ struct VerifySettings {
   bool allow_contact = false;
   bool compute_clearance = true;
   bool check_body_self_intersections = true;
+  /// Garment contact response after deformation (contact/garment_response.h):
+  /// "on" (violations pushed out, the frame verified again) or "off". Each
+  /// frame's raw verdict (before any response) is reported either way.
+  std::string contact_response = "on";
+  /// Metres a pushed garment vertex ends outside the body, (0, 0.05]; above
+  /// clearance_threshold.
+  double response_clearance = 0.001;
 };
 
 struct OutputSettings {
