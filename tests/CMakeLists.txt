@@ -51,6 +51,7 @@ add_executable(tryon_tests
   report/report_html_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/animate_test.cpp
+  contact/contact_test.cpp
   pipeline/violation_picture_test.cpp
   report/report_checks.cpp
   rig/bone_heat_test.cpp
@@ -80,7 +81,7 @@ target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tryon_tests PRIVATE
   Catch2::Catch2 TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
   tryon::io tryon::validate tryon::verify tryon::bind tryon::motion tryon::body tryon::reshape
-  tryon::rig tryon::refit tryon::render tryon::report tryon::pipeline tryon::batch)
+  tryon::rig tryon::refit tryon::contact tryon::render tryon::report tryon::pipeline tryon::batch)
 
 # The Khronos glTF validator (npm package gltf-validator, installed by .ci/deps)
 # run with Node.js; the environment variables TRYON_NODE and

@@ -1,0 +1,245 @@
+// Contact response (issue 18): body self-contact pushed to a shared surface
+// and proven free of self-intersection; garments pushed out of the body and
+// proven clean by the verifier, never called clean without the proof.
+#include "tryon/contact/body_contact.h"
+#include "tryon/contact/garment_response.h"
+#include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
+#include "tryon/core/mesh.h"
+#include "tryon/pipeline/animate.h"
+#include "tryon/validate/intersections.h"
+#include "tryon/verify/frame_verifier.h"
+
+#include "support/test_support.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace tryon;
+
+namespace {
+
+// Two spheres of radius r as one closed body, centres at x = -c and x = +c.
+TriangleMesh two_spheres(double r, double c) {
+  const TriangleMesh s = make_icosphere(3, r);
+  TriangleMesh m;
+  m.V.resize(2 * s.num_vertices(), 3);
+  m.F.resize(2 * s.num_faces(), 3);
+  for (int i = 0; i < 2; ++i) {
+    const double x = i == 0 ? -c : c;
+    for (int v = 0; v < s.num_vertices(); ++v) m.V.row(i * s.num_vertices() + v) = s.V.row(v) + Eigen::RowVector3d(x, 0, 0);
+    m.F.block(i * s.num_faces(), 0, s.num_faces(), 3) = s.F.array() + i * s.num_vertices();
+  }
+  return m;
+}
+
+double min_distance_between_halves(const MatrixX3dR& V) {
+  const int h = static_cast<int>(V.rows() / 2);
+  double d = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < h; ++a)
+    for (int b = h; b < 2 * h; ++b) d = std::min(d, (V.row(a) - V.row(b)).norm());
+  return d;
+}
+
+}  // namespace
+
+TEST_CASE("Body contact: two overlapping parts meet at a shared surface, proven free of self-intersection",
+          "[contact]") {
+  const double r = 0.05, gap = 0.004;
+  const TriangleMesh rest = two_spheres(r, 0.06);  // 2 cm apart at rest
+  contact::BodyContactOptions o;
+  o.gap = gap;
+  contact::BodyContactResolver resolver(rest, o);
+  CHECK(resolver.rest_pairs().empty());
+  // Posed: the parts driven 1 cm into each other (as skinning does to an arm and the torso).
+  MatrixX3dR V = two_spheres(r, 0.045).V;
+  const MatrixX3dR V_posed = V;
+  const contact::BodyContactResult res = resolver.resolve(V);
+  INFO(res.reason);
+  CHECK(res.pairs_before > 0);
+  REQUIRE(res.is_proven_free);
+  CHECK(res.pairs_after == 0);
+  // The proof, again, by the exact test on its own.
+  TriangleMesh after = rest;
+  after.V = V;
+  CHECK(validate::self_intersecting_face_pairs(after).empty());
+  // Both sides were pushed (a shared surface, not one part shoved away) and
+  // the gap is left between them.
+  const int h = rest.num_vertices() / 2;
+  double moved_left = 0, moved_right = 0;
+  for (int v = 0; v < 2 * h; ++v) (v < h ? moved_left : moved_right) += (V.row(v) - V_posed.row(v)).norm();
+  CHECK(moved_left > 0);
+  CHECK(moved_right > 0);
+  CHECK(min_distance_between_halves(V) >= 0.5 * gap);
+  // Local: the far halves of the spheres did not move; no push exceeds the
+  // overlap and the gap together.
+  for (int v = 0; v < 2 * h; ++v)
+    if (std::abs(V_posed(v, 0)) > 0.05) CHECK(V.row(v) == V_posed.row(v));
+  CHECK(res.max_displacement <= 0.01 + gap);
+  CHECK(res.contact_vertices > 0);
+  CHECK(res.moved_vertices >= res.contact_vertices);
+  // Volume roughly kept: the two flattened caps only.
+  CHECK(res.volume_change < 0);
+  CHECK(res.volume_change > -0.05);
+}
+
+TEST_CASE("Body contact: a body without self-intersection is left as it is", "[contact]") {
+  const TriangleMesh rest = two_spheres(0.05, 0.06);
+  contact::BodyContactResolver resolver(rest);
+  MatrixX3dR V = rest.V;
+  const contact::BodyContactResult res = resolver.resolve(V);
+  CHECK(res.is_proven_free);
+  CHECK(res.pairs_before == 0);
+  CHECK(res.rounds == 0);
+  CHECK(res.moved_vertices == 0);
+  CHECK(V == rest.V);
+}
+
+TEST_CASE("Body contact: bad options and a posed body of another size are refused", "[contact]") {
+  const TriangleMesh rest = two_spheres(0.05, 0.06);
+  contact::BodyContactOptions o;
+  o.gap = std::nan("");
+  CHECK_THROWS_AS(contact::BodyContactResolver(rest, o), InvalidInput);
+  o = {};
+  o.falloff_lambda = 0;
+  CHECK_THROWS_AS(contact::BodyContactResolver(rest, o), InvalidInput);
+  contact::BodyContactResolver resolver(rest);
+  MatrixX3dR V = rest.V.topRows(10);
+  CHECK_THROWS_AS(resolver.resolve(V), InvalidInput);
+}
+
+TEST_CASE("Garment response: a dent pushed into the body is pushed out and proven clean, and its correction carries over",
+          "[contact]") {
+  const TriangleMesh body = make_icosphere(3, 0.1);
+  TriangleMesh garment = make_icosphere(3, 0.11);  // 1 cm of ease all round
+  verify::SequenceVerifier verifier(body, garment);
+  MatrixX3dR dented = garment.V;
+  for (int v = 0; v < dented.rows(); ++v)
+    if (dented(v, 0) > 0.08) dented.row(v) *= 0.85;  // a patch 0.65 cm inside the body
+  const verify::FrameReport raw = verifier.verify(body.V, dented);
+  REQUIRE(raw.status == verify::FrameStatus::Penetrating);
+
+  contact::GarmentContactResponder responder(garment);
+  MatrixX3dR V;
+  const contact::GarmentResponseResult r1 = responder.respond(body, dented, raw, verifier, V);
+  INFO(r1.reason);
+  REQUIRE(r1.report.status == verify::FrameStatus::Clean);
+  CHECK_FALSE(r1.is_uncorrected);
+  CHECK(r1.rounds >= 1);
+  CHECK(r1.pushed_vertices > 0);
+  // The proof, again, from nothing but the meshes.
+  garment.V = V;
+  CHECK(verify::verify_frame(body, garment).status == verify::FrameStatus::Clean);
+  // Local: the far side did not move; the correction is about the dent's depth.
+  for (int v = 0; v < V.rows(); ++v)
+    if (dented(v, 0) < 0) CHECK(V.row(v) == dented.row(v));
+  CHECK(r1.max_correction > 0.005);
+  CHECK(r1.max_correction < 0.03);
+  CHECK(r1.ease_change_max > 0);  // the dent's ease grew back
+
+  // The same frame again: the carried correction keeps it clean without a jump.
+  const contact::GarmentResponseResult r2 = responder.respond(body, dented, raw, verifier, V);
+  REQUIRE(r2.report.status == verify::FrameStatus::Clean);
+  CHECK(r2.max_correction_change < r1.max_correction);
+  // A clean frame after it: the correction decays (carried, not dropped at once).
+  const verify::FrameReport clean_raw = verifier.verify(body.V, make_icosphere(3, 0.11).V);
+  REQUIRE(clean_raw.status == verify::FrameStatus::Clean);
+  const contact::GarmentResponseResult r3 =
+      responder.respond(body, make_icosphere(3, 0.11).V, clean_raw, verifier, V);
+  CHECK(r3.report.status == verify::FrameStatus::Clean);
+  CHECK(r3.max_correction > 0);
+  CHECK(r3.max_correction < r2.max_correction);
+  // After a reset, a clean frame costs nothing and is returned as it is.
+  responder.reset();
+  const contact::GarmentResponseResult r4 =
+      responder.respond(body, make_icosphere(3, 0.11).V, clean_raw, verifier, V);
+  CHECK(r4.is_uncorrected);
+  CHECK(r4.rounds == 0);
+  CHECK(r4.moved_vertices == 0);
+}
+
+TEST_CASE("Garment response: an undecided frame is never made clean", "[contact]") {
+  const TriangleMesh body = make_icosphere(3, 0.1);
+  const TriangleMesh garment = make_icosphere(3, 0.11);
+  verify::SequenceVerifier verifier(body, garment);
+  MatrixX3dR bad = garment.V;
+  bad(0, 0) = std::nan("");
+  const verify::FrameReport raw = verifier.verify(body.V, bad);
+  REQUIRE(raw.status == verify::FrameStatus::Undecided);
+  contact::GarmentContactResponder responder(garment);
+  MatrixX3dR V;
+  const contact::GarmentResponseResult r = responder.respond(body, bad, raw, verifier, V);
+  CHECK(r.report.status == verify::FrameStatus::Undecided);
+  CHECK_FALSE(r.reason.empty());
+}
+
+TEST_CASE("Pipeline: hard poses (arms against the torso, deep elbow and knee flexion) end clean or unresolved with "
+          "a reason, never better than proven",
+          "[contact][pipeline]") {
+  for (const double arm_drop : {85.0, 60.0}) {
+    pipeline::PipelineConfig c = pipeline::demo_config("", true);
+    c.motion.bvh.clear();
+    c.motion.walk.arm_drop_deg = arm_drop;  // abduction 5 and 30 degrees
+    c.motion.walk.elbow_bend_deg = 90;
+    c.motion.walk.knee_amplitude_deg = 90;
+    c.motion.walk.duration_s = 1.2;
+    c.output.pictures = c.output.glb = c.output.video = false;
+    test::ScratchDir dir;
+    const pipeline::AnimationResult res = pipeline::run_animation(c, dir / "out");
+    INFO("arm drop " << arm_drop);
+    const auto& v = res.report.at("verdict");
+    REQUIRE(v.contains("raw"));
+    int raw_clean = 0, clean = 0;
+    for (const pipeline::FrameVerdict& f : res.frames) {
+      raw_clean += f.is_raw_clean ? 1 : 0;
+      clean += f.is_clean ? 1 : 0;
+      // Every frame is proven clean or listed unresolved with its reason.
+      CHECK(f.is_clean != f.is_unresolved);
+      if (f.is_unresolved) {
+        bool has_reason = false;
+        for (const pipeline::GarmentResponseSummary& g : f.responses) has_reason = has_reason || !g.reason.empty();
+        CHECK(has_reason);
+      }
+      // Contact made on the body is resolved there (or the reason says not).
+      if (f.body_contact.pairs_before > 0) CHECK(f.body_contact.contact_vertices > 0);
+    }
+    CHECK(v.at("raw").at("frames_clean") == raw_clean);
+    CHECK(v.at("frames_clean") == clean);
+    CHECK(v.at("frames_unresolved") == static_cast<int>(res.frames.size()) - clean);
+    CHECK(clean >= raw_clean);
+  }
+}
+
+TEST_CASE("Pipeline: contact settings are checked and --raw switches both off", "[contact][pipeline]") {
+  pipeline::PipelineConfig c = pipeline::demo_config("", true);
+  c.rig.contact = "on";
+  CHECK_THROWS_WITH(pipeline::check_pipeline_config(c), Catch::Contains("/rig/contact"));
+  c = pipeline::demo_config("", true);
+  c.verify.clearance_threshold = 0.002;  // above the response clearance: a push could never satisfy it
+  CHECK_THROWS_WITH(pipeline::check_pipeline_config(c), Catch::Contains("/verify/response_clearance"));
+  c = pipeline::demo_config("", true);
+  c.rig.contact_gap = 0.2;
+  CHECK_THROWS_WITH(pipeline::check_pipeline_config(c), Catch::Contains("/rig/contact_gap"));
+  // The keys round-trip through the written configuration.
+  c = pipeline::demo_config("", true);
+  c.rig.contact = "off";
+  c.verify.contact_response = "off";
+  c.rig.contact_gap = 0.003;
+  const pipeline::PipelineConfig back = pipeline::parse_pipeline_config(pipeline::config_to_json(c), "test");
+  CHECK(back.rig.contact == "off");
+  CHECK(back.verify.contact_response == "off");
+  CHECK(back.rig.contact_gap == 0.003);
+
+  test::ScratchDir dir;
+  const test::CommandResult r = test::run_tryon({"animate", "--walk", "--generate-garment", "shirt", "--raw",
+                                                 "--last-frame", "3", "--no-video", "--no-glb", "--no-fail", "--out",
+                                                 (dir / "raw").string()});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json report = test::read_json(dir / "raw" / "report.json");
+  CHECK(report.at("verdict").at("contact").at("body_contact") == "off");
+  CHECK(report.at("verdict").at("contact").at("garment_response") == "off");
+  CHECK_FALSE(report.at("verdict").contains("raw"));
+  CHECK(report.at("config").at("rig").at("contact") == "off");
+}
