@@ -23,7 +23,7 @@ struct AnimateCliOptions {
   std::vector<std::string> body_groups;
   PairScaleOptions scale;
   std::vector<std::string> garments, generated;
-  std::string motion, reshape, skeleton, skinning, mapping;
+  std::string motion, reshape, skeleton, skinning, mapping, export_frames;
   bool walk = false, no_refit = false, no_video = false, no_glb = false, no_fail = false, raw = false;
   int first_frame = 0, last_frame = -1, width = 0, height = 0;
   double fps = 0, min_clearance = 0;
@@ -117,6 +117,7 @@ int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
   if (o.given("--height")) c.output.height = o.height;
   if (o.no_video) c.output.video = false;
   if (o.no_glb) c.output.glb = false;
+  if (!o.export_frames.empty()) c.output.frames = o.export_frames;
   if (o.raw) {
     c.rig.contact = "off";
     c.verify.contact_response = "off";
@@ -165,6 +166,10 @@ Subcommand register_animate(CLI::App& app, const GlobalOptions& global) {
   cmd->add_flag("--raw", o->raw,
                 "No contact handling (rig.contact and verify.contact_response off): the frames as skinning and "
                 "coat-to-mesh make them, the paper's method alone");
+  cmd->add_option("--export-frames", o->export_frames,
+                  "Write each verified frame's meshes as verified into DIR/frames (obj or ply; output.frame_list "
+                  "chooses frames), for tryon verify --frames")
+      ->check(CLI::IsMember({"obj", "ply"}));
   cmd->add_option("--cache", o->cache, "Rig cache folder (default: <out>/cache)");
   return {cmd, [o, &global]() { return run_animate(*o, global); }};
 }

@@ -31,6 +31,12 @@ TEST_CASE("the animate executor runs the pipeline over the planned frames of a j
   CHECK(r.verdicts[0].status == verify::FrameStatus::Clean);
   for (std::size_t i = 1; i < r.verdicts.size(); ++i) CHECK(r.verdicts[i].frame == r.motion_frames[i - 1]);
   CHECK(r.status == batch::status_of_verdicts(r.verdicts));
+  // With the contact response on (the default), the raw verdict beside the final one.
+  REQUIRE(r.raw.has_value());
+  CHECK(r.raw->frames_clean + r.raw->frames_penetrating + r.raw->frames_undecided == 3);
+  int final_not_clean = 0;
+  for (std::size_t i = 1; i < r.verdicts.size(); ++i) final_not_clean += r.verdicts[i].status != verify::FrameStatus::Clean;
+  CHECK(r.raw->frames_unresolved == final_not_clean);
   // Violations, if any, are the job's own frames.
   for (const batch::Violation& v : r.worst) CHECK((v.frame == -1 || v.frame == 0 || v.frame == 8 || v.frame == 16));
   // Deterministic: the same job gives the same result.

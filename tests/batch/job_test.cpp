@@ -81,6 +81,15 @@ TEST_CASE("job specs and results survive their JSON form byte for byte", "[batch
                       Catch::Contains("/pictures/0/file: expected a file under pictures/"));
   REQUIRE(rb.fit.front().first == "z.first");
   REQUIRE(rb.verdicts[0].min_clearance == 1.0 / 3.0);
+  // The raw verdict (no contact handling) travels too; a result without it reads as without.
+  CHECK_FALSE(rb.raw.has_value());
+  r.raw = batch::JobResult::RawVerdicts{1, 2, 0, 1};
+  const std::string rr = batch::job_result_to_json(r);
+  const batch::JobResult rrb = batch::job_result_from_json(rr, "result.json");
+  REQUIRE(rrb.raw.has_value());
+  CHECK(rrb.raw->frames_penetrating == 2);
+  CHECK(rrb.raw->frames_unresolved == 1);
+  CHECK(batch::job_result_to_json(rrb) == rr);
   REQUIRE_THROWS_WITH(batch::job_result_from_json("{\"format\": \"tryon-batch-result\"}", "r.json"),
                       Catch::Contains("r.json: : missing member \"job\""));
 }

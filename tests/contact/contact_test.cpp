@@ -122,7 +122,7 @@ TEST_CASE("Garment response: a dent pushed into the body is pushed out and prove
 
   contact::GarmentContactResponder responder(garment);
   MatrixX3dR V;
-  const contact::GarmentResponseResult r1 = responder.respond(body, dented, raw, verifier, V);
+  const contact::GarmentResponseResult r1 = responder.respond(body, dented, raw, verifier, verifier, V);
   INFO(r1.reason);
   REQUIRE(r1.report.status == verify::FrameStatus::Clean);
   CHECK_FALSE(r1.is_uncorrected);
@@ -139,21 +139,21 @@ TEST_CASE("Garment response: a dent pushed into the body is pushed out and prove
   CHECK(r1.ease_change_max > 0);  // the dent's ease grew back
 
   // The same frame again: the carried correction keeps it clean without a jump.
-  const contact::GarmentResponseResult r2 = responder.respond(body, dented, raw, verifier, V);
+  const contact::GarmentResponseResult r2 = responder.respond(body, dented, raw, verifier, verifier, V);
   REQUIRE(r2.report.status == verify::FrameStatus::Clean);
   CHECK(r2.max_correction_change < r1.max_correction);
   // A clean frame after it: the correction decays (carried, not dropped at once).
   const verify::FrameReport clean_raw = verifier.verify(body.V, make_icosphere(3, 0.11).V);
   REQUIRE(clean_raw.status == verify::FrameStatus::Clean);
   const contact::GarmentResponseResult r3 =
-      responder.respond(body, make_icosphere(3, 0.11).V, clean_raw, verifier, V);
+      responder.respond(body, make_icosphere(3, 0.11).V, clean_raw, verifier, verifier, V);
   CHECK(r3.report.status == verify::FrameStatus::Clean);
   CHECK(r3.max_correction > 0);
   CHECK(r3.max_correction < r2.max_correction);
   // After a reset, a clean frame costs nothing and is returned as it is.
   responder.reset();
   const contact::GarmentResponseResult r4 =
-      responder.respond(body, make_icosphere(3, 0.11).V, clean_raw, verifier, V);
+      responder.respond(body, make_icosphere(3, 0.11).V, clean_raw, verifier, verifier, V);
   CHECK(r4.is_uncorrected);
   CHECK(r4.rounds == 0);
   CHECK(r4.moved_vertices == 0);
@@ -169,7 +169,7 @@ TEST_CASE("Garment response: an undecided frame is never made clean", "[contact]
   REQUIRE(raw.status == verify::FrameStatus::Undecided);
   contact::GarmentContactResponder responder(garment);
   MatrixX3dR V;
-  const contact::GarmentResponseResult r = responder.respond(body, bad, raw, verifier, V);
+  const contact::GarmentResponseResult r = responder.respond(body, bad, raw, verifier, verifier, V);
   CHECK(r.report.status == verify::FrameStatus::Undecided);
   CHECK_FALSE(r.reason.empty());
 }
@@ -242,4 +242,50 @@ TEST_CASE("Pipeline: contact settings are checked and --raw switches both off", 
   CHECK(report.at("verdict").at("contact").at("garment_response") == "off");
   CHECK_FALSE(report.at("verdict").contains("raw"));
   CHECK(report.at("config").at("rig").at("contact") == "off");
+}
+
+TEST_CASE("Pipeline: output.frames writes each chosen frame as verified, and tryon verify --frames agrees",
+          "[contact][pipeline]") {
+  pipeline::PipelineConfig c = pipeline::demo_config("", true);
+  c.motion.bvh.clear();
+  c.motion.walk.arm_drop_deg = 85;  // arms against the torso: the response has work to do
+  c.motion.walk.duration_s = 0.5;
+  c.output.pictures = c.output.glb = c.output.video = false;
+  c.output.frames = "ply";
+  c.output.frame_list = {0, 2, 4};
+  test::ScratchDir dir;
+  const std::filesystem::path out = dir / "out";
+  const pipeline::AnimationResult res = pipeline::run_animation(c, out);
+  REQUIRE(res.frames.size() > 4);
+  for (const char* f : {"rest_body.ply", "rest_garment.ply", "body_0.ply", "garment_0.ply", "body_2.ply",
+                        "garment_2.ply", "body_4.ply", "garment_4.ply"})
+    CHECK(std::filesystem::exists(out / "frames" / f));
+  CHECK_FALSE(std::filesystem::exists(out / "frames" / "body_1.ply"));
+  // The files are listed as outputs of the run.
+  const nlohmann::json outputs = res.report.at("outputs");
+  CHECK(std::find(outputs.begin(), outputs.end(), "frames/garment_2.ply") != outputs.end());
+  // Another tool (here our own command line) reaches the same verdicts from the files alone.
+  const test::CommandResult v =
+      test::run_tryon({"verify", "--body", (out / "frames" / "rest_body.ply").string(), "--garment",
+                       (out / "frames" / "rest_garment.ply").string(), "--frames", (out / "frames").string(),
+                       "--report", (dir / "verify.json").string(), "-q"});
+  INFO(v.output);
+  const nlohmann::json vr = test::read_json(dir / "verify.json");
+  int checked = 0;
+  for (const nlohmann::json& f : vr.at("frames")) {
+    if (f.at("frame") == "rest") continue;
+    const int k = std::stoi(f.at("frame").get<std::string>());
+    CHECK(f.at("status") == res.frames[k].garments[0].status);
+    CHECK(f.at("counts").at("inside_vertices") == res.frames[k].garments[0].inside_vertices);
+    ++checked;
+  }
+  CHECK(checked == 3);
+
+  // A listed frame the run does not verify is refused before any frame is made.
+  c.verify.every_frame = false;
+  c.output.frame_list = {1};
+  CHECK_THROWS_WITH(pipeline::run_animation(c, dir / "other"), Catch::Contains("/output/frame_list"));
+  CHECK_FALSE(std::filesystem::exists(dir / "other" / "frames" / "rest_body.ply"));
+  c.output.frames = "stl";
+  CHECK_THROWS_WITH(pipeline::check_pipeline_config(c), Catch::Contains("/output/frames"));
 }

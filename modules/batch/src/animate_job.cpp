@@ -135,6 +135,12 @@ JobResult run_animate_job(const JobSpec& spec, JobTimings& timings) {
   res.is_animated = true;
   res.motion_file_frames = a.report.at("motion").at("source_frames");
   for (const pipeline::FrameVerdict& f : a.frames) res.motion_frames.push_back(f.source_frame);
+  if (a.report.at("verdict").contains("raw")) {
+    const nlohmann::json& raw = a.report.at("verdict").at("raw");
+    res.raw = JobResult::RawVerdicts{raw.at("frames_clean").get<int>(), raw.at("frames_penetrating").get<int>(),
+                                     raw.at("frames_undecided").get<int>(),
+                                     a.report.at("verdict").at("frames_unresolved").get<int>()};
+  }
   // The fit report: per garment, what the refit found and left.
   // Keyed by the job's garment names (the manifest's), in garment order.
   const nlohmann::json& fits = a.report.at("fit");

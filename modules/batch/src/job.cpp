@@ -283,6 +283,13 @@ std::string job_result_to_json(const JobResult& res) {
   for (const JobPicture& p : res.pictures)
     pictures.push_back({{"file", p.file}, {"caption", p.caption}, {"sha256", p.sha256}});
   j["pictures"] = pictures;
+  if (res.raw)
+    j["raw"] = {{"frames_clean", res.raw->frames_clean},
+                {"frames_penetrating", res.raw->frames_penetrating},
+                {"frames_undecided", res.raw->frames_undecided},
+                {"frames_unresolved", res.raw->frames_unresolved}};
+  else
+    j["raw"] = nullptr;
   return j.dump(2) + "\n";
 }
 
@@ -353,6 +360,16 @@ JobResult job_result_from_json(const std::string& text, const std::string& name)
   const ojson fit = ojson::parse(text).at("fit");
   for (const auto& [k, v] : fit.items()) res.fit.emplace_back(k, v.get<double>());
   res.notes = r.get<std::vector<std::string>>(j, "notes", "");
+  // Results written before the contact response existed have no "raw".
+  if (j.contains("raw") && !j.at("raw").is_null()) {
+    const json& raw = j.at("raw");
+    JobResult::RawVerdicts rv;
+    rv.frames_clean = r.get<int>(raw, "frames_clean", "/raw");
+    rv.frames_penetrating = r.get<int>(raw, "frames_penetrating", "/raw");
+    rv.frames_undecided = r.get<int>(raw, "frames_undecided", "/raw");
+    rv.frames_unresolved = r.get<int>(raw, "frames_unresolved", "/raw");
+    res.raw = rv;
+  }
   // Results written before pictures existed have no "pictures" member.
   if (j.contains("pictures")) {
     const json& pictures = j.at("pictures");

@@ -128,6 +128,13 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
         x["worst"] = nullptr;
       }
       x["picture"] = picture_of(e) ? ojson(picture_of(e)->file) : ojson(nullptr);
+      if (r.raw)
+        x["raw"] = {{"frames_clean", r.raw->frames_clean},
+                    {"frames_penetrating", r.raw->frames_penetrating},
+                    {"frames_undecided", r.raw->frames_undecided},
+                    {"frames_unresolved", r.raw->frames_unresolved}};
+      else
+        x["raw"] = nullptr;
     }
     jobs.push_back(x);
   }
@@ -168,6 +175,10 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
       for (const FrameVerdict& v : r.verdicts) bad += v.status != verify::FrameStatus::Clean;
       if (r.status != JobStatus::Failed && bad > 0)
         msg += ": " + std::to_string(bad) + " of " + std::to_string(r.verdicts.size()) + " verdicts not clean";
+      if (r.raw)
+        msg += "; raw (no contact handling): " + std::to_string(r.raw->frames_clean) + " frames clean, " +
+               std::to_string(r.raw->frames_penetrating) + " penetrating; " +
+               std::to_string(r.raw->frames_unresolved) + " unresolved";
       if (!r.worst.empty())
         msg += "; worst: " + r.worst.front().kind + " " + std::to_string(r.worst.front().element) + " of " +
                r.worst.front().garment + (r.worst.front().depth > 0 ? ", depth " + fixed(r.worst.front().depth * 1000, 2) + " mm" : "");
@@ -175,6 +186,14 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
         x << "\n      <failure message=\"" << xml_escape(msg) << "\">" << xml_escape(msg) << "</failure>\n    ";
       else if (r.status == JobStatus::Failed || r.status == JobStatus::Undecided)
         x << "\n      <error message=\"" << xml_escape(msg) << "\">" << xml_escape(msg) << "</error>\n    ";
+      // Both verdicts, for every job that has them (a clean job too).
+      if (r.raw)
+        x << "\n      <system-out>" << xml_escape(
+                 std::string("final: ") + to_string(r.status) + "; raw (no contact handling): " +
+                 std::to_string(r.raw->frames_clean) + " frames clean, " + std::to_string(r.raw->frames_penetrating) +
+                 " penetrating, " + std::to_string(r.raw->frames_undecided) + " undecided; " +
+                 std::to_string(r.raw->frames_unresolved) + " unresolved after the contact response")
+          << "</system-out>\n    ";
     }
     x << "</testcase>\n";
   }

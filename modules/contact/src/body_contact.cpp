@@ -21,23 +21,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using internal::Vec3;
 
-bool is_corner(const TriangleMesh& m, int f, int v) { return m.F(f, 0) == v || m.F(f, 1) == v || m.F(f, 2) == v; }
-
-// The first face along origin + t dir, t in (t_near, t_far], that faces the
-// ray (its normal against n: another part's surface seen from this one) and
-// does not use vertex v; its t, or a negative number.
-double first_facing_hit(const EmbreeScene& scene, const TriangleMesh& m, int v, const Vec3& origin, const Vec3& dir,
-                        const Vec3& n, double t_near, double t_far) {
-  for (const RayHit& h : scene.all_hits(origin, dir, t_near)) {
-    if (h.t > t_far) break;
-    if (is_corner(m, h.face, v)) continue;
-    const Vec3 nf = triangle_normal(m.V.row(m.F(h.face, 0)).transpose(), m.V.row(m.F(h.face, 1)).transpose(),
-                                    m.V.row(m.F(h.face, 2)).transpose());
-    if (nf.dot(n) < 0) return h.t;
-  }
-  return -1;
-}
-
 std::vector<int> corners_of(const TriangleMesh& m, const std::vector<std::array<int, 2>>& pairs) {
   std::vector<int> vs;
   for (const auto& p : pairs)
@@ -111,11 +94,11 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
           if (nv.squaredNorm() == 0) continue;
           double s;
           if (inside.classify(x + eps * nv).side == verify::PointSide::Inside) {
-            const double d = first_facing_hit(scene, mesh_, v, x, -nv, nv, eps, o.search_distance);
+            const double d = internal::first_facing_hit(scene, mesh_, v, x, -nv, nv, eps, o.search_distance);
             if (d < 0) continue;  // no surface found behind it: left to the next round's neighbours
             s = -d;
           } else {
-            s = first_facing_hit(scene, mesh_, v, x, nv, nv, eps, o.gap);
+            s = internal::first_facing_hit(scene, mesh_, v, x, nv, nv, eps, o.gap);
             if (s < 0) continue;
           }
           push[i] = -0.5 * (o.gap - s) * nv;

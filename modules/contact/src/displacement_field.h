@@ -32,4 +32,11 @@ void smooth_displacement(const validate::SelfIntersectionTopology& topology, con
 /// where they cancel.
 Vec3 smooth_normal_at(const TriangleMesh& mesh, const MatrixX3dR& N, int face, const Vec3& point);
 
+/// The first face of `mesh` along origin + t dir, t in (t_near, t_far], that
+/// faces back against n (its normal n_f with n_f . n < 0: another part's
+/// surface seen from this one) and does not use vertex `skip` (-1: none);
+/// its t, or -1 when there is none.
+double first_facing_hit(const EmbreeScene& scene, const TriangleMesh& mesh, int skip, const Vec3& origin,
+                        const Vec3& dir, const Vec3& n, double t_near, double t_far);
+
 }  // namespace tryon::contact::internal

@@ -93,6 +93,7 @@ void check_garment_response_options(const GarmentResponseOptions& o) {
   if (o.max_rounds < 1) bad("max_rounds must be >= 1");
   if (o.smoothing_rings < 0 || o.smoothing_steps < 0) bad("smoothing_rings and smoothing_steps must be >= 0");
   if (o.relax_rings < 0 || o.relax_steps < 0) bad("relax_rings and relax_steps must be >= 0");
+  if (!(o.gap_search >= 0 && std::isfinite(o.gap_search))) bad("gap_search must be a finite number >= 0");
   if (!(o.smoothing_lambda > 0 && o.smoothing_lambda <= 1)) bad("smoothing_lambda must lie in (0, 1]");
   if (!(o.decay >= 0 && o.decay < 1)) bad("decay must lie in [0, 1)");
   if (!(o.forget_below >= 0 && std::isfinite(o.forget_below))) bad("forget_below must be a finite number >= 0");
@@ -109,7 +110,8 @@ void GarmentContactResponder::reset() { std::fill(correction_.begin(), correctio
 
 GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body, const MatrixX3dR& V_deformed,
                                                        const verify::FrameReport& deformed_report,
-                                                       verify::SequenceVerifier& verifier, MatrixX3dR& V_out) {
+                                                       verify::SequenceVerifier& round_verifier,
+                                                       verify::SequenceVerifier& final_verifier, MatrixX3dR& V_out) {
   const auto t0 = Clock::now();
   const GarmentResponseOptions& o = options_;
   const int n = garment_.num_vertices();
@@ -129,11 +131,12 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
   verify::FrameReport report = deformed_report;
   if (carried) {
     for (int v = 0; v < n; ++v) X.row(v) += C[v].transpose();
-    report = verifier.verify(body.V, X);
+    report = final_verifier.verify(body.V, X);
   }
   BodyQueries q{body, nullptr, {}};
   MatrixX3dR best_X = X;
   verify::FrameReport best_report = report;
+  bool best_is_final = true;  // best_report is final_verifier's
   std::vector<char> ever_pushed(n, 0);
   auto relax_around = [&](const verify::FrameReport& rep, BodyQueries& bq, MatrixX3dR& P, std::vector<char>& kinds) {
     std::vector<int> seeds;
@@ -200,20 +203,43 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
     pushed.clear();
     for (int v = 0; v < n; ++v)
       if (is_pushed[v]) pushed.push_back(v);
+    // In a narrow gap between two body parts (an arm against the torso,
+    // after the body contact), a pushed vertex goes to the middle of the
+    // gap: pushed to clearance from one wall, two neighbours pushed from
+    // opposite walls would span the gap diagonally and cut a wall.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pushed.size(), 32), [&](const auto& range) {
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        const int v = pushed[i];
+        const Vec3 y = X.row(v).transpose() + D[v];
+        const ClosestSurfacePoint c = q.scene->closest_point(y);
+        if (!c.is_found) continue;
+        const Vec3 normal = internal::smooth_normal_at(body, q.N, c.face, c.point);
+        const double s = internal::first_facing_hit(*q.scene, body, -1, c.point, normal, normal, 1e-7, o.gap_search);
+        if (s > 0) D[v] = c.point + 0.5 * s * normal - X.row(v).transpose();
+      }
+    });
     for (int v : pushed) ever_pushed[v] = 1;
     const std::vector<int> falloff = internal::ring_neighbourhood(topology_, pushed, o.smoothing_rings);
     internal::smooth_displacement(topology_, falloff, o.smoothing_steps, o.smoothing_lambda, D);
     for (int v = 0; v < n; ++v) X.row(v) += D[v].transpose();
-    report = verifier.verify(body.V, X);
+    report = round_verifier.verify(body.V, X);
     // The best round so far (ties: the later, which pushed further).
     if (violation_count(report) <= violation_count(best_report)) {
       best_X = X;
       best_report = report;
+      best_is_final = false;
     }
   }
   if (report.status == verify::FrameStatus::Clean) {
     best_X = X;
     best_report = report;
+    best_is_final = false;
+  }
+  // The positions returned carry final_verifier's own report.
+  if (!best_is_final) {
+    best_report = final_verifier.verify(body.V, best_X);
+    TRYON_ASSERT(best_report.status == report.status || best_X != X,
+                 "two verifiers disagree on the same positions");
   }
   // A carried correction that could not be kept clean on a frame that is
   // clean without it is dropped.

@@ -448,6 +448,17 @@ bool is_plain_name(const std::string& name) {
   return !name.empty() && name.find('/') == std::string::npos && name != "." && name != "..";
 }
 
+// A name of ours for the file list: a plain name, or frames/<plain> and
+// frames/<plain>/<plain> (output.frames).
+bool is_listed_name(const std::string& name) {
+  if (is_plain_name(name)) return true;
+  if (name.rfind("frames/", 0) != 0) return false;
+  const std::string rest = name.substr(7);
+  const std::size_t slash = rest.find('/');
+  if (slash == std::string::npos) return is_plain_name(rest);
+  return is_plain_name(rest.substr(0, slash)) && is_plain_name(rest.substr(slash + 1));
+}
+
 // The output folder must be a folder, and no input may be a file the run
 // writes there (a --config out/config.json rerun would overwrite it).
 void check_output_folder(const std::filesystem::path& out_dir, const PipelineConfig& c) {
@@ -463,6 +474,11 @@ void check_output_folder(const std::filesystem::path& out_dir, const PipelineCon
     if (p.parent_path() == folder && is_output_name(p.filename().string()))
       throw InvalidInput(in + " is an input, and the run writes a file of that name into " + out_dir.string() +
                          ": choose another output folder; inputs are never overwritten");
+    // output.frames writes into frames/ (and one folder below it).
+    const std::string rel = p.lexically_relative(folder).generic_string();
+    if (c.output.frames != "off" && rel.rfind("frames/", 0) == 0)
+      throw InvalidInput(in + " is an input inside " + (out_dir / "frames").string() +
+                         ", where output.frames writes: choose another output folder; inputs are never overwritten");
   }
 }
 
@@ -479,7 +495,7 @@ std::vector<std::string> earlier_outputs(const std::filesystem::path& out_dir) {
     const json j = read_json_file(report);
     if (j.contains("outputs") && j.at("outputs").is_array()) {
       for (const json& n : j.at("outputs"))
-        if (n.is_string() && is_plain_name(n.get<std::string>())) names.push_back(n.get<std::string>());
+        if (n.is_string() && is_listed_name(n.get<std::string>())) names.push_back(n.get<std::string>());
     } else if (j.contains("verdict") && j.contains("frames")) {
       for (const auto& e : std::filesystem::directory_iterator(out_dir, ec))
         if (e.is_regular_file(ec) && is_output_name(e.path().filename().string()))
@@ -536,6 +552,66 @@ const std::vector<std::string>& output_file_names() {
                                                  "animation.glb", "animation.mp4", "rest.png",     "strip.png"};
   return names;
 }
+
+// ---------------------------------------------------------------- frame export
+
+// output.frames: each chosen frame's meshes as verified, in the layout
+// `tryon verify --frames` reads (body_<k>, garment_<k> beside rest_body and
+// rest_garment; one folder per garment when there are several).
+class FrameExporter {
+ public:
+  /// Refuses (before any frame is made) a listed frame that the run does
+  /// not verify: every frame, or with verify.every_frame false the first
+  /// and the last of num_frames.
+  FrameExporter(const PipelineConfig& c, const std::filesystem::path& out_dir, const TriangleMesh& body,
+                const std::vector<TriangleMesh>& garments, const std::vector<std::string>& names, int num_frames,
+                std::vector<std::string>& written)
+      : ext_(c.output.frames), list_(c.output.frame_list.begin(), c.output.frame_list.end()), out_dir_(out_dir),
+        written_(written) {
+    if (ext_ == "off") return;
+    for (int k : list_)
+      if (k >= num_frames || !(c.verify.every_frame || k == 0 || k == num_frames - 1))
+        throw InvalidInput("/output/frame_list: frame " + std::to_string(k) + " is not a verified frame of this run (" +
+                           std::to_string(num_frames) + " frames" +
+                           (c.verify.every_frame ? "" : "; verify.every_frame is false: only the first and the last") +
+                           ")");
+    for (std::size_t g = 0; g < garments.size(); ++g) {
+      std::string folder = "frames";
+      if (garments.size() > 1) {
+        std::string safe;
+        for (char ch : names[g]) safe += std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' ? ch : '_';
+        folder += "/" + std::to_string(g) + "_" + safe;
+      }
+      folders_.push_back(folder);
+      std::filesystem::create_directories(out_dir_ / folder);
+      write(folder + "/rest_body", body);
+      write(folder + "/rest_garment", garments[g]);
+    }
+  }
+  bool is_on() const { return ext_ != "off"; }
+  bool wants(int k) const { return is_on() && (list_.empty() || list_.count(k) > 0); }
+  void write_frame(int k, TriangleMesh& body, const MatrixX3dR& V_body, std::vector<TriangleMesh>& garments,
+                   const std::vector<const MatrixX3dR*>& V_garments) {
+    body.V = V_body;
+    for (std::size_t g = 0; g < folders_.size(); ++g) {
+      garments[g].V = *V_garments[g];
+      write(folders_[g] + "/body_" + std::to_string(k), body);
+      write(folders_[g] + "/garment_" + std::to_string(k), garments[g]);
+    }
+  }
+
+ private:
+  void write(const std::string& stem, const TriangleMesh& mesh) {
+    const std::string name = stem + "." + ext_;
+    io::write_mesh(out_dir_ / name, mesh);
+    written_.push_back(name);
+  }
+  std::string ext_;
+  std::set<int> list_;
+  std::filesystem::path out_dir_;
+  std::vector<std::string> folders_;
+  std::vector<std::string>& written_;
+};
 
 // ---------------------------------------------------------------- the run
 
@@ -651,7 +727,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   std::vector<std::unique_ptr<verify::SequenceVerifier>> verifiers;
   for (const TriangleMesh& g : garments) verifiers.push_back(std::make_unique<verify::SequenceVerifier>(in.body, g, vo));
   // The response's own rounds need the exact verdict only; the positions it
-  // returns are verified again with the statistics.
+  // returns are verified with the statistics.
   verify::VerifyOptions vo_rounds = vo;
   vo_rounds.compute_clearance = false;
   vo_rounds.check_body_self_intersections = false;
@@ -698,6 +774,9 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     result.any_undecided = true;
   }
   TriangleMesh posed_body = in.body;
+  FrameExporter exporter(c, out_dir, in.body, garments, in.garment_names, num_frames, result.written);
+  TriangleMesh export_body = in.body;
+  std::vector<TriangleMesh> export_garments = garments;
   for (int k = 0; k < num_frames; ++k) {
     report_progress(progress, "frames", k, num_frames);
     auto tp = Clock::now();
@@ -755,13 +834,10 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         for (std::size_t g = 0; g < garments.size(); ++g) {
           MatrixX3dR V;
           const contact::GarmentResponseResult gr =
-              responders[g]->respond(posed_body, poser.garment(g), reports[g], *round_verifiers[g], V);
+              responders[g]->respond(posed_body, poser.garment(g), reports[g], *round_verifiers[g], *verifiers[g], V);
           correction.garments[g] = sparse_difference(V, poser.garment(g));
-          if (!gr.is_uncorrected) {
-            poser.garment(g) = V;
-            reports[g] = verifiers[g]->verify(poser.body(), V);
-            TRYON_ASSERT(reports[g].status == gr.report.status, "the two verifiers disagree on a frame");
-          }
+          poser.garment(g) = V;
+          reports[g] = gr.report;
           std::string reason = gr.reason;
           if (!reason.empty() && !body_left.empty()) reason += "; " + body_left;
           fv.responses.push_back({gr.rounds, gr.pushed_vertices, gr.moved_vertices, gr.max_correction,
@@ -783,6 +859,11 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         tally(r.status);
       }
       fv.is_unresolved = (body_contact || !responders.empty()) && !fv.is_clean;
+      if (exporter.wants(k)) {
+        std::vector<const MatrixX3dR*> Vg;
+        for (std::size_t g = 0; g < garments.size(); ++g) Vg.push_back(&poser.garment(g));
+        exporter.write_frame(k, export_body, poser.body(), export_garments, Vg);
+      }
     }
     result.frames.push_back(fv);
   }

@@ -45,13 +45,21 @@ class ObjectReader {
     }
   }
   void integer(const std::string& key, int& out) {
+    if (const json* v = find(key)) out = integer_value(*v, at(key));
+  }
+  void integers(const std::string& key, std::vector<int>& out) {
     if (const json* v = find(key)) {
-      if (!v->is_number_integer()) fail(at(key), "must be an integer");
-      if (v->is_number_unsigned() && v->get<std::uint64_t>() > 2147483647ULL) fail(at(key), "is out of range");
-      const auto x = v->get<long long>();
-      if (x < -2147483647LL || x > 2147483647LL) fail(at(key), "is out of range");
-      out = static_cast<int>(x);
+      if (!v->is_array()) fail(at(key), "must be an array of integers");
+      out.clear();
+      for (std::size_t i = 0; i < v->size(); ++i) out.push_back(integer_value((*v)[i], at(key) + "/" + std::to_string(i)));
     }
+  }
+  int integer_value(const json& v, const std::string& pointer) const {
+    if (!v.is_number_integer()) fail(pointer, "must be an integer");
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() > 2147483647ULL) fail(pointer, "is out of range");
+    const auto x = v.get<long long>();
+    if (x < -2147483647LL || x > 2147483647LL) fail(pointer, "is out of range");
+    return static_cast<int>(x);
   }
   void unsigned64(const std::string& key, std::uint64_t& out) {
     if (const json* v = find(key)) {
@@ -233,6 +241,8 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     r.number("video_fps", c.output.video_fps);
     r.integer("worst_frames", c.output.worst_frames);
     r.boolean("pictures", c.output.pictures);
+    r.string("frames", c.output.frames);
+    r.integers("frame_list", c.output.frame_list);
     r.finish();
   }
   root.finish();
@@ -328,7 +338,9 @@ json config_to_json(const PipelineConfig& c) {
             {"video", c.output.video},
             {"video_fps", c.output.video_fps},
             {"worst_frames", c.output.worst_frames},
-            {"pictures", c.output.pictures}}}};
+            {"pictures", c.output.pictures},
+            {"frames", c.output.frames},
+            {"frame_list", c.output.frame_list}}}};
 }
 
 void check_pipeline_inputs(const PipelineConfig& c) {
@@ -397,6 +409,10 @@ void check_pipeline_config(const PipelineConfig& c) {
   require(c.output.strip_frames >= 1 && c.output.strip_frames <= 64, "/output/strip_frames must be in [1, 64]");
   require(c.output.video_fps > 0 && c.output.video_fps <= 120, "/output/video_fps must be in (0, 120]");
   require(c.output.worst_frames >= 0 && c.output.worst_frames <= 32, "/output/worst_frames must be in [0, 32]");
+  require(c.output.frames == "off" || c.output.frames == "obj" || c.output.frames == "ply",
+          "/output/frames must be 'off', 'obj' or 'ply'");
+  for (std::size_t i = 0; i < c.output.frame_list.size(); ++i)
+    require(c.output.frame_list[i] >= 0, "/output/frame_list/" + std::to_string(i) + " must be an output frame index >= 0");
   if (c.motion.bvh.empty()) motion::check_walk_options(c.motion.walk);
 }
 

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -145,6 +146,13 @@ struct JobResult {
   std::vector<std::string> notes;
   /// Pictures of the worst violation (none for a clean or failed job).
   std::vector<JobPicture> pictures;
+  /// Animated jobs with contact handling on: the frames' raw verdict (skin,
+  /// deform, verify, without contact handling) beside the final one in
+  /// `verdicts`, and the frames the response left unresolved.
+  struct RawVerdicts {
+    int frames_clean = 0, frames_penetrating = 0, frames_undecided = 0, frames_unresolved = 0;
+  };
+  std::optional<RawVerdicts> raw;
 };
 
 /// Wall-clock milliseconds per stage (not part of the result, never compared).

@@ -16,6 +16,10 @@
 //    crossing face moves away from its closest body point to `clearance`,
 //    corners of crossing faces a further clearance per round (a face can
 //    cross a body edge with every corner outside);
+//  - a pushed vertex in a narrow gap between two parts (the other part's
+//    surface within `gap_search` along the normal) goes to the middle of the
+//    gap instead: pushed from opposite walls, two neighbours would span the
+//    gap diagonally and cut a wall;
 //  - from the second round on, what the pushes did not clear is relaxed
 //    first (its positions smoothed over a few rings): a garment caught in a
 //    crease, e.g. an armpit once the arm has come down, then bridges it;
@@ -54,6 +58,11 @@ struct GarmentResponseOptions {
   /// steps) before the pushes: a garment caught in a crease bridges it.
   int relax_rings = 3;
   int relax_steps = 8;
+  /// A pushed vertex whose closest body point faces another part of the
+  /// body within this distance along the normal (metres, >= 0) goes to the
+  /// middle of that gap instead: the layers caught between an arm and the
+  /// torso then lie on the gap's mid-surface.
+  double gap_search = 0.03;
   /// Fraction of the previous frame's correction carried over, [0, 1).
   double decay = 0.8;
   /// Carried corrections shorter than this are dropped (metres, >= 0).
@@ -64,7 +73,7 @@ struct GarmentResponseOptions {
 void check_garment_response_options(const GarmentResponseOptions& options);
 
 struct GarmentResponseResult {
-  /// The verifier's report of the returned positions: the final verdict.
+  /// final_verifier's report of the returned positions: the final verdict.
   verify::FrameReport report;
   /// Rounds of pushes run on this frame (0: none needed).
   int rounds = 0;
@@ -94,14 +103,16 @@ class GarmentContactResponder {
 
   /// One frame. `body`: the posed body (its faces those `verifier` was built
   /// with); `V_deformed`: the garment as coat-to-mesh deformed it;
-  /// `deformed_report`: a verifier's report of (body.V, V_deformed);
-  /// `verifier`: one of this body's and garment's faces, for the rounds (it
-  /// may skip the clearance statistics; the caller then verifies the result
-  /// again with them). Writes the returned positions into V_out.
+  /// `deformed_report`: final_verifier's report of (body.V, V_deformed).
+  /// Both verifiers are of this body's and garment's faces: `round_verifier`
+  /// checks the rounds (it may skip the clearance statistics),
+  /// `final_verifier` gives the report of the positions returned (a carried
+  /// correction is checked by it first: clean at once, nothing else runs).
+  /// They may be the same. Writes the returned positions into V_out.
   /// Deterministic for any thread count.
   GarmentResponseResult respond(const TriangleMesh& body, const MatrixX3dR& V_deformed,
-                                const verify::FrameReport& deformed_report, verify::SequenceVerifier& verifier,
-                                MatrixX3dR& V_out);
+                                const verify::FrameReport& deformed_report, verify::SequenceVerifier& round_verifier,
+                                verify::SequenceVerifier& final_verifier, MatrixX3dR& V_out);
 
   /// Forgets the carried correction (a jump in the motion).
   void reset();

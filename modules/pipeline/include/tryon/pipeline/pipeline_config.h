@@ -19,7 +19,8 @@
 //    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
 //               "contact_response": "on", "response_clearance": 0.001},
 //    "output": {"glb": true, "glb_fps": 10, "glb_max_frames": 120, "width": 640, "height": 480,
-//               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3}}
+//               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3,
+//               "frames": "off", "frame_list": []}}
 #include "tryon/body/mannequin.h"
 #include "tryon/motion/procedural_walk.h"
 
@@ -113,6 +114,15 @@ struct OutputSettings {
   double video_fps = 12.0;
   int worst_frames = 3;     ///< worst frames rendered in the report
   bool pictures = true;     ///< rest.png, strip.png and the worst frames
+  /// Each verified frame's meshes as verified (after the contact response),
+  /// for `tryon verify --frames` or another tool: "off", "obj" or "ply".
+  /// Written to frames/ (body_<k> and garment_<k>, k the output frame, and
+  /// rest_body, rest_garment); with several garments one folder each,
+  /// frames/<index>_<name>/, each with the body.
+  std::string frames = "off";
+  /// Output frames to write (empty: every verified frame); an index that is
+  /// not a verified frame is refused.
+  std::vector<int> frame_list;
 };
 
 struct PipelineConfig {
