@@ -159,6 +159,29 @@ TEST_CASE("Garment response: a dent pushed into the body is pushed out and prove
   CHECK(r4.moved_vertices == 0);
 }
 
+TEST_CASE("Garment response: a frame that needs more than the correction limit is left unresolved, not shredded",
+          "[contact]") {
+  const TriangleMesh body = make_icosphere(3, 0.1);
+  const TriangleMesh garment = make_icosphere(3, 0.11);
+  verify::SequenceVerifier verifier(body, garment);
+  MatrixX3dR deep = garment.V;
+  for (int v = 0; v < deep.rows(); ++v)
+    if (deep(v, 0) > 0.06) deep.row(v) *= 0.45;  // 6 cm deep into the body
+  const verify::FrameReport raw = verifier.verify(body.V, deep);
+  REQUIRE(raw.status == verify::FrameStatus::Penetrating);
+  contact::GarmentResponseOptions o;
+  o.correction_limit = 0.02;
+  contact::GarmentContactResponder responder(garment, o);
+  MatrixX3dR V;
+  const contact::GarmentResponseResult r = responder.respond(body, deep, raw, verifier, verifier, V);
+  CHECK(r.report.status == verify::FrameStatus::Penetrating);
+  CHECK_FALSE(r.reason.empty());
+  CHECK(r.max_correction <= 0.02 + 1e-12);
+  for (int v = 0; v < V.rows(); ++v) CHECK((V.row(v) - deep.row(v)).norm() <= 0.02 + 1e-12);
+  o.correction_limit = 0;
+  CHECK_THROWS_AS(contact::GarmentContactResponder(garment, o), InvalidInput);
+}
+
 TEST_CASE("Garment response: an undecided frame is never made clean", "[contact]") {
   const TriangleMesh body = make_icosphere(3, 0.1);
   const TriangleMesh garment = make_icosphere(3, 0.11);
@@ -201,8 +224,9 @@ TEST_CASE("Pipeline: hard poses (arms against the torso, deep elbow and knee fle
         for (const pipeline::GarmentResponseSummary& g : f.responses) has_reason = has_reason || !g.reason.empty();
         CHECK(has_reason);
       }
-      // Contact made on the body is resolved there (or the reason says not).
-      if (f.body_contact.pairs_before > 0) CHECK(f.body_contact.contact_vertices > 0);
+      // The body contact never leaves more self-intersections than skinning made.
+      CHECK(f.body_contact.pairs_after <= f.body_contact.pairs_before);
+      if (f.body_contact.pairs_after < f.body_contact.pairs_before) CHECK(f.body_contact.contact_vertices > 0);
     }
     CHECK(v.at("raw").at("frames_clean") == raw_clean);
     CHECK(v.at("frames_clean") == clean);

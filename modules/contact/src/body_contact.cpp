@@ -75,6 +75,10 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
     const double size = bounding_box(mesh_).diagonal().norm();
     const double eps = 1e-6 * size;  // "just outside": far below any feature, far above rounding
     std::vector<char> ever_pushed(n, 0);
+    // The state with the fewest pairs so far is what is returned: a round
+    // that made more (a push through a thin part) is not kept.
+    MatrixX3dR best_V = mesh_.V;
+    std::vector<std::array<int, 2>> best_pairs = pairs;
     for (int round = 0; round < o.max_rounds && !pairs.empty(); ++round) {
       ++r.rounds;
       const MatrixX3dR N = rig::vertex_normals(mesh_.V, mesh_.F);
@@ -92,16 +96,24 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
           const int v = candidates[i];
           const Vec3 x = mesh_.V.row(v).transpose(), nv = N.row(v).transpose();
           if (nv.squaredNorm() == 0) continue;
-          double s;
-          if (inside.classify(x + eps * nv).side == verify::PointSide::Inside) {
-            const double d = internal::first_facing_hit(scene, mesh_, v, x, -nv, nv, eps, o.search_distance);
-            if (d < 0) continue;  // no surface found behind it: left to the next round's neighbours
-            s = -d;
+          // Behind v along -n: leaving the other part (when buried), then
+          // its own part's far side; a push never exceeds a third of its
+          // own part's thickness there (a finger or a toe is not pushed
+          // through itself).
+          const std::vector<double> behind =
+              internal::facing_hits(scene, mesh_, v, x, -nv, nv, eps, o.search_distance, 2);
+          const bool buried = inside.classify(x + eps * nv).side == verify::PointSide::Inside;
+          double s, thickness;
+          if (buried) {
+            if (behind.empty()) continue;  // no surface found behind it: left to the next round's neighbours
+            s = -behind[0];
+            thickness = behind.size() > 1 ? behind[1] : o.search_distance;
           } else {
             s = internal::first_facing_hit(scene, mesh_, v, x, nv, nv, eps, o.gap);
             if (s < 0) continue;
+            thickness = behind.empty() ? o.search_distance : behind[0];
           }
-          push[i] = -0.5 * (o.gap - s) * nv;
+          push[i] = -std::min(0.5 * (o.gap - s), thickness / 3) * nv;
         }
       });
       std::vector<Vec3> D(n, Vec3::Zero());
@@ -139,7 +151,13 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
       std::sort(next.begin(), next.end());
       next.erase(std::unique(next.begin(), next.end()), next.end());
       pairs = std::move(next);
+      if (pairs.size() < best_pairs.size()) {
+        best_V = mesh_.V;
+        best_pairs = pairs;
+      }
     }
+    mesh_.V = best_V;
+    pairs = best_pairs;
     // What moved, over all rounds.
     double sum = 0;
     for (int v = 0; v < n; ++v) {
@@ -153,7 +171,7 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
       }
     }
     r.mean_displacement = r.moved_vertices > 0 ? sum / r.moved_vertices : 0;
-    r.contact_vertices = static_cast<int>(std::count(ever_pushed.begin(), ever_pushed.end(), 1));
+    for (int v = 0; v < n; ++v) r.contact_vertices += ever_pushed[v] && mesh_.V.row(v) != V0.row(v) ? 1 : 0;
     r.volume_change = volume_before != 0 ? signed_volume(mesh_.V, mesh_.F) / volume_before - 1 : 0;
     V = mesh_.V;
   }

@@ -60,16 +60,23 @@ Vec3 smooth_normal_at(const TriangleMesh& mesh, const MatrixX3dR& N, int face, c
   return triangle_normal(a, b, c);
 }
 
-double first_facing_hit(const EmbreeScene& scene, const TriangleMesh& m, int skip, const Vec3& origin, const Vec3& dir,
-                        const Vec3& n, double t_near, double t_far) {
+std::vector<double> facing_hits(const EmbreeScene& scene, const TriangleMesh& m, int skip, const Vec3& origin,
+                                const Vec3& dir, const Vec3& n, double t_near, double t_far, int count) {
+  std::vector<double> ts;
   for (const RayHit& h : scene.all_hits(origin, dir, t_near)) {
-    if (h.t > t_far) break;
+    if (h.t > t_far || static_cast<int>(ts.size()) >= count) break;
     if (m.F(h.face, 0) == skip || m.F(h.face, 1) == skip || m.F(h.face, 2) == skip) continue;
     const Vec3 nf = triangle_normal(m.V.row(m.F(h.face, 0)).transpose(), m.V.row(m.F(h.face, 1)).transpose(),
                                     m.V.row(m.F(h.face, 2)).transpose());
-    if (nf.dot(n) < 0) return h.t;
+    if (nf.dot(n) < 0) ts.push_back(h.t);
   }
-  return -1;
+  return ts;
+}
+
+double first_facing_hit(const EmbreeScene& scene, const TriangleMesh& m, int skip, const Vec3& origin, const Vec3& dir,
+                        const Vec3& n, double t_near, double t_far) {
+  const std::vector<double> ts = facing_hits(scene, m, skip, origin, dir, n, t_near, t_far, 1);
+  return ts.empty() ? -1 : ts.front();
 }
 
 }  // namespace tryon::contact::internal

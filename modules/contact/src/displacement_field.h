@@ -39,4 +39,8 @@ Vec3 smooth_normal_at(const TriangleMesh& mesh, const MatrixX3dR& N, int face, c
 double first_facing_hit(const EmbreeScene& scene, const TriangleMesh& mesh, int skip, const Vec3& origin,
                         const Vec3& dir, const Vec3& n, double t_near, double t_far);
 
+/// The same, the first `count` such faces' t (fewer when there are fewer), increasing.
+std::vector<double> facing_hits(const EmbreeScene& scene, const TriangleMesh& mesh, int skip, const Vec3& origin,
+                                const Vec3& dir, const Vec3& n, double t_near, double t_far, int count);
+
 }  // namespace tryon::contact::internal

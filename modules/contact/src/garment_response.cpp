@@ -94,6 +94,7 @@ void check_garment_response_options(const GarmentResponseOptions& o) {
   if (o.smoothing_rings < 0 || o.smoothing_steps < 0) bad("smoothing_rings and smoothing_steps must be >= 0");
   if (o.relax_rings < 0 || o.relax_steps < 0) bad("relax_rings and relax_steps must be >= 0");
   if (!(o.gap_search >= 0 && std::isfinite(o.gap_search))) bad("gap_search must be a finite number >= 0");
+  if (!(o.correction_limit > 0 && std::isfinite(o.correction_limit))) bad("correction_limit must be a finite number > 0");
   if (!(o.smoothing_lambda > 0 && o.smoothing_lambda <= 1)) bad("smoothing_lambda must lie in (0, 1]");
   if (!(o.decay >= 0 && o.decay < 1)) bad("decay must lie in [0, 1)");
   if (!(o.forget_below >= 0 && std::isfinite(o.forget_below))) bad("forget_below must be a finite number >= 0");
@@ -221,7 +222,13 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
     for (int v : pushed) ever_pushed[v] = 1;
     const std::vector<int> falloff = internal::ring_neighbourhood(topology_, pushed, o.smoothing_rings);
     internal::smooth_displacement(topology_, falloff, o.smoothing_steps, o.smoothing_lambda, D);
-    for (int v = 0; v < n; ++v) X.row(v) += D[v].transpose();
+    // No vertex ends further than correction_limit from where coat-to-mesh
+    // put it: a frame that would need more is left unresolved, not shredded.
+    for (int v = 0; v < n; ++v) {
+      const Vec3 total = (X.row(v) - V_deformed.row(v)).transpose() + D[v];
+      const double len = total.norm();
+      X.row(v) = V_deformed.row(v) + (len > o.correction_limit ? (o.correction_limit / len) * total : total).transpose();
+    }
     report = round_verifier.verify(body.V, X);
     // The best round so far (ties: the later, which pushed further).
     if (violation_count(report) <= violation_count(best_report)) {

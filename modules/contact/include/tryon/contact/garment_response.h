@@ -12,10 +12,12 @@
 //    the body's smooth normal there (the exact winding number said inside;
 //    the direction and distance are approximate, the next verification
 //    decides);
-//  - an outside vertex that is too close, touching, or a corner of a
-//    crossing face moves away from its closest body point to `clearance`,
-//    corners of crossing faces a further clearance per round (a face can
-//    cross a body edge with every corner outside);
+//  - an outside vertex that is too close or touching moves away from its
+//    closest body point to `clearance`;
+//  - a garment face crossing a body face with its corners outside (a body
+//    ridge through a coarse panel) moves along the body face's normal n_b
+//    until n_b separates the two triangles (separating axis), a further
+//    clearance each round;
 //  - a pushed vertex in a narrow gap between two parts (the other part's
 //    surface within `gap_search` along the normal) goes to the middle of the
 //    gap instead: pushed from opposite walls, two neighbours would span the
@@ -25,7 +27,9 @@
 //    crease, e.g. an armpit once the arm has come down, then bridges it;
 //  - the displacement falls off smoothly over `smoothing_rings` rings
 //    (umbrella smoothing with the pushed vertices held), so the garment
-//    keeps its folds and shows no kink.
+//    keeps its folds and shows no kink;
+//  - no vertex ends more than `correction_limit` from where coat-to-mesh put
+//    it: a frame that would need more is reported unresolved, not shredded.
 //
 // Temporal coherence: the correction (returned positions minus the
 // deformed garment) is carried to the next frame scaled by `decay`, so the
@@ -63,6 +67,10 @@ struct GarmentResponseOptions {
   /// middle of that gap instead: the layers caught between an arm and the
   /// torso then lie on the gap's mid-surface.
   double gap_search = 0.03;
+  /// No vertex ends further than this from where coat-to-mesh put it
+  /// (metres, > 0): a frame that would need more is reported unresolved
+  /// rather than shredded.
+  double correction_limit = 0.03;
   /// Fraction of the previous frame's correction carried over, [0, 1).
   double decay = 0.8;
   /// Carried corrections shorter than this are dropped (metres, >= 0).
