@@ -54,6 +54,10 @@ int run_pipeline(const pipeline::PipelineConfig& config, const std::string& out,
   ProgressPrinter printer(global.quiet);
   pipeline::AnimateOptions ao;
   if (!cache.empty()) ao.cache_dir = cache;
+  ao.warn = [&](const std::string& message) {
+    printer.finish();
+    log_warning(message);
+  };
   const pipeline::AnimationResult r = pipeline::run_animation(
       config, out, [&](const std::string& stage, int done, int total) { printer.update(stage, done, total); }, ao);
   printer.finish();

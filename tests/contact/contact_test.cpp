@@ -313,3 +313,35 @@ TEST_CASE("Pipeline: output.frames writes each chosen frame as verified, and try
   c.output.frames = "stl";
   CHECK_THROWS_WITH(pipeline::check_pipeline_config(c), Catch::Contains("/output/frames"));
 }
+
+TEST_CASE("Animate: a garment not clean at rest is named before the frame loop, and the run is never clean",
+          "[contact][pipeline][makehuman]") {
+  const auto base = test::find_data("makehuman/base.obj");
+  const auto mhclo = test::find_data("makehuman/clothes/male_casualsuit01/male_casualsuit01.mhclo");
+  const auto obj = test::find_data("makehuman/clothes/male_casualsuit01/male_casualsuit01.obj");
+  if (!base || !mhclo || !obj) {
+    WARN("skipped: the MakeHuman data is not installed");
+    return;
+  }
+  test::ScratchDir dir;
+  const std::string placed = (dir / "suit.obj").string();
+  REQUIRE(test::run_tryon({"mhclo-place", "--base", base->string(), "--mhclo", mhclo->string(), "--garment",
+                           obj->string(), "-o", placed, "--scale", "0.1", "-q"})
+              .exit_code == 0);
+  // Placed by its .mhclo and not refitted, the suit penetrates the body at rest.
+  const test::CommandResult r =
+      test::run_tryon({"animate", "--body", base->string(), "--group", "body", "--scale", "0.1", "--garment", placed,
+                       "--no-refit", "--walk", "--last-frame", "1", "--no-video", "--no-glb", "--out",
+                       (dir / "out").string()});
+  INFO(r.output);
+  CHECK(r.exit_code == 3);
+  CHECK_THAT(r.output, Catch::Contains("is penetrating at rest (no refit)") && Catch::Contains("e.g. vertex"));
+  // Named before the frames: the warning comes before the frame stage's progress.
+  const std::size_t warning = r.output.find("at rest (no refit)"), frames = r.output.find("frames: done");
+  REQUIRE(frames != std::string::npos);
+  CHECK(warning < frames);
+  const nlohmann::json report = test::read_json(dir / "out" / "report.json");
+  CHECK(report.at("verdict").at("all_clean") == false);
+  CHECK_THAT(report.at("verdict").at("rest_pose")[0].at("problem").get<std::string>(), Catch::Contains("inside"));
+  CHECK(report.at("rest_body").at("self_intersecting_pairs") == 0);
+}

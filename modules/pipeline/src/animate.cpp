@@ -381,6 +381,18 @@ json garment_totals_json(const std::vector<GarmentFrameVerdict>& garments, const
           {"garments", g}};
 }
 
+// What a rest-pose report found, in words, naming the first elements.
+std::string rest_problem_text(const verify::FrameReport& r) {
+  if (r.status == verify::FrameStatus::Undecided) return r.reason;
+  std::string t = std::to_string(r.inside_vertices.size()) + " vertices inside, " +
+                  std::to_string(r.intersecting_pairs.size()) + " faces crossing the body";
+  if (!r.inside_vertices.empty()) t += ", e.g. vertex " + std::to_string(r.inside_vertices.front().vertex);
+  if (!r.intersecting_pairs.empty())
+    t += ", e.g. garment face " + std::to_string(r.intersecting_pairs.front()[0]) + " and body face " +
+         std::to_string(r.intersecting_pairs.front()[1]);
+  return t;
+}
+
 // The rest body's own self-intersections, the first ten pairs named.
 json rest_body_json(const std::vector<std::array<int, 2>>& pairs) {
   json named = json::array();
@@ -772,7 +784,17 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   if (!rest_body_pairs.empty()) {
     result.all_clean = false;
     result.any_undecided = true;
+    if (options.warn)
+      options.warn("the body intersects itself at rest at " + std::to_string(rest_body_pairs.size()) +
+                   " face pairs (e.g. faces " + std::to_string(rest_body_pairs.front()[0]) + " and " +
+                   std::to_string(rest_body_pairs.front()[1]) + "): no frame of this run is called clean");
   }
+  for (std::size_t g = 0; g < garments.size() && options.warn; ++g)
+    if (rest_reports[g].status != verify::FrameStatus::Clean)
+      options.warn("garment " + in.garment_names[g] + " is " + verify::to_string(rest_reports[g].status) +
+                   " at rest" + (c.refit.enabled ? ", after the refit" : " (no refit)") + " (" +
+                   rest_problem_text(rest_reports[g]) +
+                   "): the run is not clean whatever its frames");
   TriangleMesh posed_body = in.body;
   FrameExporter exporter(c, out_dir, in.body, garments, in.garment_names, num_frames, result.written);
   TriangleMesh export_body = in.body;
@@ -955,6 +977,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                     {"intersecting_pairs", rest_reports[g].intersecting_pairs.size()},
                     {"min_clearance_m", rest_reports[g].clearance.is_computed ? json(rest_reports[g].clearance.min)
                                                                               : json(nullptr)}});
+  for (std::size_t g = 0; g < garments.size(); ++g)
+    if (rest_reports[g].status != verify::FrameStatus::Clean) rest[g]["problem"] = rest_problem_text(rest_reports[g]);
   report["verdict"] = {{"all_clean", result.all_clean},
                        {"frames_verified", verified},
                        {"frames_clean", clean},

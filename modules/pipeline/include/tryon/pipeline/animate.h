@@ -129,6 +129,10 @@ struct AnimateOptions {
   /// request for a frame that was not verified is an error. Independent of
   /// output.pictures.
   std::function<std::vector<ViolationPictureRequest>()> violation_pictures;
+  /// Problems found before the frame loop (a body intersecting itself at
+  /// rest, a garment not clean at rest after the refit), in words naming
+  /// the elements: the command line prints them as warnings at once.
+  std::function<void(const std::string&)> warn;
 };
 
 /// Runs the pipeline and writes its outputs into `out_dir` (created). Each file
