@@ -813,11 +813,16 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     fv.time_s = (mo.frames[k] - mo.frames[0]) * mo.full.frame_time;
     fv.is_clean = false;  // until proven
     if (c.verify.every_frame || k == 0 || k == num_frames - 1) {
-      // The raw verdict: the paper's method as it stands.
+      // The raw verdict: the paper's method as it stands. With the response
+      // on, the verdicts before it need no clearance statistics (the
+      // positions written are verified with them at the end).
+      auto start_verifier = [&](std::size_t g) -> verify::SequenceVerifier& {
+        return responders.empty() ? *verifiers[g] : *round_verifiers[g];
+      };
       auto tv = Clock::now();
       std::vector<verify::FrameReport> reports;
       for (std::size_t g = 0; g < garments.size(); ++g)
-        reports.push_back(verifiers[g]->verify(poser.body(), poser.garment(g)));
+        reports.push_back(start_verifier(g).verify(poser.body(), poser.garment(g)));
       verify_ms += ms_since(tv);
       fv.is_raw_clean = true;
       for (const verify::FrameReport& r : reports) {
@@ -844,7 +849,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
           body_contact_ms += ms_since(tp);
           tv = Clock::now();
           for (std::size_t g = 0; g < garments.size(); ++g)
-            reports[g] = verifiers[g]->verify(poser.body(), poser.garment(g));
+            reports[g] = start_verifier(g).verify(poser.body(), poser.garment(g));
           verify_ms += ms_since(tv);
         } else {
           body_contact_ms += ms_since(tp);
@@ -860,6 +865,14 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
           correction.garments[g] = sparse_difference(V, poser.garment(g));
           poser.garment(g) = V;
           reports[g] = gr.report;
+          // Returned as it came (no correction): its report is the start
+          // verifier's; the final one carries the statistics.
+          if (vo.compute_clearance && !reports[g].clearance.is_computed &&
+              reports[g].status != verify::FrameStatus::Undecided) {
+            const verify::FrameStatus before = reports[g].status;
+            reports[g] = verifiers[g]->verify(poser.body(), V);
+            TRYON_ASSERT(reports[g].status == before, "the two verifiers disagree on a frame");
+          }
           std::string reason = gr.reason;
           if (!reason.empty() && !body_left.empty()) reason += "; " + body_left;
           fv.responses.push_back({gr.rounds, gr.pushed_vertices, gr.moved_vertices, gr.max_correction,
