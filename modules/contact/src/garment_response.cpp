@@ -137,7 +137,10 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
   BodyQueries q{body, nullptr, {}};
   MatrixX3dR best_X = X;
   verify::FrameReport best_report = report;
-  bool best_is_final = true;  // best_report is final_verifier's
+  // Whether best_report is final_verifier's: a carried correction's is;
+  // deformed_report may be another verifier's (the caller's), and stands
+  // only for V_deformed itself.
+  bool best_is_final = carried;
   std::vector<char> ever_pushed(n, 0);
   auto relax_around = [&](const verify::FrameReport& rep, BodyQueries& bq, MatrixX3dR& P, std::vector<char>& kinds) {
     std::vector<int> seeds;
@@ -242,8 +245,9 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
     best_report = report;
     best_is_final = false;
   }
-  // The positions returned carry final_verifier's own report.
-  if (!best_is_final) {
+  // The positions returned carry final_verifier's own report (unless they
+  // are V_deformed, whose report the caller gave).
+  if (!best_is_final && best_X != V_deformed) {
     best_report = final_verifier.verify(body.V, best_X);
     TRYON_ASSERT(best_report.status == report.status || best_X != X,
                  "two verifiers disagree on the same positions");
@@ -257,7 +261,7 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
     best_X = V_deformed;
     best_report = deformed_report;
   }
-  r.is_uncorrected = keep_uncorrected;
+  r.is_uncorrected = keep_uncorrected || best_X == V_deformed;
   V_out = best_X;
   r.report = best_report;
   r.pushed_vertices = static_cast<int>(std::count(ever_pushed.begin(), ever_pushed.end(), 1));

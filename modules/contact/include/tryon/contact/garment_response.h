@@ -81,7 +81,7 @@ struct GarmentResponseOptions {
 void check_garment_response_options(const GarmentResponseOptions& options);
 
 struct GarmentResponseResult {
-  /// final_verifier's report of the returned positions: the final verdict.
+  /// The report of the returned positions: the final verdict (see respond).
   verify::FrameReport report;
   /// Rounds of pushes run on this frame (0: none needed).
   int rounds = 0;
@@ -111,12 +111,14 @@ class GarmentContactResponder {
 
   /// One frame. `body`: the posed body (its faces those `verifier` was built
   /// with); `V_deformed`: the garment as coat-to-mesh deformed it;
-  /// `deformed_report`: final_verifier's report of (body.V, V_deformed).
-  /// Both verifiers are of this body's and garment's faces: `round_verifier`
+  /// `deformed_report`: a verifier's report of (body.V, V_deformed). Both
+  /// verifiers are of this body's and garment's faces: `round_verifier`
   /// checks the rounds (it may skip the clearance statistics),
   /// `final_verifier` gives the report of the positions returned (a carried
-  /// correction is checked by it first: clean at once, nothing else runs).
-  /// They may be the same. Writes the returned positions into V_out.
+  /// correction is checked by it first: clean at once, nothing else runs),
+  /// except when they are V_deformed itself (is_uncorrected): then the
+  /// result's report is `deformed_report`. The verifiers may be the same.
+  /// Writes the returned positions into V_out.
   /// Deterministic for any thread count.
   GarmentResponseResult respond(const TriangleMesh& body, const MatrixX3dR& V_deformed,
                                 const verify::FrameReport& deformed_report, verify::SequenceVerifier& round_verifier,
