@@ -21,6 +21,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using internal::Vec3;
 
+// Passes undoing the pairs a round created (each reverts the vertices of
+// the faces in new pairs).
+constexpr int kRevertPasses = 3;
+
 std::vector<int> corners_of(const TriangleMesh& m, const std::vector<std::array<int, 2>>& pairs) {
   std::vector<int> vs;
   for (const auto& p : pairs)
@@ -56,6 +60,23 @@ BodyContactResolver::BodyContactResolver(const TriangleMesh& rest_body, const Bo
   check_mesh(rest_body);
   check_body_contact_options(options);
   rest_pairs_ = validate::self_intersecting_face_pairs(mesh_, topology_);
+}
+
+std::vector<std::array<int, 2>> BodyContactResolver::pairs_after_moving(const std::vector<std::array<int, 2>>& pairs,
+                                                                        const std::vector<char>& moved) const {
+  // A pair of two unmoved faces is as it was; the moved faces are tested again.
+  const std::vector<int> moved_faces = faces_using(mesh_, moved);
+  std::vector<std::array<int, 2>> next;
+  for (const auto& p : pairs) {
+    const bool touched = std::binary_search(moved_faces.begin(), moved_faces.end(), p[0]) ||
+                         std::binary_search(moved_faces.begin(), moved_faces.end(), p[1]);
+    if (!touched) next.push_back(p);
+  }
+  const std::vector<std::array<int, 2>> fresh = validate::self_intersecting_face_pairs(mesh_, topology_, moved_faces);
+  next.insert(next.end(), fresh.begin(), fresh.end());
+  std::sort(next.begin(), next.end());
+  next.erase(std::unique(next.begin(), next.end()), next.end());
+  return next;
 }
 
 BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
@@ -137,19 +158,28 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
       for (int v : falloff) moved[v] = D[v].squaredNorm() > 0 ? 1 : 0;
       for (int v = 0; v < n; ++v)
         if (moved[v]) mesh_.V.row(v) += D[v].transpose();
-      // Step 5: the exact test, incrementally: a pair of two unmoved faces
-      // is as it was.
-      const std::vector<int> moved_faces = faces_using(mesh_, moved);
-      std::vector<std::array<int, 2>> next;
-      for (const auto& p : pairs) {
-        const bool touched = std::binary_search(moved_faces.begin(), moved_faces.end(), p[0]) ||
-                             std::binary_search(moved_faces.begin(), moved_faces.end(), p[1]);
-        if (!touched) next.push_back(p);
+      // Step 5: the exact test, incrementally. A round that did not lower
+      // the count made pairs somewhere (a push that drove a finger into its
+      // neighbour): those are undone where they were made (the vertices of
+      // their faces go back, a few passes at most), so the round keeps what
+      // it resolved elsewhere.
+      std::vector<std::array<int, 2>> next = pairs_after_moving(pairs, moved);
+      for (int pass = 0; pass < kRevertPasses && next.size() >= pairs.size(); ++pass) {
+        std::vector<char> back(n, 0);
+        bool any = false;
+        for (const auto& p : next)
+          if (!std::binary_search(pairs.begin(), pairs.end(), p))
+            for (int f : p)
+              for (int k = 0; k < 3; ++k)
+                if (moved[mesh_.F(f, k)]) back[mesh_.F(f, k)] = 1, any = true;
+        if (!any) break;
+        for (int v = 0; v < n; ++v)
+          if (back[v]) mesh_.V.row(v) -= D[v].transpose();
+        const std::vector<std::array<int, 2>> before_revert = next;
+        next = pairs_after_moving(before_revert, back);
+        for (int v = 0; v < n; ++v)
+          if (back[v]) moved[v] = 0;
       }
-      const std::vector<std::array<int, 2>> fresh = validate::self_intersecting_face_pairs(mesh_, topology_, moved_faces);
-      next.insert(next.end(), fresh.begin(), fresh.end());
-      std::sort(next.begin(), next.end());
-      next.erase(std::unique(next.begin(), next.end()), next.end());
       pairs = std::move(next);
       if (pairs.size() < best_pairs.size()) {
         best_V = mesh_.V;

@@ -26,7 +26,10 @@
 //     (umbrella smoothing, the pushed vertices held): no kink beyond the
 //     contact. The volume change is reported (the contact flattens both
 //     sides; no bulge is added).
-//  5. The exact test is run again; rounds repeat on what is left.
+//  5. The exact test is run again, on the faces that moved; when a round
+//     did not lower the count, the pairs it created are undone where they
+//     were made (their faces' vertices go back). Rounds repeat on what is left, and the state with the fewest
+//     pairs is returned.
 // A body proven free (`is_proven_free`) has no self-intersecting face pair
 // at all, exactly; otherwise the pairs left are listed: never a guess.
 #include "tryon/core/mesh.h"
@@ -97,6 +100,10 @@ class BodyContactResolver {
   BodyContactResult resolve(MatrixX3dR& V);
 
  private:
+  // The exact pairs after the vertices flagged in `moved` changed, from the
+  // pairs before (only the faces using them are tested again).
+  std::vector<std::array<int, 2>> pairs_after_moving(const std::vector<std::array<int, 2>>& pairs,
+                                                     const std::vector<char>& moved) const;
   TriangleMesh mesh_;  // the rest faces; positions replaced per call
   BodyContactOptions options_;
   validate::SelfIntersectionTopology topology_;
