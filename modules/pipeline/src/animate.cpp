@@ -318,7 +318,6 @@ class Poser {
 
   MatrixX3dR& body() { return V_body_; }
   MatrixX3dR& garment(std::size_t g) { return V_garments_[g]; }
-  std::size_t num_garments() const { return V_garments_.size(); }
   void store(int source_frame, FrameCorrection correction) { corrections_[source_frame] = std::move(correction); }
 
  private:
@@ -565,6 +564,145 @@ const std::vector<std::string>& output_file_names() {
   return names;
 }
 
+// ---------------------------------------------------------------- contact
+
+// A verified frame's verdicts and contact step (docs/contact.md): the raw
+// verdict (skin, deform, verify), then with rig.contact the body's
+// self-contact and the garments deformed again on it, then with
+// verify.contact_response each garment's response; the final verdict of
+// the positions left in the poser, whose corrections it stores for replay.
+class ContactStep {
+ public:
+  ContactStep(const PipelineConfig& c, const TriangleMesh& body, const std::vector<TriangleMesh>& garments,
+              const verify::VerifyOptions& vo, std::vector<std::unique_ptr<verify::SequenceVerifier>>& verifiers)
+      : body_(body), garments_(garments), compute_clearance_(vo.compute_clearance), verifiers_(verifiers),
+        posed_body_(body) {
+    if (c.rig.contact == "resolve") {
+      contact::BodyContactOptions o;
+      o.gap = c.rig.contact_gap;
+      body_contact_.emplace(body, o);
+    }
+    if (c.verify.contact_response == "on") {
+      contact::GarmentResponseOptions o;
+      o.clearance = c.verify.response_clearance;
+      // The rounds need the exact verdict only; the positions returned are
+      // verified with the statistics.
+      verify::VerifyOptions rounds = vo;
+      rounds.compute_clearance = false;
+      rounds.check_body_self_intersections = false;
+      for (const TriangleMesh& g : garments) {
+        responders_.push_back(std::make_unique<contact::GarmentContactResponder>(g, o));
+        round_verifiers_.push_back(std::make_unique<verify::SequenceVerifier>(body, g, rounds));
+      }
+    }
+  }
+
+  bool is_on() const { return body_contact_.has_value() || !responders_.empty(); }
+
+  std::vector<std::array<int, 2>> rest_body_pairs() const {
+    return body_contact_ ? body_contact_->rest_pairs() : validate::self_intersecting_face_pairs(body_);
+  }
+
+  /// The frame the poser holds (skinned and deformed): fills fv's raw
+  /// verdict, body contact and responses, leaves the final positions in
+  /// the poser, and returns their reports.
+  std::vector<verify::FrameReport> run(Poser& poser, int source_frame, FrameVerdict& fv) {
+    const std::size_t n = garments_.size();
+    auto tv = Clock::now();
+    std::vector<verify::FrameReport> reports;
+    for (std::size_t g = 0; g < n; ++g) reports.push_back(start_verifier(g).verify(poser.body(), poser.garment(g)));
+    verify_ms += ms_since(tv);
+    fv.is_raw_clean = true;
+    for (const verify::FrameReport& r : reports) {
+      fv.raw_garments.push_back(garment_frame_verdict(r));
+      fv.is_raw_clean = fv.is_raw_clean && r.status == verify::FrameStatus::Clean;
+    }
+    FrameCorrection correction;
+    correction.garments.resize(n);
+    const std::string body_left = resolve_body(poser, fv, correction, reports);
+    if (!responders_.empty()) {
+      const auto tp = Clock::now();
+      posed_body_.V = poser.body();
+      for (std::size_t g = 0; g < n; ++g) respond(poser, g, body_left, fv, correction, reports[g]);
+      response_ms += ms_since(tp);
+    }
+    if (!correction.body.empty() ||
+        std::any_of(correction.garments.begin(), correction.garments.end(), [](const auto& d) { return !d.empty(); }))
+      poser.store(source_frame, std::move(correction));
+    return reports;
+  }
+
+  double verify_ms = 0, body_contact_ms = 0, response_ms = 0;
+
+ private:
+  // With the response on, the verdicts before it need no clearance
+  // statistics (the positions written are verified with them at the end).
+  verify::SequenceVerifier& start_verifier(std::size_t g) {
+    return responders_.empty() ? *verifiers_[g] : *round_verifiers_[g];
+  }
+
+  // The body's self-contact; the garments deformed again and verified when
+  // it moved. Returns what it could not resolve, in words (empty: free).
+  std::string resolve_body(Poser& poser, FrameVerdict& fv, FrameCorrection& correction,
+                           std::vector<verify::FrameReport>& reports) {
+    if (!body_contact_) return "";
+    const auto tp = Clock::now();
+    MatrixX3dR V = poser.body();
+    const contact::BodyContactResult bc = body_contact_->resolve(V);
+    fv.body_contact = {bc.pairs_before,     bc.pairs_after,           bc.contact_vertices, bc.moved_vertices,
+                       bc.max_displacement, bc.most_displaced_vertex, bc.volume_change};
+    std::string left;
+    if (!bc.is_proven_free)
+      left = "the body intersects itself at " + std::to_string(bc.pairs_after) + " face pairs (e.g. faces " +
+             std::to_string(bc.remaining_pairs.front()[0]) + " and " + std::to_string(bc.remaining_pairs.front()[1]) +
+             ")";
+    if (bc.moved_vertices > 0) {
+      correction.body = sparse_difference(V, poser.body());
+      poser.body() = V;
+      poser.deform();
+    }
+    body_contact_ms += ms_since(tp);
+    if (bc.moved_vertices > 0) {
+      const auto tv = Clock::now();
+      for (std::size_t g = 0; g < garments_.size(); ++g)
+        reports[g] = start_verifier(g).verify(poser.body(), poser.garment(g));
+      verify_ms += ms_since(tv);
+    }
+    return left;
+  }
+
+  void respond(Poser& poser, std::size_t g, const std::string& body_left, FrameVerdict& fv,
+               FrameCorrection& correction, verify::FrameReport& report) {
+    MatrixX3dR V;
+    const contact::GarmentResponseResult gr =
+        responders_[g]->respond(posed_body_, poser.garment(g), report, *round_verifiers_[g], *verifiers_[g], V);
+    correction.garments[g] = sparse_difference(V, poser.garment(g));
+    poser.garment(g) = V;
+    report = gr.report;
+    // Returned as it came (no correction): its report is the start
+    // verifier's; the final one carries the statistics.
+    if (compute_clearance_ && !report.clearance.is_computed && report.status != verify::FrameStatus::Undecided) {
+      const verify::FrameStatus before = report.status;
+      report = verifiers_[g]->verify(poser.body(), V);
+      TRYON_ASSERT(report.status == before, "the two verifiers disagree on a frame");
+    }
+    std::string reason = gr.reason;
+    if (!reason.empty() && !body_left.empty()) reason += "; " + body_left;
+    fv.responses.push_back({gr.rounds, gr.pushed_vertices, gr.moved_vertices, gr.max_correction, gr.mean_correction,
+                            gr.max_correction_change, gr.ease_change_median, gr.ease_change_max, reason,
+                            violation_vertex(report, garments_[g])});
+  }
+
+  const TriangleMesh& body_;
+  const std::vector<TriangleMesh>& garments_;
+  bool compute_clearance_;
+  std::vector<std::unique_ptr<verify::SequenceVerifier>>& verifiers_;
+  std::vector<std::unique_ptr<verify::SequenceVerifier>> round_verifiers_;
+  std::optional<contact::BodyContactResolver> body_contact_;
+  std::vector<std::unique_ptr<contact::GarmentContactResponder>> responders_;
+  TriangleMesh posed_body_;
+};
+
 // ---------------------------------------------------------------- frame export
 
 // output.frames: each chosen frame's meshes as verified, in the layout
@@ -738,30 +876,10 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   vo.check_body_self_intersections = c.verify.check_body_self_intersections;
   std::vector<std::unique_ptr<verify::SequenceVerifier>> verifiers;
   for (const TriangleMesh& g : garments) verifiers.push_back(std::make_unique<verify::SequenceVerifier>(in.body, g, vo));
-  // The response's own rounds need the exact verdict only; the positions it
-  // returns are verified with the statistics.
-  verify::VerifyOptions vo_rounds = vo;
-  vo_rounds.compute_clearance = false;
-  vo_rounds.check_body_self_intersections = false;
-  std::vector<std::unique_ptr<verify::SequenceVerifier>> round_verifiers;
   Poser poser(in.body, rig, bindings, c.rig.skinning == "dqs");
   const int num_frames = static_cast<int>(mo.frames.size());
-  double skin_ms = 0, deform_ms = 0, verify_ms = 0, body_contact_ms = 0, response_ms = 0;
-  std::optional<contact::BodyContactResolver> body_contact;
-  if (c.rig.contact == "resolve") {
-    contact::BodyContactOptions bco;
-    bco.gap = c.rig.contact_gap;
-    body_contact.emplace(in.body, bco);
-  }
-  std::vector<std::unique_ptr<contact::GarmentContactResponder>> responders;
-  if (c.verify.contact_response == "on") {
-    contact::GarmentResponseOptions gro;
-    gro.clearance = c.verify.response_clearance;
-    for (const TriangleMesh& g : garments) {
-      responders.push_back(std::make_unique<contact::GarmentContactResponder>(g, gro));
-      round_verifiers.push_back(std::make_unique<verify::SequenceVerifier>(in.body, g, vo_rounds));
-    }
-  }
+  double skin_ms = 0, deform_ms = 0;
+  ContactStep contact_step(c, in.body, garments, vo, verifiers);
   // Rest pose first: the verdict the refit promised, on the rigged body.
   std::vector<verify::FrameReport> rest_reports;
   for (std::size_t g = 0; g < garments.size(); ++g) {
@@ -778,8 +896,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   for (const verify::FrameReport& r : rest_reports) tally(r.status);
   // A body that intersects itself at rest is bad input, named before the
   // frame loop: its posed frames rest on it, so none of them is clean.
-  const std::vector<std::array<int, 2>> rest_body_pairs =
-      body_contact ? body_contact->rest_pairs() : validate::self_intersecting_face_pairs(in.body);
+  const std::vector<std::array<int, 2>> rest_body_pairs = contact_step.rest_body_pairs();
   report["rest_body"] = rest_body_json(rest_body_pairs);
   if (!rest_body_pairs.empty()) {
     result.all_clean = false;
@@ -795,7 +912,6 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                    " at rest" + (c.refit.enabled ? ", after the refit" : " (no refit)") + " (" +
                    rest_problem_text(rest_reports[g]) +
                    "): the run is not clean whatever its frames");
-  TriangleMesh posed_body = in.body;
   FrameExporter exporter(c, out_dir, in.body, garments, in.garment_names, num_frames, result.written);
   TriangleMesh export_body = in.body;
   std::vector<TriangleMesh> export_garments = garments;
@@ -813,77 +929,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     fv.time_s = (mo.frames[k] - mo.frames[0]) * mo.full.frame_time;
     fv.is_clean = false;  // until proven
     if (c.verify.every_frame || k == 0 || k == num_frames - 1) {
-      // The raw verdict: the paper's method as it stands. With the response
-      // on, the verdicts before it need no clearance statistics (the
-      // positions written are verified with them at the end).
-      auto start_verifier = [&](std::size_t g) -> verify::SequenceVerifier& {
-        return responders.empty() ? *verifiers[g] : *round_verifiers[g];
-      };
-      auto tv = Clock::now();
-      std::vector<verify::FrameReport> reports;
-      for (std::size_t g = 0; g < garments.size(); ++g)
-        reports.push_back(start_verifier(g).verify(poser.body(), poser.garment(g)));
-      verify_ms += ms_since(tv);
-      fv.is_raw_clean = true;
-      for (const verify::FrameReport& r : reports) {
-        fv.raw_garments.push_back(garment_frame_verdict(r));
-        fv.is_raw_clean = fv.is_raw_clean && r.status == verify::FrameStatus::Clean;
-      }
-      FrameCorrection correction;
-      correction.garments.resize(garments.size());
-      std::string body_left;  // self-intersection the body contact could not resolve
-      if (body_contact) {
-        tp = Clock::now();
-        MatrixX3dR V = poser.body();
-        const contact::BodyContactResult bc = body_contact->resolve(V);
-        fv.body_contact = {bc.pairs_before,     bc.pairs_after,           bc.contact_vertices, bc.moved_vertices,
-                           bc.max_displacement, bc.most_displaced_vertex, bc.volume_change};
-        if (!bc.is_proven_free)
-          body_left = "the body intersects itself at " + std::to_string(bc.pairs_after) + " face pairs (e.g. faces " +
-                      std::to_string(bc.remaining_pairs.front()[0]) + " and " +
-                      std::to_string(bc.remaining_pairs.front()[1]) + ")";
-        if (bc.moved_vertices > 0) {
-          correction.body = sparse_difference(V, poser.body());
-          poser.body() = V;
-          poser.deform();
-          body_contact_ms += ms_since(tp);
-          tv = Clock::now();
-          for (std::size_t g = 0; g < garments.size(); ++g)
-            reports[g] = start_verifier(g).verify(poser.body(), poser.garment(g));
-          verify_ms += ms_since(tv);
-        } else {
-          body_contact_ms += ms_since(tp);
-        }
-      }
-      if (!responders.empty()) {
-        tp = Clock::now();
-        posed_body.V = poser.body();
-        for (std::size_t g = 0; g < garments.size(); ++g) {
-          MatrixX3dR V;
-          const contact::GarmentResponseResult gr =
-              responders[g]->respond(posed_body, poser.garment(g), reports[g], *round_verifiers[g], *verifiers[g], V);
-          correction.garments[g] = sparse_difference(V, poser.garment(g));
-          poser.garment(g) = V;
-          reports[g] = gr.report;
-          // Returned as it came (no correction): its report is the start
-          // verifier's; the final one carries the statistics.
-          if (vo.compute_clearance && !reports[g].clearance.is_computed &&
-              reports[g].status != verify::FrameStatus::Undecided) {
-            const verify::FrameStatus before = reports[g].status;
-            reports[g] = verifiers[g]->verify(poser.body(), V);
-            TRYON_ASSERT(reports[g].status == before, "the two verifiers disagree on a frame");
-          }
-          std::string reason = gr.reason;
-          if (!reason.empty() && !body_left.empty()) reason += "; " + body_left;
-          fv.responses.push_back({gr.rounds, gr.pushed_vertices, gr.moved_vertices, gr.max_correction,
-                                  gr.mean_correction, gr.max_correction_change, gr.ease_change_median,
-                                  gr.ease_change_max, reason, violation_vertex(reports[g], garments[g])});
-        }
-        response_ms += ms_since(tp);
-      }
-      if (!correction.body.empty() ||
-          std::any_of(correction.garments.begin(), correction.garments.end(), [](const auto& d) { return !d.empty(); }))
-        poser.store(mo.frames[k], std::move(correction));
+      const std::vector<verify::FrameReport> reports = contact_step.run(poser, mo.frames[k], fv);
       fv.is_clean = true;
       for (std::size_t g = 0; g < garments.size(); ++g) {
         const verify::FrameReport& r = reports[g];
@@ -893,7 +939,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         fv.is_undecided = fv.is_undecided || r.status == verify::FrameStatus::Undecided;
         tally(r.status);
       }
-      fv.is_unresolved = (body_contact || !responders.empty()) && !fv.is_clean;
+      fv.is_unresolved = contact_step.is_on() && !fv.is_clean;
       if (exporter.wants(k)) {
         std::vector<const MatrixX3dR*> Vg;
         for (std::size_t g = 0; g < garments.size(); ++g) Vg.push_back(&poser.garment(g));
@@ -905,14 +951,14 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   report_progress(progress, "frames", num_frames, num_frames);
   timings["skinning_ms"] = skin_ms;
   timings["deformation_ms"] = deform_ms;
-  timings["verification_ms"] = verify_ms;
-  timings["body_contact_ms"] = body_contact_ms;
-  timings["contact_response_ms"] = response_ms;
+  timings["verification_ms"] = contact_step.verify_ms;
+  timings["body_contact_ms"] = contact_step.body_contact_ms;
+  timings["contact_response_ms"] = contact_step.response_ms;
   timings["frames"] = num_frames;
 
   // The verdict, per frame (totals over the garments, the plots of the
   // report) and overall; the raw verdict beside it with what contact did.
-  const bool contact_on = body_contact.has_value() || !responders.empty();
+  const bool contact_on = contact_step.is_on();
   json frames_json = json::array();
   for (const FrameVerdict& fv : result.frames) {
     json f = {{"frame", fv.frame},
@@ -927,7 +973,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         f["raw"] = raw;
         f["unresolved"] = fv.is_unresolved;
       }
-      if (body_contact && fv.body_contact.pairs_before > 0)
+      if (c.rig.contact == "resolve" && fv.body_contact.pairs_before > 0)
         f["body_contact"] = {{"pairs_before", fv.body_contact.pairs_before},
                              {"pairs_after", fv.body_contact.pairs_after},
                              {"contact_vertices", fv.body_contact.contact_vertices},
