@@ -235,6 +235,36 @@ TEST_CASE("Pipeline: hard poses (arms against the torso, deep elbow and knee fle
   }
 }
 
+TEST_CASE("Pipeline: sitting (thighs against the belly) and crossed legs end clean or unresolved with a reason",
+          "[contact][pipeline]") {
+  // data/examples/make_pose_bvh.py wrote these (13 frames from the T-pose).
+  for (const char* motion : {"sit.bvh", "crossed_legs.bvh"}) {
+    pipeline::PipelineConfig c = pipeline::demo_config("", true);
+    c.motion.bvh = std::string(TRYON_SOURCE_DIR) + "/data/examples/" + motion;
+    c.motion.fps = 25;  // all 13 frames
+    c.garments[0].generate = "suit";  // the legs and the belly covered
+    c.garments[0].faces = 6000;
+    c.output.pictures = c.output.glb = c.output.video = false;
+    test::ScratchDir dir;
+    const pipeline::AnimationResult res = pipeline::run_animation(c, dir / "out");
+    INFO(motion);
+    int raw_clean = 0, clean = 0, body_contact = 0;
+    for (const pipeline::FrameVerdict& f : res.frames) {
+      raw_clean += f.is_raw_clean ? 1 : 0;
+      clean += f.is_clean ? 1 : 0;
+      body_contact += f.body_contact.pairs_before > 0 ? 1 : 0;
+      CHECK(f.is_clean != f.is_unresolved);
+      CHECK(f.body_contact.pairs_after <= f.body_contact.pairs_before);
+      if (f.is_unresolved)
+        for (const pipeline::GarmentResponseSummary& g : f.responses) CHECK_FALSE(g.reason.empty());
+    }
+    // A hard pose: the skinned body meets itself and the raw frames penetrate.
+    CHECK(body_contact > 0);
+    CHECK(raw_clean < static_cast<int>(res.frames.size()));
+    CHECK(clean >= raw_clean);
+  }
+}
+
 TEST_CASE("Pipeline: contact settings are checked and --raw switches both off", "[contact][pipeline]") {
   pipeline::PipelineConfig c = pipeline::demo_config("", true);
   c.rig.contact = "on";
