@@ -1,5 +1,7 @@
 #include "tryon/batch/job.h"
 
+#include "raw_verdicts_json.h"
+
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
@@ -283,13 +285,7 @@ std::string job_result_to_json(const JobResult& res) {
   for (const JobPicture& p : res.pictures)
     pictures.push_back({{"file", p.file}, {"caption", p.caption}, {"sha256", p.sha256}});
   j["pictures"] = pictures;
-  if (res.raw)
-    j["raw"] = {{"frames_clean", res.raw->frames_clean},
-                {"frames_penetrating", res.raw->frames_penetrating},
-                {"frames_undecided", res.raw->frames_undecided},
-                {"frames_unresolved", res.raw->frames_unresolved}};
-  else
-    j["raw"] = nullptr;
+  j["raw"] = internal::raw_verdicts_to_json(res);
   return j.dump(2) + "\n";
 }
 

@@ -1,5 +1,7 @@
 #include "tryon/batch/report.h"
 
+#include "raw_verdicts_json.h"
+
 #include "tryon/batch/job.h"
 #include "tryon/batch/manifest.h"
 #include "tryon/batch/runner.h"
@@ -128,13 +130,7 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
         x["worst"] = nullptr;
       }
       x["picture"] = picture_of(e) ? ojson(picture_of(e)->file) : ojson(nullptr);
-      if (r.raw)
-        x["raw"] = {{"frames_clean", r.raw->frames_clean},
-                    {"frames_penetrating", r.raw->frames_penetrating},
-                    {"frames_undecided", r.raw->frames_undecided},
-                    {"frames_unresolved", r.raw->frames_unresolved}};
-      else
-        x["raw"] = nullptr;
+      x["raw"] = internal::raw_verdicts_to_json(r);
     }
     jobs.push_back(x);
   }
