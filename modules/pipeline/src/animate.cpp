@@ -719,6 +719,8 @@ class FrameExporter {
       : ext_(c.output.frames), list_(c.output.frame_list.begin(), c.output.frame_list.end()), out_dir_(out_dir),
         written_(written) {
     if (ext_ == "off") return;
+    body_ = body;
+    garments_ = garments;
     for (int k : list_)
       if (k >= num_frames || !(c.verify.every_frame || k == 0 || k == num_frames - 1))
         throw InvalidInput("/output/frame_list: frame " + std::to_string(k) + " is not a verified frame of this run (" +
@@ -740,13 +742,13 @@ class FrameExporter {
   }
   bool is_on() const { return ext_ != "off"; }
   bool wants(int k) const { return is_on() && (list_.empty() || list_.count(k) > 0); }
-  void write_frame(int k, TriangleMesh& body, const MatrixX3dR& V_body, std::vector<TriangleMesh>& garments,
-                   const std::vector<const MatrixX3dR*>& V_garments) {
-    body.V = V_body;
+  /// Frame k as the poser holds it (the positions verified).
+  void write_frame(int k, Poser& poser) {
+    body_.V = poser.body();
     for (std::size_t g = 0; g < folders_.size(); ++g) {
-      garments[g].V = *V_garments[g];
-      write(folders_[g] + "/body_" + std::to_string(k), body);
-      write(folders_[g] + "/garment_" + std::to_string(k), garments[g]);
+      garments_[g].V = poser.garment(g);
+      write(folders_[g] + "/body_" + std::to_string(k), body_);
+      write(folders_[g] + "/garment_" + std::to_string(k), garments_[g]);
     }
   }
 
@@ -761,6 +763,8 @@ class FrameExporter {
   std::filesystem::path out_dir_;
   std::vector<std::string> folders_;
   std::vector<std::string>& written_;
+  TriangleMesh body_;  // the faces to write with each frame's positions
+  std::vector<TriangleMesh> garments_;
 };
 
 // ---------------------------------------------------------------- the run
@@ -913,8 +917,6 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                    rest_problem_text(rest_reports[g]) +
                    "): the run is not clean whatever its frames");
   FrameExporter exporter(c, out_dir, in.body, garments, in.garment_names, num_frames, result.written);
-  TriangleMesh export_body = in.body;
-  std::vector<TriangleMesh> export_garments = garments;
   for (int k = 0; k < num_frames; ++k) {
     report_progress(progress, "frames", k, num_frames);
     auto tp = Clock::now();
@@ -940,11 +942,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         tally(r.status);
       }
       fv.is_unresolved = contact_step.is_on() && !fv.is_clean;
-      if (exporter.wants(k)) {
-        std::vector<const MatrixX3dR*> Vg;
-        for (std::size_t g = 0; g < garments.size(); ++g) Vg.push_back(&poser.garment(g));
-        exporter.write_frame(k, export_body, poser.body(), export_garments, Vg);
-      }
+      if (exporter.wants(k)) exporter.write_frame(k, poser);
     }
     result.frames.push_back(fv);
   }
