@@ -19,6 +19,7 @@ add_executable(tryon_tests
   validate/repair_test.cpp
   verify/point_in_mesh_test.cpp
   verify/frame_verifier_test.cpp
+  verify/ccd_test.cpp
   motion/motion_test_support.cpp
   motion/rotation_test.cpp
   motion/bvh_test.cpp

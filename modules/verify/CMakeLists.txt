@@ -2,6 +2,7 @@ tryon_module(NAME verify
   SOURCES
     src/point_in_mesh.cpp
     src/frame_verifier.cpp
+    src/ccd.cpp
     src/garment_scale.cpp
     src/report_io.cpp
   PUBLIC_DEPS tryon::core
