@@ -20,6 +20,7 @@ add_executable(tryon_tests
   verify/point_in_mesh_test.cpp
   verify/frame_verifier_test.cpp
   verify/ccd_test.cpp
+  verify/continuous_verifier_test.cpp
   motion/motion_test_support.cpp
   motion/rotation_test.cpp
   motion/bvh_test.cpp

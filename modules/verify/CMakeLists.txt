@@ -3,6 +3,7 @@ tryon_module(NAME verify
     src/point_in_mesh.cpp
     src/frame_verifier.cpp
     src/ccd.cpp
+    src/continuous_verifier.cpp
     src/garment_scale.cpp
     src/report_io.cpp
   PUBLIC_DEPS tryon::core
