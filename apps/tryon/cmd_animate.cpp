@@ -45,6 +45,18 @@ void print_summary(const pipeline::AnimationResult& r, const std::string& out, c
       << v.at("raw").at("frames_penetrating").get<int>() << " penetrating";
   if (v.value("frames_unresolved", 0) > 0) s << "; " << v.at("frames_unresolved").get<int>() << " unresolved";
   s << ")\n";
+  // The continuous-time proof between consecutive verified frames.
+  if (v.contains("intervals") && v.at("intervals").at("mode") != "off") {
+    const auto& i = v.at("intervals");
+    s << "between frames: " << i.at("clean").get<int>() << " of " << i.at("checked").get<int>() + i.at("unchecked").get<int>()
+      << " intervals proven clean";
+    if (i.at("penetrating").get<int>() > 0) s << ", " << i.at("penetrating").get<int>() << " penetrating";
+    if (i.at("undecided").get<int>() > 0) s << ", " << i.at("undecided").get<int>() << " undecided";
+    if (i.at("unchecked").get<int>() > 0)
+      s << ", " << i.at("unchecked").get<int>() << " not checked ("
+        << i.value("not_checked_because", "verify.continuous_budget_s spent; verify.continuous 'on' checks all") << ")";
+    s << "\n";
+  }
   s << "report: " << out << "/report.html";
   if (!global.quiet) std::cerr << s.str() << std::endl;
 }

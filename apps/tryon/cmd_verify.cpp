@@ -26,6 +26,7 @@ struct VerifyCliOptions {
   double clearance = 0.0;
   bool per_vertex = false;
   bool no_clearance = false;
+  bool continuous = false;
   int max_listed = 200;
 };
 
@@ -131,12 +132,32 @@ void print_frame(const std::string& name, const verify::FrameReport& r) {
   std::cout << ", " << r.timings.total_ms << " ms\n";
 }
 
+void print_interval(const verify::IntervalRecord& i) {
+  const verify::IntervalReport& r = i.report;
+  std::cout << "interval " << i.from << " to " << i.to << ": " << verify::to_string(r.status);
+  if (!r.reason.empty()) std::cout << " (" << r.reason << ")";
+  if (r.contact && r.contact->kind != "first frame") {
+    const verify::IntervalContact& c = *r.contact;
+    std::cout << ", first contact at t in [" << c.t_lo << ", " << c.t_hi << "] of the interval (" << c.kind;
+    if (c.garment_vertex >= 0) std::cout << " " << c.garment_vertex << "-" << c.body_face;
+    if (c.body_vertex >= 0) std::cout << " " << c.body_vertex << "-" << c.garment_face;
+    if (c.garment_edge[0] >= 0)
+      std::cout << " (" << c.garment_edge[0] << "," << c.garment_edge[1] << ")-(" << c.body_edge[0] << ","
+                << c.body_edge[1] << ")";
+    std::cout << ", within " << c.distance_bound << " m)";
+  }
+  std::cout << ", " << r.timings.total_ms << " ms\n";
+}
+
 int run_verify(const VerifyCliOptions& o, const GlobalOptions& global) {
   PathChecks paths;
   paths.input("--body", o.body).input("--garment", o.garment).input_folder("--frames", o.frames);
   paths.output("--report", o.report).output("--junit", o.junit).check();
   // The frames are found and paired before any mesh is read.
   const std::vector<Frame> frames = o.frames.empty() ? std::vector<Frame>{} : frames_in_folder(o.frames);
+  if (o.continuous && frames.size() < 2)
+    throw InvalidInput("--continuous proves the intervals between consecutive frames: give --frames a folder of at "
+                       "least two frames (" + std::to_string(frames.size()) + " given)");
   io::MeshReadOptions read_body, read_garment;
   read_body.groups = o.body_groups;
   read_body.scale = o.scale.body();
@@ -153,6 +174,10 @@ int run_verify(const VerifyCliOptions& o, const GlobalOptions& global) {
   options.compute_clearance = !o.no_clearance;
   options.per_vertex_distances = o.per_vertex;
   verify::SequenceVerifier verifier(body, garment, options);
+  std::unique_ptr<verify::ContinuousVerifier> continuous;
+  if (o.continuous) continuous = std::make_unique<verify::ContinuousVerifier>(body, garment);
+  std::vector<verify::IntervalRecord> intervals;
+  MatrixX3dR previous_body, previous_garment;
 
   std::vector<verify::FrameReport> reports;
   verify::ReportContext context;
@@ -172,11 +197,16 @@ int run_verify(const VerifyCliOptions& o, const GlobalOptions& global) {
       throw InvalidInput("--frames " + o.frames + ", frame " + f.key + ": " + *problem);
     reports.push_back(verifier.verify(Vb, Vg));
     context.frame_names.push_back(f.key);
+    // The interval from the previous frame (linear motion of every vertex).
+    if (continuous && i > 0)
+      intervals.push_back({frames[i - 1].key, f.key,
+                           continuous->verify(previous_body, previous_garment, Vb, Vg, reports[reports.size() - 2].status)});
+    if (continuous) previous_body = Vb, previous_garment = Vg;
     if (!global.quiet && (i + 1) % 10 == 0)
       log_info(global, "verified " + std::to_string(i + 1) + "/" + std::to_string(frames.size()) + " frames");
   }
-  if (!o.report.empty()) verify::write_text_file(o.report, verify::report_to_json(reports, context));
-  if (!o.junit.empty()) verify::write_text_file(o.junit, verify::report_to_junit(reports, context));
+  if (!o.report.empty()) verify::write_text_file(o.report, verify::report_to_json(reports, context, intervals));
+  if (!o.junit.empty()) verify::write_text_file(o.junit, verify::report_to_junit(reports, context, intervals));
 
   int clean = 0, violating = 0, undecided = 0;
   for (std::size_t i = 0; i < reports.size(); ++i) {
@@ -188,6 +218,19 @@ int run_verify(const VerifyCliOptions& o, const GlobalOptions& global) {
   }
   std::cout << reports.size() << " frames" << (frames.empty() ? "" : " (the rest pose and " + std::to_string(frames.size()) + " from --frames)")
             << ": " << clean << " clean, " << violating << " violating, " << undecided << " undecided\n";
+  if (continuous) {
+    int interval_clean = 0;
+    for (const verify::IntervalRecord& i : intervals) {
+      interval_clean += i.report.status == verify::IntervalStatus::Clean;
+      violating += i.report.status == verify::IntervalStatus::Penetrating;
+      undecided += i.report.status == verify::IntervalStatus::Undecided;
+      if (i.report.status != verify::IntervalStatus::Clean) print_interval(i);
+    }
+    const nlohmann::json sum = verify::interval_summary(intervals);
+    std::cout << intervals.size() << " intervals between consecutive frames (continuous-time proof): "
+              << interval_clean << " clean, " << sum.at("penetrating").get<int>() << " penetrating, "
+              << sum.at("undecided").get<int>() << " undecided\n";
+  }
   if (violating > 0) return exit_code::kViolation;
   if (undecided > 0) return exit_code::kUndecided;
   return exit_code::kOk;
@@ -214,6 +257,9 @@ Subcommand register_verify(CLI::App& app, const GlobalOptions& global) {
       ->check(number_in(0, 1));
   cmd->add_flag("--per-vertex", o->per_vertex, "Write every garment vertex's distance into the JSON report");
   cmd->add_flag("--no-clearance", o->no_clearance, "Skip the clearance statistics (faster)");
+  cmd->add_flag("--continuous", o->continuous,
+                "Also prove the intervals between consecutive --frames clean, every vertex moving linearly from one "
+                "frame to the next (touching counts as a contact there)");
   cmd->add_option("--max-listed", o->max_listed, "List at most this many pairs and inside vertices per frame")
       ->check(number_in(0, 1e9));
   cmd->add_option("--report", o->report, "JSON report (one record per frame)");

@@ -145,3 +145,78 @@ TEST_CASE("tryon mhclo-place puts a MakeHuman garment on the body", "[cli][data]
   REQUIRE(inside >= 80);
   REQUIRE(inside <= 470);
 }
+
+TEST_CASE("tryon verify --continuous finds a panel tunnelling through a thin part between clean frames",
+          "[cli][verify][continuous]") {
+  test::ScratchDir dir;
+  // A flat ellipsoid (a thin body part, 3 cm thick) and a panel over it.
+  TriangleMesh arm = make_icosphere(3);
+  arm.V.col(0) *= 0.25;
+  arm.V.col(1) *= 0.0625;
+  arm.V.col(2) *= 0.015625;
+  io::write_mesh(dir / "arm.obj", arm);
+  TriangleMesh panel;
+  const int n = 8;
+  panel.V.resize((n + 1) * (n + 1), 3);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) panel.V.row(j * (n + 1) + i) << -0.125 + 0.25 * i / n, -0.05 + 0.1 * j / n, 0.0625;
+  panel.F.resize(2 * n * n, 3);
+  for (int j = 0, f = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i, f += 2) {
+      const int a = j * (n + 1) + i;
+      panel.F.row(f) << a, a + 1, a + n + 2;
+      panel.F.row(f + 1) << a, a + n + 2, a + n + 1;
+    }
+  io::write_mesh(dir / "panel.obj", panel);
+  // Frames: the panel 6.25 cm above, then 6.25 cm below (two clean frames),
+  // or in four steps; and a motion that stays above.
+  auto write_frames = [&](const fs::path& folder, const std::vector<double>& heights) {
+    fs::create_directories(folder);
+    for (std::size_t k = 0; k < heights.size(); ++k) {
+      TriangleMesh m = panel;
+      m.V.col(2).setConstant(heights[k]);
+      io::write_mesh(folder / ("garment_" + std::to_string(k) + ".obj"), m);
+    }
+  };
+  write_frames(dir / "jump", {0.0625, -0.0625});
+  write_frames(dir / "steps", {0.0625, 0.03125, 0, -0.03125, -0.0625});
+  write_frames(dir / "above", {0.0625, 0.03125, 0.0625});
+  auto verify = [&](const std::string& frames, const std::string& name) {
+    return run_tryon({"-q", "verify", "--body", (dir / "arm.obj").string(), "--garment", (dir / "panel.obj").string(),
+                      "--frames", (dir / frames).string(), "--continuous", "--report",
+                      (dir / (name + ".json")).string(), "--junit", (dir / (name + ".xml")).string()});
+  };
+  const auto jump = verify("jump", "jump");
+  INFO(jump.output);
+  REQUIRE(jump.exit_code == 3);
+  CHECK(jump.out.find("3 frames (the rest pose and 2 from --frames): 3 clean") != std::string::npos);
+  CHECK(jump.out.find("interval 0 to 1: penetrating") != std::string::npos);
+  const nlohmann::json j = read_json(dir / "jump.json");
+  REQUIRE(j["interval_summary"]["penetrating"] == 1);
+  const nlohmann::json& contact = j["intervals"][0]["contact"];
+  // The panel (z = 0.0625 - 0.125 t) meets the top (z = 0.015625) at t = 0.375.
+  CHECK(contact["t_lo"].get<double>() <= 0.375);
+  CHECK(contact["t_hi"].get<double>() >= 0.374);
+  CHECK(read_text(dir / "jump.xml").find("name=\"interval 0 to 1\"") != std::string::npos);
+  CHECK(read_text(dir / "jump.xml").find("<failure type=\"interval penetrating\"") != std::string::npos);
+
+  // Four times the frame rate: frame 2 (z = 0) penetrates, and the first
+  // interval that penetrates is 0 to 1, at the same time of the motion.
+  const auto steps = verify("steps", "steps");
+  REQUIRE(steps.exit_code == 3);
+  const nlohmann::json s = read_json(dir / "steps.json");
+  REQUIRE(s["intervals"][0]["status"] == "clean");
+  REQUIRE(s["intervals"][1]["status"] == "penetrating");
+  const double t_hi = (1 + s["intervals"][1]["contact"]["t_hi"].get<double>()) / 4;
+  CHECK(std::abs(t_hi - 0.375) < 0.001);
+
+  const auto above = verify("above", "above");
+  CHECK(above.exit_code == 0);
+  CHECK(above.out.find("2 intervals between consecutive frames (continuous-time proof): 2 clean") != std::string::npos);
+
+  // One frame has no interval: refused before any mesh is read.
+  write_frames(dir / "one", {0.0625});
+  const auto one = verify("one", "one");
+  CHECK(one.exit_code == 1);
+  CHECK(one.output.find("at least two frames") != std::string::npos);
+}

@@ -1,5 +1,7 @@
 #include "tryon/pipeline/animate.h"
 
+#include "interval_proof.h"
+
 #include "tryon/pipeline/violation_picture.h"
 
 #include "tryon/bind/garment_binding.h"
@@ -750,6 +752,18 @@ class FrameExporter {
       write(folders_[g] + "/body_" + std::to_string(k), body_);
       write(folders_[g] + "/garment_" + std::to_string(k), garments_[g]);
     }
+  }  /// A penetrating interval's meshes at its first contact, beside the
+  /// frames: contacts/body_<from>-<to> and contacts/garment_<from>-<to> (a
+  /// folder `tryon verify --frames` reads as frames of its own).
+  void write_contact(const internal::ContactSubFrame& sub) {
+    body_.V = sub.body;
+    const std::string key = std::to_string(sub.from) + "-" + std::to_string(sub.to);
+    for (std::size_t g = 0; g < folders_.size(); ++g) {
+      std::filesystem::create_directories(out_dir_ / folders_[g] / "contacts");
+      garments_[g].V = sub.garments[g];
+      write(folders_[g] + "/contacts/body_" + key, body_);
+      write(folders_[g] + "/contacts/garment_" + key, garments_[g]);
+    }
   }
 
  private:
@@ -917,6 +931,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                    rest_problem_text(rest_reports[g]) +
                    "): the run is not clean whatever its frames");
   FrameExporter exporter(c, out_dir, in.body, garments, in.garment_names, num_frames, result.written);
+  internal::IntervalProof intervals(c, in.body, garments);
   for (int k = 0; k < num_frames; ++k) {
     report_progress(progress, "frames", k, num_frames);
     auto tp = Clock::now();
@@ -943,6 +958,10 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       }
       fv.is_unresolved = contact_step.is_on() && !fv.is_clean;
       if (exporter.wants(k)) exporter.write_frame(k, poser);
+      std::vector<const MatrixX3dR*> final_garments;
+      for (std::size_t g = 0; g < garments.size(); ++g) final_garments.push_back(&poser.garment(g));
+      if (const auto sub = intervals.after_frame(k, poser.body(), final_garments, reports, exporter.is_on()))
+        exporter.write_contact(*sub);
     }
     result.frames.push_back(fv);
   }
@@ -952,7 +971,12 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   timings["verification_ms"] = contact_step.verify_ms;
   timings["body_contact_ms"] = contact_step.body_contact_ms;
   timings["contact_response_ms"] = contact_step.response_ms;
+  timings["continuous_proof_ms"] = intervals.elapsed_ms();
   timings["frames"] = num_frames;
+  // An interval proven penetrating (or undecided) fails the run like a frame;
+  // unchecked intervals are reported, never counted clean.
+  if (intervals.any_penetrating()) result.all_clean = false, result.any_violation = true;
+  if (intervals.any_undecided()) result.all_clean = false, result.any_undecided = true;
 
   // The verdict, per frame (totals over the garments, the plots of the
   // report) and overall; the raw verdict beside it with what contact did.
@@ -1055,7 +1079,9 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                                          {"max_garment_correction_m", max_correction},
                                          {"max_garment_correction_change_m", max_correction_change}});
   }
+  report["verdict"]["intervals"] = intervals.verdict_json();
   report["frames"] = frames_json;
+  report["intervals"] = intervals.records_json(in.garment_names);
 
   // Worst frames: most inside vertices plus intersecting pairs, ties by index.
   std::vector<int> order(num_frames);

@@ -227,6 +227,8 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     r.boolean("check_body_self_intersections", c.verify.check_body_self_intersections);
     r.string("contact_response", c.verify.contact_response);
     r.number("response_clearance", c.verify.response_clearance);
+    r.string("continuous", c.verify.continuous);
+    r.number("continuous_budget_s", c.verify.continuous_budget_s);
     r.finish();
   }
   if (const json* v = root.find("output")) {
@@ -327,7 +329,9 @@ json config_to_json(const PipelineConfig& c) {
             {"compute_clearance", c.verify.compute_clearance},
             {"check_body_self_intersections", c.verify.check_body_self_intersections},
             {"contact_response", c.verify.contact_response},
-            {"response_clearance", c.verify.response_clearance}}},
+            {"response_clearance", c.verify.response_clearance},
+            {"continuous", c.verify.continuous},
+            {"continuous_budget_s", c.verify.continuous_budget_s}}},
           {"output",
            {{"glb", c.output.glb},
             {"glb_fps", c.output.glb_fps},
@@ -402,6 +406,12 @@ void check_pipeline_config(const PipelineConfig& c) {
   require(c.verify.contact_response == "off" || c.verify.response_clearance > c.verify.clearance_threshold,
           "/verify/response_clearance must exceed /verify/clearance_threshold (a pushed vertex must end beyond "
           "the threshold it is judged by)");
+  require(c.verify.continuous == "on" || c.verify.continuous == "auto" || c.verify.continuous == "off",
+          "/verify/continuous must be 'on', 'auto' or 'off'");
+  require(c.verify.continuous_budget_s > 0 && c.verify.continuous_budget_s <= 1e6,
+          "/verify/continuous_budget_s must be in (0, 1e6] s");
+  require(c.verify.continuous != "on" || c.verify.every_frame,
+          "/verify/continuous 'on' needs /verify/every_frame true (intervals join consecutive verified frames)");
   require(c.output.glb_fps > 0 && c.output.glb_fps <= 120, "/output/glb_fps must be in (0, 120]");
   require(c.output.glb_max_frames >= 1 && c.output.glb_max_frames <= 10000, "/output/glb_max_frames must be in [1, 10000]");
   require(c.output.width >= 16 && c.output.width <= 8192 && c.output.height >= 16 && c.output.height <= 8192,

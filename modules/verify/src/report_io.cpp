@@ -104,9 +104,66 @@ std::string summary(const FrameReport& r) {
   return s.str();
 }
 
+std::string interval_summary_line(const IntervalReport& r) {
+  std::ostringstream s;
+  s << to_string(r.status);
+  if (!r.reason.empty()) s << ": " << r.reason;
+  if (r.contact && r.contact->kind != "first frame")
+    s << ": first contact (" << r.contact->kind << ", within " << r.contact->distance_bound << " m) at t in ["
+      << r.contact->t_lo << ", " << r.contact->t_hi << "] of the interval";
+  return s.str();
+}
+
+std::string interval_name(const IntervalRecord& i) { return "interval " + i.from + " to " + i.to; }
+
 }  // namespace
 
-std::string report_to_json(const std::vector<FrameReport>& frames, const ReportContext& c) {
+nlohmann::json interval_to_json(const IntervalRecord& interval) {
+  const IntervalReport& r = interval.report;
+  nlohmann::json j = {{"from", interval.from},
+                      {"to", interval.to},
+                      {"status", to_string(r.status)},
+                      {"candidate_face_pairs", r.candidate_face_pairs},
+                      {"separated_face_pairs", r.separated_face_pairs},
+                      {"primitive_queries", r.primitive_queries},
+                      {"contact_queries", r.contact_queries},
+                      {"unresolved_queries", r.unresolved_queries},
+                      {"boxes", r.boxes},
+                      {"decided_by_broad_phase", r.decided_by_broad_phase},
+                      {"time_ms", {{"broad_phase", r.timings.broad_ms},
+                                   {"narrow_phase", r.timings.narrow_ms},
+                                   {"total", r.timings.total_ms}}}};
+  if (!r.reason.empty()) j["reason"] = r.reason;
+  if (r.contact && r.contact->kind != "first frame") {
+    const IntervalContact& c = *r.contact;
+    nlohmann::json cj = {{"kind", c.kind},
+                         {"t_lo", c.t_lo},
+                         {"t_hi", c.t_hi},
+                         {"distance_bound_m", c.distance_bound},
+                         {"position", vec3(c.position)}};
+    if (c.garment_vertex >= 0) cj["garment_vertex"] = c.garment_vertex;
+    if (c.body_face >= 0) cj["body_face"] = c.body_face;
+    if (c.body_vertex >= 0) cj["body_vertex"] = c.body_vertex;
+    if (c.garment_face >= 0) cj["garment_face"] = c.garment_face;
+    if (c.garment_edge[0] >= 0) cj["garment_edge"] = c.garment_edge;
+    if (c.body_edge[0] >= 0) cj["body_edge"] = c.body_edge;
+    j["contact"] = cj;
+  }
+  return j;
+}
+
+nlohmann::json interval_summary(const std::vector<IntervalRecord>& intervals) {
+  int clean = 0, penetrating = 0, undecided = 0;
+  for (const IntervalRecord& i : intervals) {
+    clean += i.report.status == IntervalStatus::Clean;
+    penetrating += i.report.status == IntervalStatus::Penetrating;
+    undecided += i.report.status == IntervalStatus::Undecided;
+  }
+  return {{"checked", intervals.size()}, {"clean", clean}, {"penetrating", penetrating}, {"undecided", undecided}};
+}
+
+std::string report_to_json(const std::vector<FrameReport>& frames, const ReportContext& c,
+                           const std::vector<IntervalRecord>& intervals) {
   nlohmann::json records = nlohmann::json::array();
   int clean = 0, penetrating = 0, too_close = 0, undecided = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
@@ -118,7 +175,7 @@ std::string report_to_json(const std::vector<FrameReport>& frames, const ReportC
       case FrameStatus::Undecided: ++undecided; break;
     }
   }
-  const nlohmann::json j = {
+  nlohmann::json j = {
       {"format", "tryon-verify-report"},
       {"version", 1},
       {"body", c.body},
@@ -132,10 +189,17 @@ std::string report_to_json(const std::vector<FrameReport>& frames, const ReportC
                    {"too_close", too_close},
                    {"undecided", undecided}}},
       {"frames", records}};
+  if (!intervals.empty()) {
+    j["interval_summary"] = interval_summary(intervals);
+    nlohmann::json list = nlohmann::json::array();
+    for (const IntervalRecord& i : intervals) list.push_back(interval_to_json(i));
+    j["intervals"] = std::move(list);
+  }
   return j.dump(2) + "\n";
 }
 
-std::string report_to_junit(const std::vector<FrameReport>& frames, const ReportContext& c) {
+std::string report_to_junit(const std::vector<FrameReport>& frames, const ReportContext& c,
+                            const std::vector<IntervalRecord>& intervals) {
   int failures = 0, errors = 0;
   double total_s = 0;
   for (const FrameReport& r : frames) {
@@ -143,11 +207,17 @@ std::string report_to_junit(const std::vector<FrameReport>& frames, const Report
     errors += r.status == FrameStatus::Undecided;
     total_s += r.timings.total_ms / 1000.0;
   }
+  for (const IntervalRecord& i : intervals) {
+    failures += i.report.status == IntervalStatus::Penetrating;
+    errors += i.report.status == IntervalStatus::Undecided;
+    total_s += i.report.timings.total_ms / 1000.0;
+  }
   std::ostringstream x;
   const std::string suite = "tryon.verify." + c.garment;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   x << "<testsuites>\n";
-  x << "  <testsuite name=\"" << xml_escape(suite) << "\" tests=\"" << frames.size() << "\" failures=\"" << failures
+  x << "  <testsuite name=\"" << xml_escape(suite) << "\" tests=\"" << frames.size() + intervals.size()
+    << "\" failures=\"" << failures
     << "\" errors=\"" << errors << "\" time=\"" << total_s << "\">\n";
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const FrameReport& r = frames[i];
@@ -161,6 +231,18 @@ std::string report_to_junit(const std::vector<FrameReport>& frames, const Report
     const char* tag = r.status == FrameStatus::Undecided ? "error" : "failure";
     x << "      <" << tag << " type=\"" << to_string(r.status) << "\" message=\"" << xml_escape(summary(r)) << "\"/>\n";
     x << "    </testcase>\n";
+  }
+  for (const IntervalRecord& i : intervals) {
+    const IntervalReport& r = i.report;
+    x << "    <testcase classname=\"" << xml_escape(suite) << "\" name=\"" << xml_escape(interval_name(i))
+      << "\" time=\"" << r.timings.total_ms / 1000.0 << "\"";
+    if (r.status == IntervalStatus::Clean) {
+      x << "/>\n";
+      continue;
+    }
+    const char* tag = r.status == IntervalStatus::Undecided ? "error" : "failure";
+    x << ">\n      <" << tag << " type=\"interval " << to_string(r.status) << "\" message=\""
+      << xml_escape(interval_summary_line(r)) << "\"/>\n    </testcase>\n";
   }
   x << "  </testsuite>\n</testsuites>\n";
   return x.str();

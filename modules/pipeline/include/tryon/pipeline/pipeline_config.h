@@ -17,7 +17,8 @@
 //    "rig": {"skeleton": "", "skinning": "lbs", "contact": "resolve", "contact_gap": 0.01},
 //    "bind": {"max_triangles": 8, "max_distance": 0.05},
 //    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
-//               "contact_response": "on", "response_clearance": 0.001},
+//               "contact_response": "on", "response_clearance": 0.001,
+//               "continuous": "auto", "continuous_budget_s": 120},
 //    "output": {"glb": true, "glb_fps": 10, "glb_max_frames": 120, "width": 640, "height": 480,
 //               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3,
 //               "frames": "off", "frame_list": []}}
@@ -102,6 +103,12 @@ struct VerifySettings {
   /// Metres a pushed garment vertex ends outside the body, (0, 0.05]; above
   /// clearance_threshold.
   double response_clearance = 0.001;
+  /// The continuous-time proof between consecutive verified frames
+  /// (verify/continuous_verifier.h): "on" (every interval), "auto" (intervals
+  /// in order until their proof has taken continuous_budget_s; the rest are
+  /// reported unchecked, never clean) or "off". Needs every_frame.
+  std::string continuous = "auto";
+  double continuous_budget_s = 120;
 };
 
 struct OutputSettings {

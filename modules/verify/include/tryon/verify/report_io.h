@@ -2,7 +2,10 @@
 // Verification reports for people and machines: JSON (one record per frame)
 // and JUnit XML (one test case per frame, so CI dashboards show failures).
 // Formats are documented in docs/verify.md.
+#include "tryon/verify/continuous_verifier.h"
 #include "tryon/verify/frame_verifier.h"
+
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <string>
@@ -20,12 +23,28 @@ struct ReportContext {
   int max_listed = 200;
 };
 
-/// The whole report as JSON text (2-space indented).
-std::string report_to_json(const std::vector<FrameReport>& frames, const ReportContext& context);
+/// One interval of the continuous-time proof, between two named frames.
+struct IntervalRecord {
+  std::string from, to;
+  IntervalReport report;
+};
 
-/// JUnit XML: a testsuite with one testcase per frame; penetrating and
-/// too-close frames are failures, undecided frames errors.
-std::string report_to_junit(const std::vector<FrameReport>& frames, const ReportContext& context);
+/// One interval as a JSON record (docs/verify.md).
+nlohmann::json interval_to_json(const IntervalRecord& interval);
+
+/// Counts of interval statuses: {checked, clean, penetrating, undecided}.
+nlohmann::json interval_summary(const std::vector<IntervalRecord>& intervals);
+
+/// The whole report as JSON text (2-space indented); `intervals` (the
+/// continuous-time proof, when it ran) add a list and a summary.
+std::string report_to_json(const std::vector<FrameReport>& frames, const ReportContext& context,
+                           const std::vector<IntervalRecord>& intervals = {});
+
+/// JUnit XML: a testsuite with one testcase per frame and one per interval;
+/// penetrating and too-close frames and penetrating intervals are failures,
+/// undecided ones errors.
+std::string report_to_junit(const std::vector<FrameReport>& frames, const ReportContext& context,
+                            const std::vector<IntervalRecord>& intervals = {});
 
 /// Written atomically.
 void write_text_file(const std::filesystem::path& path, const std::string& text);
