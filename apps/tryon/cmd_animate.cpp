@@ -54,7 +54,7 @@ void print_summary(const pipeline::AnimationResult& r, const std::string& out, c
     if (i.at("undecided").get<int>() > 0) s << ", " << i.at("undecided").get<int>() << " undecided";
     if (i.at("unchecked").get<int>() > 0)
       s << ", " << i.at("unchecked").get<int>() << " not checked ("
-        << i.value("not_checked_because", "verify.continuous_budget_s spent; verify.continuous 'on' checks all") << ")";
+        << i.value("not_checked_because", "verify.continuous_budget spent; verify.continuous 'on' checks all") << ")";
     s << "\n";
   }
   s << "report: " << out << "/report.html";

@@ -58,7 +58,23 @@ TEST_CASE("Demo: the quick demo writes every output and a complete report", "[pi
   }
   CHECK(r.at("verdict").at("frames_verified") == frames);
   CHECK(r.at("verdict").at("frames_clean") == clean);
-  CHECK(r.at("verdict").at("all_clean") == (clean == frames));
+  // The continuous-time proof (verify.continuous "auto"): one interval per
+  // pair of consecutive frames, each record's status the worst over the
+  // garments, the counts adding up; an interval that is not clean fails the run.
+  const json& iv = r.at("verdict").at("intervals");
+  CHECK(iv.at("mode") == "auto");
+  CHECK(iv.at("checked").get<int>() + iv.at("unchecked").get<int>() == frames - 1);
+  REQUIRE(static_cast<int>(r.at("intervals").size()) == iv.at("checked").get<int>());
+  int intervals_clean = 0;
+  for (const json& i : r.at("intervals")) {
+    CHECK(i.at("to").get<int>() == i.at("from").get<int>() + 1);
+    intervals_clean += i.at("status") == "clean";
+    for (const json& g : i.at("garments"))
+      if (i.at("status") == "clean") CHECK(g.at("status") == "clean");
+  }
+  CHECK(iv.at("clean") == intervals_clean);
+  CHECK(r.at("verdict").at("all_clean") ==
+        (clean == frames && intervals_clean == frames - 1 && iv.at("unchecked") == 0));
   // Worst frames are rendered, each the frame it names.
   for (const json& w : r.at("worst_frames")) CHECK(fs::exists(out / w.at("image").get<std::string>()));
   // The timings are in both places.

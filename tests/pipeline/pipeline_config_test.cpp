@@ -67,6 +67,10 @@ TEST_CASE("Pipeline config: mistakes are named by their JSON pointer", "[pipelin
   CHECK_THAT(message({{"motion", {{"walk", {{"fps", 0}}}}}}), Catch::Contains("fps"));
   CHECK_THAT(message({{"body", {{"file", "b.obj"}}}, {"garments", {{{"generate", "suit"}}}}}),
              Catch::Contains("generated garment needs the generated mannequin"));
+  CHECK_THAT(message({{"verify", {{"continuous", "yes"}}}}), Catch::Contains("/verify/continuous must be"));
+  CHECK_THAT(message({{"verify", {{"continuous_budget", 0}}}}), Catch::Contains("/verify/continuous_budget"));
+  CHECK_THAT(message({{"verify", {{"continuous", "on"}, {"every_frame", false}}}}),
+             Catch::Contains("needs /verify/every_frame"));
   CHECK_THAT(message(json::array()), Catch::Contains("must be an object"));
   CHECK(message(json::object()) == "accepted");
 }

@@ -972,6 +972,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   timings["body_contact_ms"] = contact_step.body_contact_ms;
   timings["contact_response_ms"] = contact_step.response_ms;
   timings["continuous_proof_ms"] = intervals.elapsed_ms();
+  timings["continuous_proof_interval_ms"] = intervals.times_json();
   timings["frames"] = num_frames;
   // An interval proven penetrating (or undecided) fails the run like a frame;
   // unchecked intervals are reported, never counted clean.

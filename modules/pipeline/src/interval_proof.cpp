@@ -7,7 +7,7 @@
 namespace tryon::pipeline::internal {
 
 IntervalProof::IntervalProof(const PipelineConfig& c, const TriangleMesh& body, const std::vector<TriangleMesh>& garments)
-    : mode_(c.verify.continuous), budget_ms_(c.verify.continuous_budget_s * 1000) {
+    : mode_(c.verify.continuous), budget_(c.verify.continuous_budget) {
   if (mode_ == "off") return;
   if (!c.verify.every_frame) {
     // "on" with every_frame false is refused by the configuration check.
@@ -28,7 +28,7 @@ std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3d
     return sub;
   }
   if (previous_ >= 0) {
-    if (mode_ == "auto" && ms_ > budget_ms_) {
+    if (mode_ == "auto" && work_ >= budget_) {
       ++unchecked_;
     } else {
       const auto t = std::chrono::steady_clock::now();
@@ -36,6 +36,7 @@ std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3d
       for (std::size_t g = 0; g < garments.size(); ++g) {
         r.garments.push_back(
             verifiers_[g]->verify(previous_body_, previous_garments_[g], body, *garments[g], previous_status_[g]));
+        work_ += static_cast<double>(r.garments.back().candidate_face_pairs + r.garments.back().primitive_queries);
         const verify::IntervalStatus s = r.garments.back().status;
         if (s == verify::IntervalStatus::Penetrating) r.status = s;
         else if (s == verify::IntervalStatus::Undecided && r.status == verify::IntervalStatus::Clean) r.status = s;
@@ -45,7 +46,8 @@ std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3d
       undecided_ += r.status == verify::IntervalStatus::Undecided;
       if (want_sub_frame) sub = sub_frame(r, body, garments);
       records_.push_back(std::move(r));
-      ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+      times_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
+      ms_ += times_ms_.back();
     }
   }
   previous_ = k;
@@ -79,6 +81,7 @@ nlohmann::json IntervalProof::records_json(const std::vector<std::string>& garme
       nlohmann::json j = verify::interval_to_json({"", "", r.garments[g]});
       j.erase("from");
       j.erase("to");
+      j.erase("time_ms");  // in timings.json
       j["garment"] = garment_names[g];
       per.push_back(j);
     }
@@ -87,6 +90,8 @@ nlohmann::json IntervalProof::records_json(const std::vector<std::string>& garme
   return out;
 }
 
+nlohmann::json IntervalProof::times_json() const { return times_ms_; }
+
 nlohmann::json IntervalProof::verdict_json() const {
   nlohmann::json j = {{"mode", mode_},
                       {"checked", checked()},
@@ -94,8 +99,8 @@ nlohmann::json IntervalProof::verdict_json() const {
                       {"penetrating", penetrating_},
                       {"undecided", undecided_},
                       {"unchecked", unchecked_},
-                      {"time_ms", ms_}};
-  if (mode_ == "auto") j["budget_s"] = budget_ms_ / 1000;
+                      {"work", work_}};
+  if (mode_ == "auto") j["budget"] = budget_;
   if (!off_reason_.empty()) j["not_checked_because"] = off_reason_;
   return j;
 }

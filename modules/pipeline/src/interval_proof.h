@@ -42,6 +42,9 @@ class IntervalProof {
   int checked() const { return static_cast<int>(records_.size()); }
   int clean() const { return clean_; }
   double elapsed_ms() const { return ms_; }
+  /// Milliseconds of each checked interval (for timings.json: the report
+  /// itself stays the same bytes on every run).
+  nlohmann::json times_json() const;
 
   /// report.json: "intervals" (one record per checked interval) and the
   /// verdict's "intervals" summary.
@@ -57,7 +60,9 @@ class IntervalProof {
   std::optional<ContactSubFrame> sub_frame(const Record& r, const MatrixX3dR& body,
                                            const std::vector<const MatrixX3dR*>& garments) const;
   std::string mode_, off_reason_;
-  double budget_ms_;
+  double budget_;  // work units: face pairs tested plus queries
+  double work_ = 0;
+  std::vector<double> times_ms_;
   std::vector<std::unique_ptr<verify::ContinuousVerifier>> verifiers_;
   int previous_ = -1;
   MatrixX3dR previous_body_;

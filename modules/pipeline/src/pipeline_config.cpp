@@ -228,7 +228,7 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     r.string("contact_response", c.verify.contact_response);
     r.number("response_clearance", c.verify.response_clearance);
     r.string("continuous", c.verify.continuous);
-    r.number("continuous_budget_s", c.verify.continuous_budget_s);
+    r.number("continuous_budget", c.verify.continuous_budget);
     r.finish();
   }
   if (const json* v = root.find("output")) {
@@ -331,7 +331,7 @@ json config_to_json(const PipelineConfig& c) {
             {"contact_response", c.verify.contact_response},
             {"response_clearance", c.verify.response_clearance},
             {"continuous", c.verify.continuous},
-            {"continuous_budget_s", c.verify.continuous_budget_s}}},
+            {"continuous_budget", c.verify.continuous_budget}}},
           {"output",
            {{"glb", c.output.glb},
             {"glb_fps", c.output.glb_fps},
@@ -408,8 +408,8 @@ void check_pipeline_config(const PipelineConfig& c) {
           "the threshold it is judged by)");
   require(c.verify.continuous == "on" || c.verify.continuous == "auto" || c.verify.continuous == "off",
           "/verify/continuous must be 'on', 'auto' or 'off'");
-  require(c.verify.continuous_budget_s > 0 && c.verify.continuous_budget_s <= 1e6,
-          "/verify/continuous_budget_s must be in (0, 1e6] s");
+  require(c.verify.continuous_budget > 0 && c.verify.continuous_budget <= 1e15,
+          "/verify/continuous_budget must be in (0, 1e15] (face pairs plus queries)");
   require(c.verify.continuous != "on" || c.verify.every_frame,
           "/verify/continuous 'on' needs /verify/every_frame true (intervals join consecutive verified frames)");
   require(c.output.glb_fps > 0 && c.output.glb_fps <= 120, "/output/glb_fps must be in (0, 120]");

@@ -18,7 +18,7 @@
 //    "bind": {"max_triangles": 8, "max_distance": 0.05},
 //    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
 //               "contact_response": "on", "response_clearance": 0.001,
-//               "continuous": "auto", "continuous_budget_s": 120},
+//               "continuous": "auto", "continuous_budget": 5e8},
 //    "output": {"glb": true, "glb_fps": 10, "glb_max_frames": 120, "width": 640, "height": 480,
 //               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3,
 //               "frames": "off", "frame_list": []}}
@@ -105,10 +105,13 @@ struct VerifySettings {
   double response_clearance = 0.001;
   /// The continuous-time proof between consecutive verified frames
   /// (verify/continuous_verifier.h): "on" (every interval), "auto" (intervals
-  /// in order until their proof has taken continuous_budget_s; the rest are
-  /// reported unchecked, never clean) or "off". Needs every_frame.
+  /// in order until their work, face pairs tested plus contact queries, has
+  /// reached continuous_budget; the rest are reported unchecked, never clean)
+  /// or "off". Needs every_frame. The budget counts work, not seconds, so
+  /// that the same run checks the same intervals on any machine (about 4
+  /// million units a second on 2 cores: the default is about two minutes).
   std::string continuous = "auto";
-  double continuous_budget_s = 120;
+  double continuous_budget = 5e8;
 };
 
 struct OutputSettings {
