@@ -251,6 +251,7 @@ IntervalReport ContinuousVerifier::verify(const MatrixX3dR& B0, const MatrixX3dR
     const CcdResult& a = answers[i];
     r.boxes += a.boxes;
     r.unresolved_queries += a.outcome == CcdOutcome::Unresolved;
+    r.queries_past_first_box += a.boxes > 1 || a.outcome != CcdOutcome::Separate;
     if (a.outcome != CcdOutcome::Contact) continue;
     ++r.contact_queries;
     t_lo = std::min(t_lo, a.t_lo);

@@ -128,6 +128,7 @@ nlohmann::json interval_to_json(const IntervalRecord& interval) {
                       {"primitive_queries", r.primitive_queries},
                       {"contact_queries", r.contact_queries},
                       {"unresolved_queries", r.unresolved_queries},
+                      {"queries_past_first_box", r.queries_past_first_box},
                       {"boxes", r.boxes},
                       {"decided_by_broad_phase", r.decided_by_broad_phase},
                       {"time_ms", {{"broad_phase", r.timings.broad_ms},

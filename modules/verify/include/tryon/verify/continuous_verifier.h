@@ -65,6 +65,10 @@ struct IntervalReport {
   long primitive_queries = 0;     ///< distinct vertex-face and edge-edge queries run
   long contact_queries = 0;       ///< of those, in contact
   long unresolved_queries = 0;    ///< of those, beyond the box budget
+  /// Of the queries, those the first inclusion test (the whole parameter
+  /// box) did not discard: the narrow phase's candidates before subdivision
+  /// (those of them not in contact are its false positives).
+  long queries_past_first_box = 0;
   long boxes = 0;                 ///< parameter boxes examined by the queries
   /// No query was needed: the broad phase alone proved the interval clean.
   bool decided_by_broad_phase = false;
