@@ -4,6 +4,7 @@
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/timing.h"
 #include "tryon/motion/rotation.h"
 #include "tryon/motion/skeleton.h"
 #include "tryon/rig/bone_heat.h"
@@ -22,11 +23,6 @@ namespace tryon::app {
 
 namespace {
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 struct RigCliOptions {
   std::string body, out, skeleton;

@@ -136,7 +136,7 @@ void print_interval(const verify::IntervalRecord& i) {
   const verify::IntervalReport& r = i.report;
   std::cout << "interval " << i.from << " to " << i.to << ": " << verify::to_string(r.status);
   if (!r.reason.empty()) std::cout << " (" << r.reason << ")";
-  if (r.contact && r.contact->kind != "first frame") {
+  if (r.contact) {
     const verify::IntervalContact& c = *r.contact;
     std::cout << ", first contact at t in [" << c.t_lo << ", " << c.t_hi << "] of the interval (" << c.kind;
     if (c.garment_vertex >= 0) std::cout << " " << c.garment_vertex << "-" << c.body_face;

@@ -3,6 +3,7 @@
 #include "tryon/batch/rest_pose_job.h"
 
 #include "job_pictures.h"
+#include "tryon/core/timing.h"
 #include "tryon/render/image.h"
 #include "tryon/core/errors.h"
 #include "tryon/pipeline/animate.h"
@@ -21,10 +22,6 @@ namespace tryon::batch {
 namespace {
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
 // A fresh folder for the pipeline's outputs, removed with its content.
 class TemporaryFolder {
  public:

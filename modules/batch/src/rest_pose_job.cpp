@@ -6,6 +6,7 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/timing.h"
 #include "tryon/io/mesh_io.h"
 #include "tryon/motion/bvh.h"
 #include "tryon/verify/garment_scale.h"
@@ -21,10 +22,6 @@ namespace tryon::batch {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 TriangleMesh read_planned_mesh(const std::string& file, const std::string& sha256, double scale,
                                const std::vector<std::string>& groups) {

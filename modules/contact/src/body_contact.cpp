@@ -4,6 +4,7 @@
 #include "tryon/core/embree_scene.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
+#include "tryon/core/timing.h"
 #include "tryon/rig/skinning.h"
 #include "tryon/verify/point_in_mesh.h"
 
@@ -18,7 +19,6 @@ namespace tryon::contact {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using internal::Vec3;
 
 // Passes undoing the pairs a round created (each reverts the vertices of
@@ -211,7 +211,7 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
     r.reason = std::to_string(pairs.size()) + " self-intersecting face pairs left after " + std::to_string(r.rounds) +
                " rounds";
   r.remaining_pairs = std::move(pairs);
-  r.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  r.ms = ms_since(t0);
   return r;
 }
 

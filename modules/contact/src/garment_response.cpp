@@ -4,6 +4,7 @@
 #include "tryon/core/embree_scene.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
+#include "tryon/core/timing.h"
 #include "tryon/rig/skinning.h"
 
 #include <tbb/blocked_range.h>
@@ -20,7 +21,6 @@ namespace tryon::contact {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using internal::Vec3;
 
 // A state's violations as the verifier lists them; an undecided verdict
@@ -305,7 +305,7 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
                    ? r.report.reason
                    : std::to_string(violation_count(r.report)) + " violations left after " +
                          std::to_string(r.rounds) + " rounds";
-  r.ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  r.ms = ms_since(t0);
   return r;
 }
 

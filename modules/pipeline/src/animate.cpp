@@ -12,6 +12,7 @@
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
+#include "tryon/core/timing.h"
 #include "tryon/io/mesh_io.h"
 #include "tryon/motion/bvh.h"
 #include "tryon/motion/joint_mapping.h"
@@ -50,10 +51,6 @@ namespace tryon::pipeline {
 namespace {
 
 using nlohmann::json;
-using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
 void report_progress(const ProgressCallback& progress, const std::string& stage, int done, int total) {
   if (progress) progress(stage, done, total);
 }

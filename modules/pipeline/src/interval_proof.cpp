@@ -1,8 +1,7 @@
 #include "interval_proof.h"
 
+#include "tryon/core/timing.h"
 #include "tryon/verify/report_io.h"
-
-#include <chrono>
 
 namespace tryon::pipeline::internal {
 
@@ -31,7 +30,7 @@ std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3d
     if (mode_ == "auto" && work_ >= budget_) {
       ++unchecked_;
     } else {
-      const auto t = std::chrono::steady_clock::now();
+      const auto t = Clock::now();
       Record r{previous_, k, {}, verify::IntervalStatus::Clean};
       for (std::size_t g = 0; g < garments.size(); ++g) {
         r.garments.push_back(
@@ -46,7 +45,7 @@ std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3d
       undecided_ += r.status == verify::IntervalStatus::Undecided;
       if (want_sub_frame) sub = sub_frame(r, body, garments);
       records_.push_back(std::move(r));
-      times_ms_.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count());
+      times_ms_.push_back(ms_since(t));
       ms_ += times_ms_.back();
     }
   }
@@ -65,7 +64,7 @@ std::optional<ContactSubFrame> IntervalProof::sub_frame(const Record& r, const M
                                                         const std::vector<const MatrixX3dR*>& garments) const {
   std::optional<double> t;
   for (const verify::IntervalReport& g : r.garments)
-    if (g.contact && g.contact->kind != "first frame" && (!t || g.contact->t_hi < *t)) t = g.contact->t_hi;
+    if (g.contact && (!t || g.contact->t_hi < *t)) t = g.contact->t_hi;
   if (!t) return std::nullopt;
   ContactSubFrame sub{r.from, r.to, *t, previous_body_ + *t * (body - previous_body_), {}};
   for (std::size_t g = 0; g < garments.size(); ++g)

@@ -3,6 +3,7 @@
 #include "tryon/core/embree_scene.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
+#include "tryon/core/timing.h"
 #include "tryon/spatial/nearest_triangles.h"
 #include "tryon/validate/intersections.h"
 #include "tryon/validate/mesh_report.h"
@@ -27,7 +28,6 @@ namespace tryon::refit {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using Vec3 = Eigen::Vector3d;
 
 // A wall-clock limit (RefitOptions::time_budget_s; 0: none).
@@ -78,9 +78,6 @@ void check_same_units(const TriangleMesh& T, const TriangleMesh& B) {
   }
 }
 
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
 
 Vec3 row(const MatrixX3dR& V, int i) { return V.row(i).transpose(); }
 

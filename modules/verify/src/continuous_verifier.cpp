@@ -2,12 +2,12 @@
 
 #include "tryon/core/box_grid.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/timing.h"
 
 #include <CGAL/Interval_nt.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <chrono>
 #include <map>
 #include <tuple>
 
@@ -23,9 +23,6 @@ const char* to_string(IntervalStatus s) {
 }
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 // The edges of a mesh, each once (a < b), and the three edge ids of each face
 // (edge k joins corners k and k + 1).
@@ -162,12 +159,8 @@ IntervalReport ContinuousVerifier::verify(const MatrixX3dR& B0, const MatrixX3dR
   }
   if (first_frame == FrameStatus::Undecided)
     return finish(IntervalStatus::Undecided, "the interval's first frame is undecided: no proof starts from it");
-  if (first_frame == FrameStatus::Penetrating) {
-    IntervalContact c;
-    c.kind = "first frame";
-    r.contact = c;
+  if (first_frame == FrameStatus::Penetrating)
     return finish(IntervalStatus::Penetrating, "the interval's first frame penetrates");
-  }
 
   // Broad phase: swept boxes, then a fixed separating axis per face pair.
   const auto t_broad = Clock::now();

@@ -4,6 +4,7 @@
 #include "tryon/core/embree_scene.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
+#include "tryon/core/timing.h"
 #include "tryon/validate/intersections.h"
 #include "tryon/validate/mesh_report.h"
 #include "tryon/verify/garment_scale.h"
@@ -29,9 +30,6 @@ const char* to_string(FrameStatus s) {
 }
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 // Connected components of the garment through its faces; unreferenced
 // vertices are components of their own (they are points of G too).

@@ -108,7 +108,7 @@ std::string interval_summary_line(const IntervalReport& r) {
   std::ostringstream s;
   s << to_string(r.status);
   if (!r.reason.empty()) s << ": " << r.reason;
-  if (r.contact && r.contact->kind != "first frame")
+  if (r.contact)
     s << ": first contact (" << r.contact->kind << ", within " << r.contact->distance_bound << " m) at t in ["
       << r.contact->t_lo << ", " << r.contact->t_hi << "] of the interval";
   return s.str();
@@ -135,7 +135,7 @@ nlohmann::json interval_to_json(const IntervalRecord& interval) {
                                    {"narrow_phase", r.timings.narrow_ms},
                                    {"total", r.timings.total_ms}}}};
   if (!r.reason.empty()) j["reason"] = r.reason;
-  if (r.contact && r.contact->kind != "first frame") {
+  if (r.contact) {
     const IntervalContact& c = *r.contact;
     nlohmann::json cj = {{"kind", c.kind},
                          {"t_lo", c.t_lo},

@@ -58,8 +58,8 @@ struct IntervalContact {
 
 struct IntervalReport {
   IntervalStatus status = IntervalStatus::Undecided;
-  std::string reason;  ///< why Penetrating without a contact, or Undecided
-  std::optional<IntervalContact> contact;
+  std::string reason;  ///< why Penetrating without a contact (its first frame penetrates), or Undecided
+  std::optional<IntervalContact> contact;  ///< set exactly when a contact was found in the interval
   long candidate_face_pairs = 0;  ///< swept boxes overlap
   long separated_face_pairs = 0;  ///< of those, apart along a fixed axis throughout
   long primitive_queries = 0;     ///< distinct vertex-face and edge-edge queries run
