@@ -152,9 +152,11 @@ void print_interval(const verify::IntervalRecord& i) {
 int run_verify(const VerifyCliOptions& o, const GlobalOptions& global) {
   PathChecks paths;
   paths.input("--body", o.body).input("--garment", o.garment).input_folder("--frames", o.frames);
-  paths.output("--report", o.report).output("--junit", o.junit).check();
-  // The frames are found and paired before any mesh is read.
+  // The frames are found and paired before any mesh is read; each frame file
+  // is an input, which no report may overwrite.
   const std::vector<Frame> frames = o.frames.empty() ? std::vector<Frame>{} : frames_in_folder(o.frames);
+  for (const Frame& f : frames) paths.input("--frames", f.body.string()).input("--frames", f.garment.string());
+  paths.output("--report", o.report).output("--junit", o.junit).check();
   if (o.continuous && frames.size() < 2)
     throw InvalidInput("--continuous proves the intervals between consecutive frames: give --frames a folder of at "
                        "least two frames (" + std::to_string(frames.size()) + " given)");

@@ -214,6 +214,16 @@ TEST_CASE("tryon verify --continuous finds a panel tunnelling through a thin par
   CHECK(above.exit_code == 0);
   CHECK(above.out.find("2 intervals between consecutive frames (continuous-time proof): 2 clean") != std::string::npos);
 
+  // A report onto one of the frames would overwrite an input: refused, the
+  // frame unchanged.
+  const std::string frame_before = read_text(dir / "jump" / "garment_1.obj");
+  const auto onto = run_tryon({"-q", "verify", "--body", (dir / "arm.obj").string(), "--garment",
+                               (dir / "panel.obj").string(), "--frames", (dir / "jump").string(), "--continuous",
+                               "--report", (dir / "jump" / "garment_1.obj").string()});
+  CHECK(onto.exit_code == 1);
+  CHECK(onto.output.find("inputs are never overwritten") != std::string::npos);
+  CHECK(read_text(dir / "jump" / "garment_1.obj") == frame_before);
+
   // One frame has no interval: refused before any mesh is read.
   write_frames(dir / "one", {0.0625});
   const auto one = verify("one", "one");
