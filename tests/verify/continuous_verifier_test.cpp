@@ -115,6 +115,26 @@ TEST_CASE("continuous proof: motion that never touches is proven clean", "[verif
     CHECK(r.candidate_face_pairs > 0);  // the swept boxes overlap: the fixed axes separate
     CHECK(r.separated_face_pairs > 0);
   }
+  SECTION("the same sleeve and the tunnelling panel 2^400 times larger (the axes' products overflow)") {
+    const double big = std::ldexp(1.0, 400);
+    const Eigen::Matrix3d turn = (Eigen::AngleAxisd(0.5, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
+    TriangleMesh arm = s.arm, sleeve = box_mesh({-0.3, -0.0635, -0.016625}, {0.3, 0.0635, 0.016625});
+    arm.V = big * arm.V * turn.transpose();
+    const MatrixX3dR S0 = big * sleeve.V * turn.transpose(),
+                     S1 = big * shifted(sleeve.V, {0.02, 0, 0}) * turn.transpose();
+    sleeve.V = S0;
+    const verify::IntervalReport clean = verify::ContinuousVerifier(arm, sleeve).verify(arm.V, S0, arm.V, S1, FrameStatus::Clean);
+    CHECK(clean.status == IntervalStatus::Clean);
+    TriangleMesh panel = s.panel, thin = s.arm;
+    panel.V *= big;
+    thin.V *= big;
+    const verify::IntervalReport tunnel = verify::ContinuousVerifier(thin, panel).verify(
+        thin.V, panel.V, thin.V, shifted(s.panel.V, {0, 0, -0.125}) * big, FrameStatus::Clean);
+    REQUIRE(tunnel.status == IntervalStatus::Penetrating);
+    REQUIRE(tunnel.contact);
+    CHECK(tunnel.contact->t_lo <= 0.375);
+    CHECK(tunnel.contact->t_hi >= 0.375 - 1.0 / 1024);
+  }
   SECTION("arm and panel moving together (the bound garment of a moving body)") {
     const Eigen::Vector3d d(0.3, -0.2, 0.1);
     const MatrixX3dR G0 = shifted(s.panel.V, {0, 0, -0.045}), B1 = shifted(s.arm.V, d);
