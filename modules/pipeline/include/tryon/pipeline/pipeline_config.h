@@ -18,7 +18,7 @@
 //    "bind": {"max_triangles": 8, "max_distance": 0.05},
 //    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
 //               "contact_response": "on", "response_clearance": 0.001,
-//               "continuous": "auto", "continuous_budget": 1e8},
+//               "continuous": "auto", "continuous_budget": 5e8},
 //    "output": {"glb": true, "glb_fps": 10, "glb_max_frames": 120, "width": 640, "height": 480,
 //               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3,
 //               "frames": "off", "frame_list": []}}
@@ -108,10 +108,11 @@ struct VerifySettings {
   /// in order until their work, face pairs tested plus contact queries, has
   /// reached continuous_budget; the rest are reported unchecked, never clean)
   /// or "off". Needs every_frame. The budget counts work, not seconds, so
-  /// that the same run checks the same intervals on any machine (about 4
-  /// million units a second on 2 cores: the default is about 25 seconds).
+  /// that the same run checks the same intervals on any machine (about 6
+  /// million units a second on 2 cores; the default, about 80 seconds, covers
+  /// the demo's 1,127 intervals, which take 4.2e8).
   std::string continuous = "auto";
-  double continuous_budget = 1e8;
+  double continuous_budget = 5e8;
 };
 
 struct OutputSettings {
