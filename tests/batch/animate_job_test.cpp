@@ -30,7 +30,15 @@ TEST_CASE("the animate executor runs the pipeline over the planned frames of a j
   CHECK(r.verdicts[0].frame == -1);
   CHECK(r.verdicts[0].status == verify::FrameStatus::Clean);
   for (std::size_t i = 1; i < r.verdicts.size(); ++i) CHECK(r.verdicts[i].frame == r.motion_frames[i - 1]);
-  CHECK(r.status == batch::status_of_verdicts(r.verdicts));
+  // The continuous-time proof (verify.continuous auto, the default) between
+  // the three frames; a penetrating interval makes the job penetrating.
+  REQUIRE(r.intervals.has_value());
+  CHECK(r.intervals->checked + r.intervals->unchecked == 2);
+  CHECK(r.intervals->clean + r.intervals->penetrating + r.intervals->undecided == r.intervals->checked);
+  const batch::JobStatus of_frames = batch::status_of_verdicts(r.verdicts);
+  CHECK(r.status == (r.intervals->penetrating > 0 ? batch::JobStatus::Penetrating
+                     : r.intervals->undecided > 0 && of_frames == batch::JobStatus::Clean ? batch::JobStatus::Undecided
+                                                                                        : of_frames));
   // With the contact response on (the default), the raw verdict beside the final one.
   REQUIRE(r.raw.has_value());
   CHECK(r.raw->frames_clean + r.raw->frames_penetrating + r.raw->frames_undecided == 3);

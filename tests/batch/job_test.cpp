@@ -90,6 +90,16 @@ TEST_CASE("job specs and results survive their JSON form byte for byte", "[batch
   CHECK(rrb.raw->frames_penetrating == 2);
   CHECK(rrb.raw->frames_unresolved == 1);
   CHECK(batch::job_result_to_json(rrb) == rr);
+  // So do the continuous-time proof's interval counts.
+  CHECK_FALSE(rrb.intervals.has_value());
+  r.intervals = batch::JobResult::IntervalCounts{5, 3, 1, 1, 2};
+  const std::string ri = batch::job_result_to_json(r);
+  const batch::JobResult rib = batch::job_result_from_json(ri, "result.json");
+  REQUIRE(rib.intervals.has_value());
+  CHECK(rib.intervals->checked == 5);
+  CHECK(rib.intervals->penetrating == 1);
+  CHECK(rib.intervals->unchecked == 2);
+  CHECK(batch::job_result_to_json(rib) == ri);
   REQUIRE_THROWS_WITH(batch::job_result_from_json("{\"format\": \"tryon-batch-result\"}", "r.json"),
                       Catch::Contains("r.json: : missing member \"job\""));
 }

@@ -51,3 +51,30 @@ TEST_CASE("the rest-pose executor verifies a generated suit on a generated body 
   test::write_text(dir / "w.bvh", test::short_clip_bvh(12, 21));
   REQUIRE_THROWS_WITH(batch::run_rest_pose_job(spec, again), Catch::Contains("changed since the plan"));
 }
+
+TEST_CASE("a job's status counts the motion between frames: a penetrating interval is a penetration",
+          "[batch][continuous]") {
+  batch::JobResult r;
+  batch::FrameVerdict clean;
+  clean.frame = 0;
+  clean.status = verify::FrameStatus::Clean;
+  r.verdicts = {clean, clean};
+  batch::finish_job_result(r);
+  CHECK(r.status == batch::JobStatus::Clean);
+  // Every frame clean, one interval penetrating (tunnelling between them).
+  r.intervals = batch::JobResult::IntervalCounts{1, 0, 1, 0, 0};
+  batch::finish_job_result(r);
+  CHECK(r.status == batch::JobStatus::Penetrating);
+  // An undecided interval: undecided, unless a frame is worse.
+  r.intervals = batch::JobResult::IntervalCounts{1, 0, 0, 1, 0};
+  batch::finish_job_result(r);
+  CHECK(r.status == batch::JobStatus::Undecided);
+  r.verdicts[1].status = verify::FrameStatus::TooClose;
+  batch::finish_job_result(r);
+  CHECK(r.status == batch::JobStatus::TooClose);
+  // Unchecked intervals leave the frames' status (they are counted, never called clean).
+  r.verdicts[1].status = verify::FrameStatus::Clean;
+  r.intervals = batch::JobResult::IntervalCounts{0, 0, 0, 0, 1};
+  batch::finish_job_result(r);
+  CHECK(r.status == batch::JobStatus::Clean);
+}

@@ -138,6 +138,11 @@ JobResult run_animate_job(const JobSpec& spec, JobTimings& timings) {
                                      raw.at("frames_undecided").get<int>(),
                                      a.report.at("verdict").at("frames_unresolved").get<int>()};
   }
+  const nlohmann::json& iv = a.report.at("verdict").at("intervals");
+  if (iv.at("mode") != "off")
+    res.intervals = JobResult::IntervalCounts{iv.at("checked").get<int>(), iv.at("clean").get<int>(),
+                                              iv.at("penetrating").get<int>(), iv.at("undecided").get<int>(),
+                                              iv.at("unchecked").get<int>()};
   // The fit report: per garment, what the refit found and left.
   // Keyed by the job's garment names (the manifest's), in garment order.
   const nlohmann::json& fits = a.report.at("fit");

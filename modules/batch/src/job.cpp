@@ -1,6 +1,6 @@
 #include "tryon/batch/job.h"
 
-#include "raw_verdicts_json.h"
+#include "verdict_members_json.h"
 
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
@@ -286,6 +286,7 @@ std::string job_result_to_json(const JobResult& res) {
     pictures.push_back({{"file", p.file}, {"caption", p.caption}, {"sha256", p.sha256}});
   j["pictures"] = pictures;
   j["raw"] = internal::raw_verdicts_to_json(res);
+  j["intervals"] = internal::interval_counts_to_json(res);
   return j.dump(2) + "\n";
 }
 
@@ -365,6 +366,17 @@ JobResult job_result_from_json(const std::string& text, const std::string& name)
     rv.frames_undecided = r.get<int>(raw, "frames_undecided", "/raw");
     rv.frames_unresolved = r.get<int>(raw, "frames_unresolved", "/raw");
     res.raw = rv;
+  }
+  // Results written before the continuous-time proof existed have no "intervals".
+  if (j.contains("intervals") && !j.at("intervals").is_null()) {
+    const json& in = j.at("intervals");
+    JobResult::IntervalCounts c;
+    c.checked = r.get<int>(in, "checked", "/intervals");
+    c.clean = r.get<int>(in, "clean", "/intervals");
+    c.penetrating = r.get<int>(in, "penetrating", "/intervals");
+    c.undecided = r.get<int>(in, "undecided", "/intervals");
+    c.unchecked = r.get<int>(in, "unchecked", "/intervals");
+    res.intervals = c;
   }
   // Results written before pictures existed have no "pictures" member.
   if (j.contains("pictures")) {

@@ -1,6 +1,6 @@
 #include "tryon/batch/report.h"
 
-#include "raw_verdicts_json.h"
+#include "verdict_members_json.h"
 
 #include "tryon/batch/job.h"
 #include "tryon/batch/manifest.h"
@@ -37,6 +37,16 @@ struct Entry {
 
 // XML and HTML text and attribute values: the same five entities.
 std::string xml_escape(const std::string& s) { return report::html_escape(s); }
+
+// "intervals between frames: C of N proven clean, P penetrating, U undecided, K not checked".
+std::string intervals_text(const JobResult::IntervalCounts& c) {
+  std::string t = "intervals between frames: " + std::to_string(c.clean) + " of " +
+                  std::to_string(c.checked + c.unchecked) + " proven clean";
+  if (c.penetrating > 0) t += ", " + std::to_string(c.penetrating) + " penetrating";
+  if (c.undecided > 0) t += ", " + std::to_string(c.undecided) + " undecided";
+  if (c.unchecked > 0) t += ", " + std::to_string(c.unchecked) + " not checked";
+  return t;
+}
 
 std::string fixed(double v, int digits) {
   char buf[64];
@@ -131,6 +141,7 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
       }
       x["picture"] = picture_of(e) ? ojson(picture_of(e)->file) : ojson(nullptr);
       x["raw"] = internal::raw_verdicts_to_json(r);
+      x["intervals"] = internal::interval_counts_to_json(r);
     }
     jobs.push_back(x);
   }
@@ -175,6 +186,7 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
         msg += "; raw (no contact handling): " + std::to_string(r.raw->frames_clean) + " frames clean, " +
                std::to_string(r.raw->frames_penetrating) + " penetrating; " +
                std::to_string(r.raw->frames_unresolved) + " unresolved";
+      if (r.intervals) msg += "; " + intervals_text(*r.intervals);
       if (!r.worst.empty())
         msg += "; worst: " + r.worst.front().kind + " " + std::to_string(r.worst.front().element) + " of " +
                r.worst.front().garment + (r.worst.front().depth > 0 ? ", depth " + fixed(r.worst.front().depth * 1000, 2) + " mm" : "");
@@ -182,14 +194,17 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
         x << "\n      <failure message=\"" << xml_escape(msg) << "\">" << xml_escape(msg) << "</failure>\n    ";
       else if (r.status == JobStatus::Failed || r.status == JobStatus::Undecided)
         x << "\n      <error message=\"" << xml_escape(msg) << "\">" << xml_escape(msg) << "</error>\n    ";
-      // Both verdicts, for every job that has them (a clean job too).
-      if (r.raw)
-        x << "\n      <system-out>" << xml_escape(
-                 std::string("final: ") + to_string(r.status) + "; raw (no contact handling): " +
-                 std::to_string(r.raw->frames_clean) + " frames clean, " + std::to_string(r.raw->frames_penetrating) +
-                 " penetrating, " + std::to_string(r.raw->frames_undecided) + " undecided; " +
-                 std::to_string(r.raw->frames_unresolved) + " unresolved after the contact response")
-          << "</system-out>\n    ";
+      // Both verdicts, and the intervals, for every job that has them (a clean job too).
+      if (r.raw || r.intervals) {
+        std::string out = std::string("final: ") + to_string(r.status);
+        if (r.raw)
+          out += "; raw (no contact handling): " + std::to_string(r.raw->frames_clean) + " frames clean, " +
+                 std::to_string(r.raw->frames_penetrating) + " penetrating, " +
+                 std::to_string(r.raw->frames_undecided) + " undecided; " +
+                 std::to_string(r.raw->frames_unresolved) + " unresolved after the contact response";
+        if (r.intervals) out += "; " + intervals_text(*r.intervals);
+        x << "\n      <system-out>" << xml_escape(out) << "</system-out>\n    ";
+      }
     }
     x << "</testcase>\n";
   }

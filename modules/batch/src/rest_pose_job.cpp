@@ -99,6 +99,10 @@ void finish_job_result(JobResult& res) {
   res.has_clearance = n > 0;
   if (n > 0) res.mean_clearance = mean_sum / n;
   res.status = status_of_verdicts(res.verdicts);
+  // The motion between frames: a penetrating interval is a penetration.
+  if (res.intervals && res.intervals->penetrating > 0) res.status = JobStatus::Penetrating;
+  else if (res.intervals && res.intervals->undecided > 0 && res.status == JobStatus::Clean)
+    res.status = JobStatus::Undecided;
 }
 
 verify::VerifyOptions verify_options_of(const JobSpec& spec) {

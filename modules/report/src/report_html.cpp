@@ -210,7 +210,8 @@ std::string report_html(const json& report, const ImageLoader& images) {
   const std::vector<std::pair<std::string, std::string>> known = {
       {"verdict", "Verdict"},         {"summary", "Summary"},      {"inputs", "Inputs"},
       {"parameters", "Parameters"},   {"timings", "Timings"},      {"frames", "Frames"},
-      {"worst_frames", "Worst frames"}, {"images", "Pictures"},    {"fit", "Fit"}};
+      {"intervals", "Intervals between frames"}, {"worst_frames", "Worst frames"}, {"images", "Pictures"},
+      {"fit", "Fit"}};
   std::set<std::string> done = {"title"};
   for (const auto& [key, heading] : known)
     if (report.contains(key)) {

@@ -153,6 +153,15 @@ struct JobResult {
     int frames_clean = 0, frames_penetrating = 0, frames_undecided = 0, frames_unresolved = 0;
   };
   std::optional<RawVerdicts> raw;
+  /// Animated jobs with the continuous-time proof on (verify.continuous,
+  /// docs/verify.md): the intervals between consecutive verified frames. A
+  /// penetrating interval makes the job Penetrating, an undecided one
+  /// Undecided when no verdict is worse; unchecked ones (the budget spent)
+  /// are counted in the reports and leave the status to the rest.
+  struct IntervalCounts {
+    int checked = 0, clean = 0, penetrating = 0, undecided = 0, unchecked = 0;
+  };
+  std::optional<IntervalCounts> intervals;
 };
 
 /// Wall-clock milliseconds per stage (not part of the result, never compared).
