@@ -6,6 +6,7 @@
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
+#include "tryon/core/random.h"
 #include "tryon/motion/bvh.h"
 #include "tryon/pipeline/pipeline_config.h"
 #include "tryon/report/html.h"
@@ -164,9 +165,6 @@ std::string describe(const body::BodyParameters& p) {
   return s.str();
 }
 
-// Uniform double in [0, 1) from raw mt19937_64 output (portable, unlike
-// std::uniform_real_distribution whose algorithm is implementation-defined).
-double unit_uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
 class Checker {
  public:
@@ -477,7 +475,7 @@ std::vector<BodySource> read_body(Checker& c, const ojson& e, const std::string&
       while (!found && draws < max_draws) {
         ++draws;
         body::BodyParameters p = base;
-        for (const auto& [name, lh] : box) parameter_ref(p, name) = lh[0] + unit_uniform(rng) * (lh[1] - lh[0]);
+        for (const auto& [name, lh] : box) parameter_ref(p, name) = lh[0] + uniform01(rng) * (lh[1] - lh[0]);
         if (body_parameters_problem(p).empty()) {
           BodySource bk = b;
           bk.id = member_id(k);

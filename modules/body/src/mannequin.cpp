@@ -2,6 +2,7 @@
 
 #include "tryon/body/measure.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/random.h"
 
 #include "body_template.h"
 #include "interp.h"
@@ -43,9 +44,6 @@ void check_ratio(const char* num, double a, const char* den, double b, double lo
                        fmt(lo, 2) + ", " + fmt(hi, 2) + "] (" + num + " " + fmt(a) + " m, " + den + " " + fmt(b) +
                        " m)");
 }
-
-// Uniform in [0, 1) from the raw 64-bit output (portable across standard libraries).
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0); }
 
 struct Style {
   double calf = 1, thigh = 1, neck = 1, head = 1;

@@ -1,6 +1,7 @@
 #include "tryon/body/population.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/core/random.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -12,15 +13,6 @@
 namespace tryon::body {
 
 namespace {
-
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0); }
-
-// Standard normal by Box-Muller (one deviate per call, deterministic).
-double normal(std::mt19937_64& rng) {
-  const double u1 = 1.0 - uniform01(rng);  // (0, 1]
-  const double u2 = uniform01(rng);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
 
 // Adult anthropometry (docs/body.md, "Population"), millimetres, in the order
 // stature, biacromial breadth, chest circumference, waist circumference,
@@ -76,7 +68,48 @@ Mat correlation_factor() {
   return llt.matrixL();
 }
 
+// One draw of the survey law, survey definitions, millimetres: sex 50/50, then the
+// seven values from that sex's multivariate normal law,
+// x = mean + sd .* (L z), L L^T the correlation matrix, z ~ N(0, I).
+// Returns the values and sets `is_male`.
+Vec draw_survey_mm(std::mt19937_64& rng, const Mat& L, bool& is_male) {
+  is_male = uniform01(rng) < 0.5;
+  const Sex& sex = is_male ? kMen : kWomen;
+  Vec z;
+  for (int i = 0; i < kN; ++i) z[i] = standard_normal(rng);
+  const Vec c = L * z;
+  Vec mm;
+  for (int i = 0; i < kN; ++i) mm[i] = sex.mean[i] + sex.sd[i] * c[i];
+  return mm;
+}
+
 }  // namespace
+
+SurveyLaw survey_law(bool is_male) {
+  const Sex& sex = is_male ? kMen : kWomen;
+  SurveyLaw law;
+  for (int i = 0; i < kN; ++i) {
+    law.mean.*body_parameter_fields()[i].member = sex.mean[i] / 1000.0;
+    law.sd.*body_parameter_fields()[i].member = sex.sd[i] / 1000.0;
+  }
+  return law;
+}
+
+std::vector<SurveyMember> sample_survey(int count, std::uint64_t seed) {
+  if (count < 1 || count > 100000)
+    throw InvalidInput("count = " + std::to_string(count) + " is outside the accepted range [1, 100000]");
+  const Mat L = correlation_factor();
+  std::mt19937_64 rng(seed);
+  std::vector<SurveyMember> out;
+  out.reserve(count);
+  for (int i = 0; i < count; ++i) {
+    SurveyMember m;
+    const Vec mm = draw_survey_mm(rng, L, m.is_male);
+    for (int k = 0; k < kN; ++k) m.values.*body_parameter_fields()[k].member = mm[k] / 1000.0;
+    out.push_back(m);
+  }
+  return out;
+}
 
 std::vector<PopulationMember> sample_population(int count, std::uint64_t seed) {
   if (count < 1 || count > 10000)
@@ -90,15 +123,8 @@ std::vector<PopulationMember> sample_population(int count, std::uint64_t seed) {
     PopulationMember m;
     BodyParameters& p = m.parameters;
     for (int attempt = 0;; ++attempt) {
-      // Sex 50/50, then the seven values from that sex's multivariate normal
-      // law: x = mean + sd .* (L z), L L^T the correlation matrix, z ~ N(0, I).
-      m.is_male = uniform01(rng) < 0.5;
-      const Sex& sex = m.is_male ? kMen : kWomen;
-      Vec z;
-      for (int i = 0; i < kN; ++i) z[i] = normal(rng);
-      const Vec c = L * z;
-      for (int i = 0; i < kN; ++i)
-        p.*body_parameter_fields()[i].member = (sex.mean[i] + sex.sd[i] * c[i]) * k[i] / 1000.0;
+      const Vec mm = draw_survey_mm(rng, L, m.is_male);
+      for (int i = 0; i < kN; ++i) p.*body_parameter_fields()[i].member = mm[i] * k[i] / 1000.0;
       try {
         check_body_parameters(p);
         break;

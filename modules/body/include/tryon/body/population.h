@@ -14,6 +14,28 @@ struct PopulationMember {
   bool is_male = false;    ///< which sex's statistics it was drawn from
 };
 
+/// One adult of the anthropometric survey law: the seven values as the survey
+/// defines them (metres: stature, biacromial breadth, chest, waist (omphalion)
+/// and buttock circumference, acromion-radiale + radiale-stylion length,
+/// crotch height), not scaled to any template's definitions.
+struct SurveyMember {
+  BodyParameters values;
+  bool is_male = false;
+};
+
+/// The survey law's per-sex means and standard deviations (metres, survey
+/// definitions; the within-sex correlations are in docs/body.md).
+struct SurveyLaw {
+  BodyParameters mean, sd;
+};
+SurveyLaw survey_law(bool is_male);
+
+/// `count` adults from the survey law of sample_population (sex 50/50, then
+/// that sex's multivariate normal law; docs/body.md, "Population"), with no
+/// range test: every draw is kept, tails included. Deterministic in `seed`.
+/// Throws InvalidInput unless 1 <= count <= 100000.
+std::vector<SurveyMember> sample_survey(int count, std::uint64_t seed);
+
 /// `count` members, deterministic in `seed` (portable: raw mt19937_64 output,
 /// own normal deviates). Adult anthropometry (docs/body.md, "Population"):
 /// sex 50/50, then the seven values from that sex's multivariate normal law,
