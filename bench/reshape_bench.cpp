@@ -1,9 +1,11 @@
 // Reshaping (issue 6): training time on 550 bodies, reshape and measurement
 // time, accuracy on 100 held-out feasible parameter sets, feasibility rates on
-// held-out bodies and on implausible requests. Figures are Google Benchmark
+// held-out bodies and on implausible requests; real people (issue 21): 1,000
+// adults of the survey law accepted and reshaped, per sex and percentile band. Figures are Google Benchmark
 // counters (docs/bench/reshape_bench.json, table in docs/benchmarks.md).
 //
 //   build/bench/reshape_bench --benchmark_out=docs/bench/reshape_bench.json --benchmark_out_format=json
+#include "tryon/body/population.h"
 #include "tryon/reshape/shape_model.h"
 
 #include <benchmark/benchmark.h>
@@ -261,6 +263,76 @@ void BM_FeasibilityRates(benchmark::State& state, const std::string& which) {
 
 }  // namespace
 
+/// Real people (issue 21): 1,000 adults of the survey law (seed 2, never in
+/// training), per sex and band of their most extreme value (the largest
+/// |z| of the seven under their sex's law: within 1 sd, 1-2 sd, 2-2.33 sd,
+/// beyond 2.33 sd = outside the 1st-99th percentile on at least one value):
+/// accepted share, and for the accepted the 95th percentile of the largest
+/// girth or length error and of the relative height error after reshaping
+/// (with the self-intersection guarantee). Also the share a model trained on
+/// MakeHuman's slider sampling accepts.
+void BM_SurveyPeople(benchmark::State& state) {
+  const Context* c = nullptr;
+  for (auto _ : state) c = context("makehuman");
+  if (!c) return state.SkipWithError("MakeHuman data not found (set TRYON_DATA_DIR)");
+  const auto people = body::sample_survey(1000, kHeldOutSeed);
+  const char* const sexes[] = {"female", "male"};
+  const char* const bands[] = {"within_1sd", "1_to_2sd", "2_to_2.33sd", "beyond_2.33sd"};
+  int n[2][4] = {}, accepted[2][4] = {}, remaining = 0;
+  std::vector<double> length_error[2][4], height_error[2][4];
+  double reshape_s = 0;
+  for (const body::SurveyMember& person : people) {
+    const ParameterVector p = to_vector(person.values);
+    const body::SurveyLaw law = body::survey_law(person.is_male);
+    const ParameterVector z = (p - to_vector(law.mean)).cwiseQuotient(to_vector(law.sd));
+    const double zmax = z.cwiseAbs().maxCoeff();
+    const int b = zmax < 1 ? 0 : zmax < 2 ? 1 : zmax < 2.33 ? 2 : 3;
+    const int s = person.is_male ? 1 : 0;
+    ++n[s][b];
+    if (!check_feasibility(c->model.feasibility, p).is_feasible) continue;
+    ++accepted[s][b];
+    const auto t0 = std::chrono::steady_clock::now();
+    const ReshapeResult r = reshape_body(c->model, p);
+    reshape_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    remaining += r.self_intersections.pairs_remaining;
+    length_error[s][b].push_back((r.measured - p).tail(kNumParameters - 1).cwiseAbs().maxCoeff());
+    height_error[s][b].push_back(std::abs(r.measured[0] - p[0]) / p[0]);
+  }
+  int total_accepted = 0;
+  for (int s = 0; s < 2; ++s) {
+    std::vector<double> all_length, all_height;
+    int ns = 0, as = 0;
+    for (int b = 0; b < 4; ++b) {
+      const std::string key = std::string(sexes[s]) + "_" + bands[b];
+      state.counters[key + "_n"] = n[s][b];
+      state.counters[key + "_accepted_percent"] = n[s][b] ? 100.0 * accepted[s][b] / n[s][b] : 0;
+      if (!length_error[s][b].empty()) {
+        state.counters[key + "_length_p95_mm"] = 1000 * quantile(length_error[s][b], 0.95);
+        state.counters[key + "_height_p95_percent"] = 100 * quantile(height_error[s][b], 0.95);
+      }
+      all_length.insert(all_length.end(), length_error[s][b].begin(), length_error[s][b].end());
+      all_height.insert(all_height.end(), height_error[s][b].begin(), height_error[s][b].end());
+      ns += n[s][b];
+      as += accepted[s][b];
+    }
+    state.counters[std::string(sexes[s]) + "_accepted_percent"] = 100.0 * as / ns;
+    state.counters[std::string(sexes[s]) + "_length_p95_mm"] = 1000 * quantile(all_length, 0.95);
+    state.counters[std::string(sexes[s]) + "_height_p95_percent"] = 100 * quantile(all_height, 0.95);
+    total_accepted += as;
+  }
+  state.counters["accepted_percent"] = total_accepted / 10.0;
+  state.counters["self_intersecting_pairs_remaining"] = remaining;
+  state.counters["reshape_ms"] = 1000 * reshape_s / total_accepted;
+  // The same people against a model of MakeHuman's slider sampling.
+  const MakehumanData data = read_makehuman_data(data_dir() / "makehuman");
+  const ShapeModel sliders =
+      fit_shape_model(makehuman_training_set(data, kTrainingBodies, kTrainingSeed, MakehumanPopulation::sliders));
+  int slider_accepted = 0;
+  for (const body::SurveyMember& person : people)
+    slider_accepted += check_feasibility(sliders.feasibility, to_vector(person.values)).is_feasible;
+  state.counters["slider_model_accepted_percent"] = slider_accepted / 10.0;
+}
+
 #define TRYON_RESHAPE_BENCH(which)                                                                         \
   BENCHMARK_CAPTURE(BM_Train550, which, #which)->Iterations(1)->Unit(benchmark::kSecond);                  \
   BENCHMARK_CAPTURE(BM_PredictLinear, which, #which)->Unit(benchmark::kMillisecond);                       \
@@ -272,5 +344,7 @@ void BM_FeasibilityRates(benchmark::State& state, const std::string& which) {
 
 TRYON_RESHAPE_BENCH(makehuman);
 TRYON_RESHAPE_BENCH(mannequin);
+
+BENCHMARK(BM_SurveyPeople)->Iterations(1)->Unit(benchmark::kSecond);
 
 BENCHMARK_MAIN();

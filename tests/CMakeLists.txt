@@ -65,6 +65,7 @@ add_executable(tryon_tests
   reshape/makehuman_test.cpp
   reshape/feasibility_test.cpp
   reshape/shape_model_test.cpp
+  reshape/anthropometry_test.cpp
   apps/reshape_cli_test.cpp
   refit/refit_garment_test.cpp
   apps/refit_cli_test.cpp

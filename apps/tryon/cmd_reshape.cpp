@@ -33,6 +33,8 @@ struct TrainOptions {
   int mannequin_count = 0;
   int count = 550;
   std::uint64_t seed = 1;
+  std::string sampling = "anthropometric";
+  bool sampling_given = false;
 };
 
 int run_train(const TrainOptions& o, const GlobalOptions& global) {
@@ -42,6 +44,8 @@ int run_train(const TrainOptions& o, const GlobalOptions& global) {
     throw InvalidInput("--count " + std::to_string(o.count) + " is outside [10, 100000]");
   if (has_mq && (o.mannequin_count < 10 || o.mannequin_count > 10000))
     throw InvalidInput("--mannequin " + std::to_string(o.mannequin_count) + " is outside [10, 10000]");
+  if (has_mq && o.sampling_given)
+    throw InvalidInput("--sampling chooses MakeHuman bodies; the mannequin population is always anthropometric");
   // Training takes seconds to minutes: the paths are checked first.
   PathChecks()
       .input_folder("--makehuman", o.makehuman_dir)
@@ -53,8 +57,13 @@ int run_train(const TrainOptions& o, const GlobalOptions& global) {
   if (has_mh) {
     log_info(global, "reading MakeHuman data from " + o.makehuman_dir);
     const reshape::MakehumanData data = reshape::read_makehuman_data(o.makehuman_dir);
-    log_info(global, "sampling and measuring " + std::to_string(o.count) + " MakeHuman bodies");
-    training = reshape::makehuman_training_set(data, o.count, o.seed);
+    const bool sliders = o.sampling == "sliders";
+    log_info(global, sliders ? "sampling and measuring " + std::to_string(o.count) + " MakeHuman bodies (slider sampling)"
+                             : "fitting " + std::to_string(o.count) +
+                                   " MakeHuman bodies to adults of the anthropometric survey law, and measuring them");
+    training = reshape::makehuman_training_set(
+        data, o.count, o.seed,
+        sliders ? reshape::MakehumanPopulation::sliders : reshape::MakehumanPopulation::anthropometric);
   } else {
     log_info(global, "generating and measuring " + std::to_string(o.mannequin_count) + " mannequins");
     training = reshape::mannequin_training_set(o.mannequin_count, o.seed);
@@ -69,11 +78,15 @@ int run_train(const TrainOptions& o, const GlobalOptions& global) {
       for (int i = 0; i < kNumParameters; ++i) measured[parameter_names()[i]] = training.parameters(i, j);
       b["source"] = src;
       b["measured"] = measured;
+      const auto k = static_cast<std::size_t>(j);
+      if (!training.groups.empty()) b["group"] = training.groups[k];
+      if (!training.in_feasibility.empty()) b["in_feasibility"] = static_cast<bool>(training.in_feasibility[k]);
       bodies.push_back(b);
     }
     nlohmann::ordered_json pj;
     pj["template"] = model.shape_template.name;
     pj["seed"] = o.seed;
+    if (has_mh) pj["sampling"] = o.sampling;
     pj["units"] = "measured values in metres";
     pj["bodies"] = bodies;
     population = pj.dump(1) + "\n";
@@ -84,10 +97,16 @@ int run_train(const TrainOptions& o, const GlobalOptions& global) {
     log_info(global, "wrote " + o.population_out);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::string thresholds = "feasibility threshold " + metres(model.feasibility.threshold);
+  if (!model.feasibility.groups.empty()) {
+    thresholds = "feasibility thresholds";
+    for (const reshape::FeasibilityGroup& g : model.feasibility.groups)
+      thresholds += (&g == &model.feasibility.groups.front() ? " " : ", ") + g.name + " " + metres(g.threshold);
+  }
   log_info(global, "wrote " + o.out + ": template " + model.shape_template.name + ", " +
                        std::to_string(model.num_training_bodies) + " bodies, " +
-                       std::to_string(model.basis.cols()) + " PCA components, feasibility threshold " +
-                       metres(model.feasibility.threshold) + ", " + metres(seconds) + " s");
+                       std::to_string(model.basis.cols()) + " PCA components, " + thresholds + ", " +
+                       metres(seconds) + " s");
   return 0;
 }
 
@@ -273,6 +292,15 @@ Subcommand register_train_model(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--mannequin", o->mannequin_count, "Train on N generated mannequins instead")->check(number_in(10, 10000));
   cmd->add_option("--count", o->count, "MakeHuman bodies to sample")->check(number_in(10, 100000))->capture_default_str();
   cmd->add_option("--seed", o->seed, "Population seed")->capture_default_str();
+  cmd->add_option_function<std::string>(
+         "--sampling",
+         [o](const std::string& v) {
+           o->sampling = v;
+           o->sampling_given = true;
+         },
+         "MakeHuman population: anthropometric (adults of the ANSUR II survey law, MakeHuman's modifiers fitted to "
+         "each; default) or sliders (MakeHuman's slider sampling)")
+      ->check(CLI::IsMember({"anthropometric", "sliders"}));
   cmd->add_option("-o,--out", o->out, "Output model file")->required();
   cmd->add_option("--population", o->population_out,
                   "Also write the training bodies: what generated each one and its measured values (JSON)");
@@ -285,9 +313,15 @@ Subcommand register_reshape(CLI::App& app, const GlobalOptions& global) {
                                                 "an unreasonable request is refused unless --force");
   cmd->add_option("--model", o->model, "Shape model (tryon train-model)")->required();
   const char* flags[kNumParameters] = {"--height", "--shoulder", "--chest", "--waist", "--hip", "--arm", "--leg"};
-  const char* help[kNumParameters] = {"Height, floor to top of head", "Shoulder width (between the shoulder points)",
-                                      "Chest girth", "Waist girth", "Hip girth",
-                                      "Arm length (shoulder point to wrist)", "Leg length (inseam, crotch to floor)"};
+  // The standards' names (docs/reshape.md, "Measurements"), as a person's tape gives them.
+  const char* help[kNumParameters] = {
+      "Stature: floor to the top of the head",
+      "Biacromial breadth: between the two acromia (shoulder tips)",
+      "Chest or bust girth at nipple level",
+      "Waist girth at the navel (omphalion)",
+      "Hip (buttock) girth at the greatest protrusion of the buttocks",
+      "Arm length: shoulder over the elbow to the wrist, arm straight",
+      "Crotch height (inside leg): crotch to the floor"};
   for (int i = 0; i < kNumParameters; ++i)
     cmd->add_option_function<double>(
            flags[i], [o, i](const double& v) { o->values[i] = v; }, std::string(help[i]) + ", metres")

@@ -12,6 +12,7 @@ tryon_module(NAME reshape
     src/measure.cpp
     src/measure_svg.cpp
     src/makehuman.cpp
+    src/makehuman_fit.cpp
     src/feasibility.cpp
     src/shape_model.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/measure_data.cpp

@@ -4,7 +4,9 @@
 #include "tryon/core/errors.h"
 #include "tryon/reshape/feasibility.h"
 
+#include <cstdio>
 #include <random>
+#include <string>
 
 using namespace tryon;
 using namespace tryon::reshape;
@@ -114,4 +116,39 @@ TEST_CASE("parameter values must be finite and positive", "[reshape][feasibility
   REQUIRE_THROWS_WITH(check_parameter_values(p), Catch::Contains("hip_girth is not a finite number"));
   REQUIRE_THROWS_AS(fit_feasibility(Eigen::MatrixXd::Ones(7, 5)), InvalidInput);
   REQUIRE_THROWS_AS(fit_feasibility(Eigen::MatrixXd::Ones(7, 50)), InvalidInput);  // singular covariance
+}
+
+TEST_CASE("a refusal says which range of the named value would be accepted", "[reshape][feasibility]") {
+  const FeasibilityModel m = fit_feasibility(population(600, 1));
+  ParameterVector p = m.mean;
+  p[3] *= 1.2;  // the waist far above what the others predict, inside its range
+  const Feasibility f = check_feasibility(m, p);
+  REQUIRE_FALSE(f.is_feasible);
+  const std::string& first = f.reasons.at(0);
+  INFO(first);
+  REQUIRE(first.rfind("waist_girth", 0) == 0);
+  const std::string key = "with the other six unchanged, ";
+  const auto at = first.find(key);
+  REQUIRE(at != std::string::npos);
+  double lo = 0, hi = 0;
+  REQUIRE(std::sscanf(first.c_str() + at + key.size(), "%lf to %lf m", &lo, &hi) == 2);
+  REQUIRE(lo < hi);
+  // Inside the stated range (rounded to mm) accepted, a few mm outside refused.
+  for (const double w : {lo + 0.001, 0.5 * (lo + hi), hi - 0.001}) {
+    p[3] = w;
+    REQUIRE(check_feasibility(m, p).is_feasible);
+  }
+  for (const double w : {lo - 0.003, hi + 0.003}) {
+    p[3] = w;
+    REQUIRE_FALSE(check_feasibility(m, p).is_feasible);
+  }
+  // Two values each 6 conditional sd off: no value of one alone is enough.
+  ParameterVector q = m.mean;
+  q[1] += 6 / std::sqrt(m.covariance_inverse(1, 1));
+  q[5] += 6 / std::sqrt(m.covariance_inverse(5, 5));
+  const Feasibility g = check_feasibility(m, q);
+  REQUIRE_FALSE(g.is_feasible);
+  bool none = false;
+  for (const std::string& r : g.reasons) none |= r.find("no value of it alone") != std::string::npos;
+  REQUIRE(none);
 }

@@ -181,7 +181,13 @@ TEST_CASE("mannequin shape model: topology, files, bad input, thread count", "[r
     REQUIRE_THROWS_AS(read_shape_model(dir / "missing.bin"), IoError);
 
     if (const reshape::MakehumanData* data = test::makehuman_data()) {
-      REQUIRE(test::small_makehuman_model().feasibility.groups.empty());  // MakeHuman: one pooled Gaussian
+      // The anthropometric MakeHuman population has one Gaussian per sex, the
+      // slider sampling (a blend slider for sex) none.
+      const auto& groups = test::small_makehuman_model().feasibility.groups;
+      REQUIRE(groups.size() == 2);
+      REQUIRE(groups[0].name == "female");
+      REQUIRE(groups[1].name == "male");
+      REQUIRE(makehuman_training_set(*data, 12, 1, MakehumanPopulation::sliders).groups.empty());
       REQUIRE_THROWS_WITH(check_model_template(model, makehuman_template(*data)), Catch::Contains("mannequin"));
       REQUIRE_NOTHROW(check_model_template(model, mannequin_template()));
     }

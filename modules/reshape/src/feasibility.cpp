@@ -60,9 +60,21 @@ void fit_gaussian(const Eigen::MatrixXd& P, const std::vector<Eigen::Index>& col
 
 // The reasons of a combination beyond `threshold` under (mean, inverse):
 // conditional z-scores (header), then the distance.
+// With the other six fixed, d^2 as a function of p_i is d^2 - z_i^2 +
+// (p_i - E_i)^2 (S^-1)_ii (a parabola around the conditional mean E_i), so
+// the values of p_i alone that are accepted are E_i +- sd sqrt(t^2 - d^2 + z_i^2)
+// within the range [lo, hi]; empty when none is.
+std::string accepted_alone(double expected, double sd, double d, double z, double threshold, double lo, double hi) {
+  const double slack = threshold * threshold - d * d + z * z;
+  const double a = std::max(lo, expected - sd * std::sqrt(std::max(0.0, slack)));
+  const double b = std::min(hi, expected + sd * std::sqrt(std::max(0.0, slack)));
+  if (slack <= 0 || a > b) return "; no value of it alone makes the combination reasonable";
+  return fmt("; with the other six unchanged, %.3f to %.3f m is accepted", a, b);
+}
+
 void combination_reasons(const ParameterVector& mean, const Matrix7& inverse, double threshold,
-                         const std::string& under, const ParameterVector& p, const FeasibilityOptions& o,
-                         std::vector<std::string>& reasons) {
+                         const std::string& under, const ParameterVector& lo, const ParameterVector& hi,
+                         const ParameterVector& p, const FeasibilityOptions& o, std::vector<std::string>& reasons) {
   const auto& names = parameter_names();
   const ParameterVector g = inverse * (p - mean);
   const double d = std::sqrt(std::max(0.0, (p - mean).dot(g)));
@@ -82,7 +94,7 @@ void combination_reasons(const ParameterVector& mean, const Matrix7& inverse, do
     reasons.push_back(names[i] + fmt(" = %.3f m is %.3f m", p[i], std::abs(p[i] - expected)) + dir +
                       fmt("what the other six values predict (%.3f m, conditional sd %.3f m: %.1f sd)", expected, sd,
                           std::abs(z[i])) +
-                      under);
+                      under + accepted_alone(expected, sd, d, z[i], threshold, lo[i], hi[i]));
   }
   reasons.push_back(fmt("the combination is %.2f Mahalanobis units from the training bodies' mean", d) + under +
                     fmt(" (accepted up to %.2f)", threshold));
@@ -139,7 +151,8 @@ Feasibility check_feasibility(const FeasibilityModel& m, const ParameterVector& 
   if (m.groups.empty()) {
     const ParameterVector x = p - m.mean;
     r.mahalanobis = std::sqrt(std::max(0.0, x.dot(m.covariance_inverse * x)));
-    if (r.mahalanobis > m.threshold) combination_reasons(m.mean, m.covariance_inverse, m.threshold, "", p, o, r.reasons);
+    if (r.mahalanobis > m.threshold)
+      combination_reasons(m.mean, m.covariance_inverse, m.threshold, "", m.min, m.max, p, o, r.reasons);
   } else {
     // The nearest group relative to its own threshold decides (a body is
     // reasonable if it is a reasonable member of some group).
@@ -158,8 +171,8 @@ Feasibility check_feasibility(const FeasibilityModel& m, const ParameterVector& 
     const FeasibilityGroup& g = m.groups[best];
     r.group = g.name;
     if (best_ratio > 1)
-      combination_reasons(g.mean, g.covariance_inverse, g.threshold, " (nearest group \"" + g.name + "\")", p, o,
-                          r.reasons);
+      combination_reasons(g.mean, g.covariance_inverse, g.threshold, " (nearest group \"" + g.name + "\")", m.min,
+                          m.max, p, o, r.reasons);
   }
   r.is_feasible = r.reasons.empty();
   return r;

@@ -3,6 +3,7 @@
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/random.h"
 #include "tryon/io/mesh_io.h"
 
 #include <tbb/parallel_for.h>
@@ -103,18 +104,6 @@ void check_unit(double v, const char* name, double lo, double hi) {
 std::array<double, 3> three_way(double v) {
   if (v < 0.5) return {1 - 2 * v, 2 * v, 0.0};
   return {0.0, 2 - 2 * v, 2 * v - 1};
-}
-
-double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-double normal(std::mt19937_64& rng) {
-  // Box-Muller on raw engine output (portable, unlike std::normal_distribution).
-  const double u1 = 1.0 - uniform01(rng), u2 = uniform01(rng);
-  return std::sqrt(-2 * std::log(u1)) * std::cos(2 * M_PI * u2);
-}
-
-double clipped_normal(std::mt19937_64& rng, double mean, double sd, double lo, double hi) {
-  return std::clamp(mean + sd * normal(rng), lo, hi);
 }
 
 }  // namespace
@@ -230,33 +219,35 @@ TriangleMesh makehuman_body_mesh(const MakehumanData& data, const MatrixX3dR& V_
   return m;
 }
 
+MakehumanShape random_makehuman_adult(std::mt19937_64& rng) {
+  MakehumanShape s;
+  const bool male = uniform01(rng) < 0.5;
+  const double g = 0.15 * uniform01(rng);
+  s.gender = male ? 1 - g : g;
+  s.age = 0.5 + 0.3 * uniform01(rng);  // 25 to 64 years
+  s.muscle = clipped_normal(rng, 0.5, 0.15, 0.1, 0.9);
+  s.weight = clipped_normal(rng, 0.5, 0.15, 0.1, 0.9);
+  s.height = clipped_normal(rng, 0.5, 0.15, 0.1, 0.9);
+  s.proportions = clipped_normal(rng, 0.5, 0.2, 0, 1);
+  // Uniform on the simplex: normalised exponential deviates.
+  double e[3];
+  for (double& x : e) x = -std::log(1.0 - uniform01(rng));
+  const double sum = e[0] + e[1] + e[2];
+  s.african = e[0] / sum;
+  s.asian = e[1] / sum;
+  s.caucasian = 1 - s.african - s.asian;
+  if (s.caucasian < 0) s.caucasian = 0;
+  for (const char* m : kMeasures) s.measures[m] = clipped_normal(rng, 0, 0.15, -0.4, 0.4);
+  return s;
+}
+
 std::vector<MakehumanShape> sample_makehuman_shapes(int count, std::uint64_t seed) {
   if (count < 1 || count > 100000)
     throw InvalidInput("MakeHuman population count " + std::to_string(count) + " is outside [1, 100000]");
   std::mt19937_64 rng(seed);
   std::vector<MakehumanShape> shapes;
   shapes.reserve(count);
-  for (int i = 0; i < count; ++i) {
-    MakehumanShape s;
-    const bool male = uniform01(rng) < 0.5;
-    const double g = 0.15 * uniform01(rng);
-    s.gender = male ? 1 - g : g;
-    s.age = 0.5 + 0.3 * uniform01(rng);  // 25 to 64 years
-    s.muscle = clipped_normal(rng, 0.5, 0.15, 0.1, 0.9);
-    s.weight = clipped_normal(rng, 0.5, 0.15, 0.1, 0.9);
-    s.height = clipped_normal(rng, 0.5, 0.15, 0.1, 0.9);
-    s.proportions = clipped_normal(rng, 0.5, 0.2, 0, 1);
-    // Uniform on the simplex: normalised exponential deviates.
-    double e[3];
-    for (double& x : e) x = -std::log(1.0 - uniform01(rng));
-    const double sum = e[0] + e[1] + e[2];
-    s.african = e[0] / sum;
-    s.asian = e[1] / sum;
-    s.caucasian = 1 - s.african - s.asian;
-    if (s.caucasian < 0) s.caucasian = 0;
-    for (const char* m : kMeasures) s.measures[m] = clipped_normal(rng, 0, 0.15, -0.4, 0.4);
-    shapes.push_back(std::move(s));
-  }
+  for (int i = 0; i < count; ++i) shapes.push_back(random_makehuman_adult(rng));
   return shapes;
 }
 

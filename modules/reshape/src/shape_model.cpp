@@ -6,6 +6,7 @@
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
+#include "tryon/reshape/makehuman_fit.h"
 #include "tryon/validate/intersections.h"
 
 #include <Eigen/Eigenvalues>
@@ -226,24 +227,74 @@ ShapeTemplate mannequin_template() {
   return t;
 }
 
-TrainingSet makehuman_training_set(const MakehumanData& data, int count, std::uint64_t seed) {
-  const std::vector<MakehumanShape> shapes = sample_makehuman_shapes(count, seed);
+namespace {
+
+// A fitted MakeHuman body within this of every survey value counts as reached.
+constexpr double kFitReached = 0.002;
+
+std::vector<std::pair<std::string, double>> shape_sources(const MakehumanShape& s) {
+  std::vector<std::pair<std::string, double>> src = {
+      {"gender", s.gender}, {"age", s.age},     {"muscle", s.muscle}, {"weight", s.weight},
+      {"height", s.height}, {"proportions", s.proportions}, {"african", s.african}, {"asian", s.asian},
+      {"caucasian", s.caucasian}};
+  for (const auto& [name, v] : s.measures) src.emplace_back("measure-" + name, v);
+  return src;
+}
+
+}  // namespace
+
+namespace {
+
+// The feasibility model of the bodies marked in_feasibility (all when unmarked).
+FeasibilityModel fit_training_feasibility(const TrainingSet& t, const FeasibilityOptions& options) {
+  if (t.in_feasibility.empty()) return fit_feasibility(t.parameters, options, t.groups);
+  if (t.in_feasibility.size() != static_cast<std::size_t>(t.parameters.cols()))
+    throw InvalidInput("training set: in_feasibility has another length than the bodies");
+  std::vector<Eigen::Index> kept;
+  for (std::size_t j = 0; j < t.in_feasibility.size(); ++j)
+    if (t.in_feasibility[j]) kept.push_back(static_cast<Eigen::Index>(j));
+  Eigen::MatrixXd P(kNumParameters, static_cast<Eigen::Index>(kept.size()));
+  std::vector<std::string> groups;
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    P.col(static_cast<Eigen::Index>(k)) = t.parameters.col(kept[k]);
+    if (!t.groups.empty()) groups.push_back(t.groups[static_cast<std::size_t>(kept[k])]);
+  }
+  return fit_feasibility(P, options, groups);
+}
+
+}  // namespace
+
+TrainingSet makehuman_training_set(const MakehumanData& data, int count, std::uint64_t seed,
+                                   MakehumanPopulation population) {
   TrainingSet t;
   t.shape_template = makehuman_template(data);
   t.definition = builtin_measure_definition("makehuman");
   const BodyMeasurer measurer(t.definition, t.shape_template.F_body);
+  std::vector<MakehumanShape> shapes;
+  if (population == MakehumanPopulation::anthropometric) {
+    // Adults of the survey law, each with the MakeHuman body fitted to its
+    // measurements; one feasibility Gaussian per sex (docs/reshape.md).
+    for (const AnthropometricMakehumanShape& a : sample_anthropometric_makehuman_shapes(data, measurer, count, seed)) {
+      std::vector<std::pair<std::string, double>> src = shape_sources(a.fit.shape);
+      for (int i = 0; i < kNumParameters; ++i) src.emplace_back("survey_" + parameter_names()[i], a.fit.target[i]);
+      src.emplace_back("fit_max_error", a.fit.max_error);
+      t.sources.push_back(std::move(src));
+      t.groups.push_back(a.is_male ? "male" : "female");
+      t.in_feasibility.push_back(a.fit.max_error <= kFitReached);
+      shapes.push_back(a.fit.shape);
+    }
+    // Calibrated on held-out survey people (docs/reshape.md, "Feasibility"):
+    // a wider range margin and a 5% higher threshold accept 99% of them.
+    t.feasibility_options.range_margin = 0.15;
+    t.feasibility_options.threshold_scale = 1.05;
+  } else {
+    // MakeHuman's slider sampling; no feasibility groups: its sex is a blend
+    // slider and one pooled Gaussian does better there (docs/reshape.md).
+    shapes = sample_makehuman_shapes(count, seed);
+    for (const MakehumanShape& s : shapes) t.sources.push_back(shape_sources(s));
+  }
   t.shapes.resize(3 * t.shape_template.num_vertices, count);
   t.parameters.resize(kNumParameters, count);
-  for (const MakehumanShape& s : shapes) {
-    std::vector<std::pair<std::string, double>> src = {
-        {"gender", s.gender}, {"age", s.age},     {"muscle", s.muscle}, {"weight", s.weight},
-        {"height", s.height}, {"proportions", s.proportions}, {"african", s.african}, {"asian", s.asian},
-        {"caucasian", s.caucasian}};
-    for (const auto& [name, v] : s.measures) src.emplace_back("measure-" + name, v);
-    t.sources.push_back(std::move(src));
-    // No feasibility groups: MakeHuman's sex is a blend slider and one pooled
-    // Gaussian does better here (docs/reshape.md, "Feasibility").
-  }
   // MakeHuman's targets press neighbouring toes (and sometimes lips) into
   // each other on some bodies; the training shapes are separated first
   // (docs/reshape.md, "Self-intersections"), so that the model's outputs
@@ -346,7 +397,7 @@ ShapeModel fit_shape_model(const TrainingSet& t, const ShapeModelOptions& o) {
   model.coefficient_map.col(kNumParameters) =
       Az.col(kNumParameters) - model.coefficient_map.leftCols(kNumParameters) * mu;
 
-  model.feasibility = fit_feasibility(t.parameters, o.feasibility, t.groups);
+  model.feasibility = fit_training_feasibility(t, o.feasibility.value_or(t.feasibility_options));
   finish_model(model);
   return model;
 }

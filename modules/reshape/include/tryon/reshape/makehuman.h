@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,10 @@ MatrixX3dR makehuman_vertices(const MakehumanData& data, const MakehumanShape& s
 
 /// The `body` group (13,380 V / 26,756 F) of a full vertex list.
 TriangleMesh makehuman_body_mesh(const MakehumanData& data, const MatrixX3dR& V_all);
+
+/// One adult shape as sample_makehuman_shapes draws it (the distributions
+/// below), from `rng`.
+MakehumanShape random_makehuman_adult(std::mt19937_64& rng);
 
 /// `count` distinct adult shapes, deterministic in `seed` (raw mt19937_64):
 /// sex 50/50 (gender within 0.15 of 0 or 1), age 25-64 years (uniform in

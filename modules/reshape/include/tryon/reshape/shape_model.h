@@ -19,6 +19,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -55,13 +56,33 @@ struct TrainingSet {
   /// measure-NAME) or the mannequin's generator parameters and shape seed.
   std::vector<std::vector<std::pair<std::string, double>>> sources;
   /// Per body, its group for the feasibility predictor, which fits one
-  /// Gaussian per group: the mannequin population's sex ("female" / "male");
-  /// empty for MakeHuman (one pooled Gaussian; docs/reshape.md, "Feasibility").
+  /// Gaussian per group: the sex ("female" / "male") of the mannequin and the
+  /// anthropometric MakeHuman populations; empty for MakeHuman's slider
+  /// sampling (one pooled Gaussian; docs/reshape.md, "Feasibility").
   std::vector<std::string> groups;
+  /// Per body, whether the feasibility predictor learns from it (empty: every
+  /// body). The anthropometric MakeHuman population leaves out the people its
+  /// fit did not reach within 2 mm: their bodies still widen the shape space,
+  /// but the predictor describes the people the model makes as asked.
+  std::vector<bool> in_feasibility;
+  /// The feasibility settings this population is calibrated with
+  /// (docs/reshape.md, "Feasibility"); ShapeModelOptions::feasibility overrides.
+  FeasibilityOptions feasibility_options;
 };
 
-/// `count` MakeHuman bodies (sample_makehuman_shapes(count, seed)), measured.
-TrainingSet makehuman_training_set(const MakehumanData& data, int count, std::uint64_t seed);
+/// Which MakeHuman bodies a model is trained on.
+enum class MakehumanPopulation {
+  /// Adults of the anthropometric survey law, each fitted with MakeHuman's
+  /// modifiers (sample_anthropometric_makehuman_shapes); groups "female" and "male".
+  anthropometric,
+  /// MakeHuman's slider sampling (sample_makehuman_shapes); no groups.
+  sliders,
+};
+
+/// `count` MakeHuman bodies of that population, separated where their
+/// surface touches itself, then measured. Deterministic in `seed`.
+TrainingSet makehuman_training_set(const MakehumanData& data, int count, std::uint64_t seed,
+                                   MakehumanPopulation population = MakehumanPopulation::anthropometric);
 /// `count` mannequins (body::sample_population(count, seed) + generate_mannequin), measured.
 TrainingSet mannequin_training_set(int count, std::uint64_t seed);
 
@@ -70,7 +91,8 @@ struct ShapeModelOptions {
   /// variance, at most max_components. Defaults 0.9999 and 60.
   double variance_kept = 0.9999;
   int max_components = 60;
-  FeasibilityOptions feasibility;
+  /// Unset: the training set's own feasibility_options.
+  std::optional<FeasibilityOptions> feasibility;
 };
 
 struct ShapeModel {
