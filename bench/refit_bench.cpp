@@ -35,6 +35,7 @@
 #include <cstring>
 #include <iostream>
 #include <optional>
+#include <string>
 
 namespace {
 
@@ -265,8 +266,14 @@ int run_feasibility(int count) {
     if (values) *values = p;
     return reshape::check_feasibility(model.feasibility, p);
   };
-  std::printf("model: %d MakeHuman bodies (seed 1), threshold %.2f; training height %.3f .. %.3f m (margin included)\n\n",
-              count, model.feasibility.threshold, model.feasibility.min(0), model.feasibility.max(0));
+  std::string thresholds = "threshold " + std::to_string(model.feasibility.threshold).substr(0, 4);
+  if (!model.feasibility.groups.empty()) {
+    thresholds = "thresholds";
+    for (const reshape::FeasibilityGroup& g : model.feasibility.groups)
+      thresholds += " " + g.name + " " + std::to_string(g.threshold).substr(0, 4);
+  }
+  std::printf("model: %d MakeHuman bodies (seed 1), %s; training height %.3f .. %.3f m (margin included)\n\n",
+              count, thresholds.c_str(), model.feasibility.min(0), model.feasibility.max(0));
   std::printf("| body | height (m) | waist (m) | Mahalanobis | feasible | first reason |\n| --- | --- | --- | --- | --- | --- |\n");
   reshape::ParameterVector p;
   for (const test::MakehumanSweepBody& s : test::makehuman_shape_sweep()) {
