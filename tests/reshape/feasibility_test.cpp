@@ -152,3 +152,43 @@ TEST_CASE("a refusal says which range of the named value would be accepted", "[r
   for (const std::string& r : g.reasons) none |= r.find("no value of it alone") != std::string::npos;
   REQUIRE(none);
 }
+
+TEST_CASE("a limit on each value's conditional deviation refuses one-value mistakes inside the distance",
+          "[reshape][feasibility]") {
+  FeasibilityOptions o;
+  o.max_conditional_z = 3.4;
+  const FeasibilityModel plain = fit_feasibility(population(600, 1));
+  const FeasibilityModel m = fit_feasibility(population(600, 1), o);
+  REQUIRE(m.max_conditional_z == 3.4);
+  REQUIRE(m.threshold == plain.threshold);
+  // The mean body with the waist 3.7 conditional sd up: distance 3.7, inside
+  // the threshold (about 4.5), so only the limit refuses it.
+  ParameterVector p = m.mean;
+  p[3] += 3.7 / std::sqrt(m.covariance_inverse(3, 3));
+  REQUIRE(check_feasibility(plain, p).is_feasible);
+  const Feasibility f = check_feasibility(m, p);
+  REQUIRE_FALSE(f.is_feasible);
+  REQUIRE(f.mahalanobis < m.threshold);
+  REQUIRE(f.reasons.back().find("conditional sd from what the others predict (accepted up to 3.4)") !=
+          std::string::npos);
+  const std::string& first = f.reasons.at(0);
+  INFO(first);
+  REQUIRE(first.rfind("waist_girth", 0) == 0);
+  const std::string key = "with the other six unchanged, ";
+  const auto at = first.find(key);
+  REQUIRE(at != std::string::npos);
+  double lo = 0, hi = 0;
+  REQUIRE(std::sscanf(first.c_str() + at + key.size(), "%lf to %lf m", &lo, &hi) == 2);
+  for (const double w : {lo + 0.001, 0.5 * (lo + hi), hi - 0.001}) {
+    p[3] = w;
+    REQUIRE(check_feasibility(m, p).is_feasible);
+  }
+  for (const double w : {lo - 0.002, hi + 0.002}) {
+    p[3] = w;
+    REQUIRE_FALSE(check_feasibility(m, p).is_feasible);
+  }
+  o.max_conditional_z = -1;
+  REQUIRE_THROWS_AS(fit_feasibility(population(600, 1), o), InvalidInput);
+  o.max_conditional_z = std::nan("");
+  REQUIRE_THROWS_AS(fit_feasibility(population(600, 1), o), InvalidInput);
+}

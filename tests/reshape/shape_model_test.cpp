@@ -167,7 +167,14 @@ TEST_CASE("mannequin shape model: topology, files, bad input, thread count", "[r
     REQUIRE_THROWS_WITH(read_shape_model(dir / "v7.bin"), Catch::Contains("version 7"));
     // A version 1 file (before the feasibility groups: no group count) is still read.
     REQUIRE(model.feasibility.groups.empty());
-    std::string v1 = bytes.substr(0, bytes.size() - 16);  // drop the group count (0) and the checksum
+    // Version 2 (no z limit): drop the limit and the checksum; read as no limit.
+    std::string v2 = bytes.substr(0, bytes.size() - 16);
+    v2[8] = 2;
+    const std::uint64_t sum2 = fnv1a64(v2);
+    v2.append(reinterpret_cast<const char*>(&sum2), sizeof sum2);
+    test::write_text(dir / "v2.bin", v2);
+    REQUIRE(read_shape_model(dir / "v2.bin").feasibility.max_conditional_z == 0);
+    std::string v1 = bytes.substr(0, bytes.size() - 24);  // drop the z limit, the group count (0) and the checksum
     v1[8] = 1;
     const std::uint64_t sum = fnv1a64(v1);
     v1.append(reinterpret_cast<const char*>(&sum), sizeof sum);

@@ -58,46 +58,88 @@ void fit_gaussian(const Eigen::MatrixXd& P, const std::vector<Eigen::Index>& col
   threshold = o.threshold_scale * d[k];
 }
 
-// The reasons of a combination beyond `threshold` under (mean, inverse):
-// conditional z-scores (header), then the distance.
-// With the other six fixed, d^2 as a function of p_i is d^2 - z_i^2 +
-// (p_i - E_i)^2 (S^-1)_ii (a parabola around the conditional mean E_i), so
-// the values of p_i alone that are accepted are E_i +- sd sqrt(t^2 - d^2 + z_i^2)
-// within the range [lo, hi]; empty when none is.
-std::string accepted_alone(double expected, double sd, double d, double z, double threshold, double lo, double hi) {
-  const double slack = threshold * threshold - d * d + z * z;
-  const double a = std::max(lo, expected - sd * std::sqrt(std::max(0.0, slack)));
-  const double b = std::min(hi, expected + sd * std::sqrt(std::max(0.0, slack)));
-  if (slack <= 0 || a > b) return "; no value of it alone makes the combination reasonable";
-  return fmt("; with the other six unchanged, %.3f to %.3f m is accepted", a, b);
+// One Gaussian's view of p: the distance, the gradient g = S^-1 (p - mean)
+// and the conditional z-scores z_i = g_i / sqrt((S^-1)_ii).
+struct GaussianView {
+  double d = 0;
+  ParameterVector g, z;
+  double max_abs_z = 0;
+};
+
+GaussianView view(const ParameterVector& mean, const Matrix7& inverse, const ParameterVector& p) {
+  GaussianView v;
+  v.g = inverse * (p - mean);
+  v.d = std::sqrt(std::max(0.0, (p - mean).dot(v.g)));
+  for (int i = 0; i < kNumParameters; ++i) v.z[i] = v.g[i] / std::sqrt(inverse(i, i));
+  v.max_abs_z = v.z.cwiseAbs().maxCoeff();
+  return v;
 }
 
-void combination_reasons(const ParameterVector& mean, const Matrix7& inverse, double threshold,
+// How far p is beyond what a Gaussian accepts, relative to its limits
+// (<= 1: accepted): the larger of d / threshold and max |z_i| / max_z.
+double excess(const GaussianView& v, double threshold, double max_z) {
+  return std::max(v.d / threshold, max_z > 0 ? v.max_abs_z / max_z : 0.0);
+}
+
+// The values of p_i alone (the other six fixed) that this Gaussian accepts,
+// as "; with the other six unchanged, a to b m is accepted" or that none is.
+// Moving p_i by t changes g by t S^-1 e_i, so d^2(t) = d^2 + 2 t g_i + t^2 (S^-1)_ii
+// (a parabola around the conditional mean) and each z_j(t) is affine in t;
+// the accepted t are an interval (intersection of intervals), cut to [lo, hi].
+std::string accepted_alone(const Matrix7& inverse, const GaussianView& v, int i, double p_i, double threshold,
+                           double max_z, double lo, double hi) {
+  const double a = inverse(i, i);
+  double t_lo = lo - p_i, t_hi = hi - p_i;
+  const double disc = v.g[i] * v.g[i] - a * (v.d * v.d - threshold * threshold);
+  bool empty = disc < 0;
+  if (!empty) {
+    t_lo = std::max(t_lo, (-v.g[i] - std::sqrt(disc)) / a);
+    t_hi = std::min(t_hi, (-v.g[i] + std::sqrt(disc)) / a);
+  }
+  if (max_z > 0)
+    for (int j = 0; j < kNumParameters && !empty; ++j) {
+      const double s = std::sqrt(inverse(j, j)), b = inverse(j, i);
+      if (b == 0) {
+        empty = std::abs(v.g[j]) > max_z * s;
+        continue;
+      }
+      const double u = (-max_z * s - v.g[j]) / b, w = (max_z * s - v.g[j]) / b;
+      t_lo = std::max(t_lo, std::min(u, w));
+      t_hi = std::min(t_hi, std::max(u, w));
+    }
+  if (empty || t_lo > t_hi) return "; no value of it alone makes the combination reasonable";
+  return fmt("; with the other six unchanged, %.3f to %.3f m is accepted", p_i + t_lo, p_i + t_hi);
+}
+
+// The reasons of a combination a Gaussian does not accept: the values that
+// disagree most with the other six (conditional z-scores, header), each with
+// the range of it alone that would be accepted, then the distance.
+void combination_reasons(const ParameterVector& mean, const Matrix7& inverse, double threshold, double max_z,
                          const std::string& under, const ParameterVector& lo, const ParameterVector& hi,
                          const ParameterVector& p, const FeasibilityOptions& o, std::vector<std::string>& reasons) {
   const auto& names = parameter_names();
-  const ParameterVector g = inverse * (p - mean);
-  const double d = std::sqrt(std::max(0.0, (p - mean).dot(g)));
+  const GaussianView v = view(mean, inverse, p);
   std::array<int, kNumParameters> order;
-  std::array<double, kNumParameters> z;
-  for (int i = 0; i < kNumParameters; ++i) {
-    order[i] = i;
-    z[i] = g[i] / std::sqrt(inverse(i, i));
-  }
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(z[a]) > std::abs(z[b]); });
+  for (int i = 0; i < kNumParameters; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(v.z[a]) > std::abs(v.z[b]); });
+  const double named_from = max_z > 0 ? std::min(o.reason_z, max_z) : o.reason_z;
   for (int k = 0; k < kNumParameters; ++k) {
     const int i = order[k];
-    if (k > 0 && std::abs(z[i]) < o.reason_z) break;
+    if (k > 0 && std::abs(v.z[i]) < named_from) break;
     const double sd = 1 / std::sqrt(inverse(i, i));
-    const double expected = p[i] - g[i] / inverse(i, i);
+    const double expected = p[i] - v.g[i] / inverse(i, i);
     const std::string dir = p[i] > expected ? " above " : " below ";
     reasons.push_back(names[i] + fmt(" = %.3f m is %.3f m", p[i], std::abs(p[i] - expected)) + dir +
                       fmt("what the other six values predict (%.3f m, conditional sd %.3f m: %.1f sd)", expected, sd,
-                          std::abs(z[i])) +
-                      under + accepted_alone(expected, sd, d, z[i], threshold, lo[i], hi[i]));
+                          std::abs(v.z[i])) +
+                      under + accepted_alone(inverse, v, i, p[i], threshold, max_z, lo[i], hi[i]));
   }
-  reasons.push_back(fmt("the combination is %.2f Mahalanobis units from the training bodies' mean", d) + under +
-                    fmt(" (accepted up to %.2f)", threshold));
+  std::string last = fmt("the combination is %.2f Mahalanobis units from the training bodies' mean", v.d) + under +
+                     fmt(" (accepted up to %.2f)", threshold);
+  if (max_z > 0 && v.max_abs_z > max_z)
+    last += fmt("; one value is %.1f conditional sd from what the others predict (accepted up to %.1f)",
+                v.max_abs_z, max_z);
+  reasons.push_back(last);
 }
 
 }  // namespace
@@ -112,7 +154,10 @@ FeasibilityModel fit_feasibility(const Eigen::MatrixXd& P, const FeasibilityOpti
   FeasibilityModel m;
   std::vector<Eigen::Index> all(static_cast<std::size_t>(P.cols()));
   for (Eigen::Index j = 0; j < P.cols(); ++j) all[static_cast<std::size_t>(j)] = j;
+  if (!(o.max_conditional_z >= 0) || !std::isfinite(o.max_conditional_z))
+    throw InvalidInput("feasibility: max_conditional_z must be finite and >= 0 (0: off)");
   fit_gaussian(P, all, o, m.mean, m.covariance_inverse, m.threshold, "");
+  m.max_conditional_z = o.max_conditional_z;
   const ParameterVector lo = P.rowwise().minCoeff(), hi = P.rowwise().maxCoeff();
   m.min = lo - o.range_margin * (hi - lo);
   m.max = hi + o.range_margin * (hi - lo);
@@ -148,31 +193,32 @@ Feasibility check_feasibility(const FeasibilityModel& m, const ParameterVector& 
       r.reasons.push_back(names[i] + fmt(" = %.3f m is %.3f m above the accepted range [%.3f, %.3f] m", p[i],
                                          p[i] - m.max[i], m.min[i], m.max[i]));
   }
+  const double max_z = m.max_conditional_z;
   if (m.groups.empty()) {
-    const ParameterVector x = p - m.mean;
-    r.mahalanobis = std::sqrt(std::max(0.0, x.dot(m.covariance_inverse * x)));
-    if (r.mahalanobis > m.threshold)
-      combination_reasons(m.mean, m.covariance_inverse, m.threshold, "", m.min, m.max, p, o, r.reasons);
+    const GaussianView v = view(m.mean, m.covariance_inverse, p);
+    r.mahalanobis = v.d;
+    if (excess(v, m.threshold, max_z) > 1)
+      combination_reasons(m.mean, m.covariance_inverse, m.threshold, max_z, "", m.min, m.max, p, o, r.reasons);
   } else {
-    // The nearest group relative to its own threshold decides (a body is
+    // The nearest group relative to its own limits decides (a body is
     // reasonable if it is a reasonable member of some group).
     std::size_t best = 0;
-    double best_ratio = 0;
+    double best_excess = 0;
     for (std::size_t k = 0; k < m.groups.size(); ++k) {
       const FeasibilityGroup& g = m.groups[k];
-      const ParameterVector x = p - g.mean;
-      const double d = std::sqrt(std::max(0.0, x.dot(g.covariance_inverse * x)));
-      if (k == 0 || d / g.threshold < best_ratio) {
+      const GaussianView v = view(g.mean, g.covariance_inverse, p);
+      const double e = excess(v, g.threshold, max_z);
+      if (k == 0 || e < best_excess) {
         best = k;
-        best_ratio = d / g.threshold;
-        r.mahalanobis = d;
+        best_excess = e;
+        r.mahalanobis = v.d;
       }
     }
     const FeasibilityGroup& g = m.groups[best];
     r.group = g.name;
-    if (best_ratio > 1)
-      combination_reasons(g.mean, g.covariance_inverse, g.threshold, " (nearest group \"" + g.name + "\")", m.min,
-                          m.max, p, o, r.reasons);
+    if (best_excess > 1)
+      combination_reasons(g.mean, g.covariance_inverse, g.threshold, max_z, " (nearest group \"" + g.name + "\")",
+                          m.min, m.max, p, o, r.reasons);
   }
   r.is_feasible = r.reasons.empty();
   return r;

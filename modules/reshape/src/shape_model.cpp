@@ -24,9 +24,10 @@ namespace tryon::reshape {
 namespace {
 
 constexpr char kMagic[8] = {'T', 'R', 'Y', 'O', 'N', 'S', 'H', 'M'};
-// Version 2 added the feasibility groups (one Gaussian per sex); version 1
-// files (no groups) are still read.
-constexpr std::uint32_t kFormatVersion = 2;
+// Version 2 added the feasibility groups (one Gaussian per sex), version 3
+// the largest accepted conditional z-score; versions 1 (no groups) and 2
+// (no z limit: 0) are still read.
+constexpr std::uint32_t kFormatVersion = 3;
 
 TriangleMesh body_of(const ShapeTemplate& t, const MatrixX3dR& V_all) {
   TriangleMesh m;
@@ -284,9 +285,12 @@ TrainingSet makehuman_training_set(const MakehumanData& data, int count, std::ui
       shapes.push_back(a.fit.shape);
     }
     // Calibrated on held-out survey people (docs/reshape.md, "Feasibility"):
-    // a wider range margin and a 5% higher threshold accept 99% of them.
+    // a wider range margin and a 20% higher distance threshold accept 99% of
+    // them; the limit of 3.4 conditional sd on each value refuses the
+    // single-value mistakes the wider threshold would let through.
     t.feasibility_options.range_margin = 0.15;
-    t.feasibility_options.threshold_scale = 1.05;
+    t.feasibility_options.threshold_scale = 1.2;
+    t.feasibility_options.max_conditional_z = 3.4;
   } else {
     // MakeHuman's slider sampling; no feasibility groups: its sex is a blend
     // slider and one pooled Gaussian does better there (docs/reshape.md).
@@ -329,6 +333,10 @@ TrainingSet mannequin_training_set(int count, std::uint64_t seed) {
     t.sources.push_back(std::move(src));
     t.groups.push_back(m.is_male ? "male" : "female");
   }
+  // The limit of 3.4 conditional sd on each value, as for the anthropometric
+  // MakeHuman population: on held-out mannequins it refuses more one-value
+  // changes (set B 95.1% -> 96.6%) and accepts as many (99.0%); docs/reshape.md.
+  t.feasibility_options.max_conditional_z = 3.4;
   tbb::parallel_for(0, count, [&](int j) {
     body::MannequinOptions o;
     o.seed = members[static_cast<std::size_t>(j)].seed;
@@ -440,6 +448,7 @@ void write_shape_model(const std::filesystem::path& path, const ShapeModel& m) {
     w.mat(g.covariance_inverse);
     w.pod(g.threshold);
   }
+  w.pod(m.feasibility.max_conditional_z);
   const std::uint64_t checksum = fnv1a64_bytes(w.out.data(), w.out.size());
   w.pod(checksum);
   write_file_atomically(path, [&](std::ostream& s) { s.write(w.out.data(), static_cast<std::streamsize>(w.out.size())); });
@@ -497,6 +506,7 @@ ShapeModel parse_shape_model(const std::string& in, const std::string& file) {
       m.feasibility.groups.push_back(std::move(g));
     }
   }
+  if (version >= 3) m.feasibility.max_conditional_z = b.pod<double>();
   if (b.pos != body.size()) throw InvalidInput(file + ": unexpected bytes after the model");
   // A checksum proves the bytes are those written, not that the writer was
   // sane: every stored number must be finite.
@@ -512,6 +522,8 @@ ShapeModel parse_shape_model(const std::string& in, const std::string& file) {
   require_finite(m.feasibility.min, "feasibility minimum");
   require_finite(m.feasibility.max, "feasibility maximum");
   if (!std::isfinite(m.feasibility.threshold)) throw InvalidInput(file + ": the feasibility threshold is not finite");
+  if (!(m.feasibility.max_conditional_z >= 0) || !std::isfinite(m.feasibility.max_conditional_z))
+    throw InvalidInput(file + ": the feasibility z limit is not a finite number >= 0");
   for (const FeasibilityGroup& g : m.feasibility.groups)
     if (!g.mean.allFinite() || !g.covariance_inverse.allFinite() || !std::isfinite(g.threshold))
       throw InvalidInput(file + ": feasibility group '" + g.name + "' holds a non-finite number");

@@ -35,6 +35,9 @@ struct FeasibilityModel {
   ParameterVector min = ParameterVector::Zero();  ///< training minimum minus the margin, metres
   ParameterVector max = ParameterVector::Zero();  ///< training maximum plus the margin, metres
   double threshold = 0;  ///< largest accepted Mahalanobis distance
+  /// Largest accepted conditional z-score of any one value (0: no such test);
+  /// FeasibilityOptions::max_conditional_z at the fit.
+  double max_conditional_z = 0;
   /// One Gaussian per group (sorted by name). When not empty the combination
   /// is accepted if it is within some group's threshold, and the reasons are
   /// given under the nearest group (smallest distance / threshold).
@@ -51,6 +54,12 @@ struct FeasibilityOptions {
   double threshold_scale = 1.0;
   /// Conditional z-score from which a parameter is named as a reason. Default 3.
   double reason_z = 3.0;
+  /// Also refuse when one value is more than this many conditional standard
+  /// deviations from what the other six predict (|z_i| above it), even within
+  /// the distance threshold: the distance spreads its power over every
+  /// direction, this test puts it on one value at a time, the usual mistake.
+  /// 0 (the default) turns it off. docs/reshape.md, "Feasibility".
+  double max_conditional_z = 0;
 };
 
 /// From the training parameters (7 by #bodies, metres) and optionally each
