@@ -11,12 +11,17 @@
 //  - `refit_bench --feasibility [COUNT]`: which bodies of the sweep the
 //    reshape feasibility predictor accepts (model of COUNT bodies, default
 //    550), and the most extreme feasible height slider values.
+//  - `refit_bench --people [COUNT]`: every garment refitted to COUNT
+//    (default 100) adults of the survey law (seed 3) reshaped with the
+//    anthropometric MakeHuman model (issue 28's sweep): time, verdict, why it
+//    stopped, self-intersection and ease changes, openings.
 //  - `refit_bench --diag GARMENT BODY_INDEX [MIN_CLEARANCE]`: one refit of
 //    the sweep with its rounds, ease regions and introduced self-intersections.
 #include "bench_support.h"
 #include "support/makehuman_sweep.h"
 
 #include "tryon/body/garment.h"
+#include "tryon/body/population.h"
 #include "tryon/body/mannequin.h"
 #include "tryon/core/embree_scene.h"
 #include "tryon/io/mesh_io.h"
@@ -34,6 +39,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -344,12 +350,86 @@ int run_diag(const char* garment, int shape_index, double clearance) {
   return 0;
 }
 
+// ---- Survey adults (issue 28): the reshaped bodies users make.
+
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+int run_people(int count) {
+  const auto& d = data();
+  if (!d) {
+    std::cerr << "MakeHuman data not found (set TRYON_DATA_DIR)\n";
+    return 1;
+  }
+  const reshape::ShapeModel model = reshape::fit_shape_model(reshape::makehuman_training_set(d->mh, 550, 1));
+  std::vector<std::pair<bool, reshape::ReshapeResult>> bodies;
+  int drawn = 0;
+  for (const body::SurveyMember& p : body::sample_survey(4 * count, 3)) {
+    if (static_cast<int>(bodies.size()) == count) break;
+    ++drawn;
+    const reshape::ParameterVector v = reshape::to_vector(p.values);
+    if (!reshape::check_feasibility(model.feasibility, v).is_feasible) continue;
+    bodies.emplace_back(p.is_male, reshape::reshape_body(model, v));
+  }
+  std::printf("%d survey adults (seed 3) drawn, %zu accepted and reshaped (550-body anthropometric model)\n\n", drawn,
+              bodies.size());
+  std::printf("| garment | refits | proven clean | time median / p95 / max (s) | self-intersections at most the input's | largest increase | median ease change: median / max over bodies (mm) | opening length ratio min / max | stops other than clean |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  std::vector<std::string> failures;
+  for (const char* name : kGarments) {
+    const Garment g = load_garment(*d, name);
+    int clean = 0, self_ok = 0, worst_increase = 0;
+    double ratio_min = 1e9, ratio_max = 0;
+    std::vector<double> seconds, ease;
+    std::map<std::string, int> stops;
+    for (std::size_t j = 0; j < bodies.size(); ++j) {
+      const refit::RefitResult r = refit::refit_garment(d->template_body, bodies[j].second.body, g.mesh);
+      seconds.push_back(r.timings.total_ms / 1000);
+      clean += r.is_clean;
+      self_ok += r.self_intersections_after <= r.self_intersections_before;
+      worst_increase = std::max(worst_increase, r.self_intersections_after - r.self_intersections_before);
+      ease.push_back(r.ease_regions.front().abs_change_median);
+      ratio_min = std::min(ratio_min, r.boundary_length_ratio_min);
+      ratio_max = std::max(ratio_max, r.boundary_length_ratio_max);
+      if (!r.is_clean) {
+        ++stops[r.stop_reason.substr(0, r.stop_reason.find(':'))];
+        const reshape::ParameterVector& q = bodies[j].second.requested;
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "| %s | %zu (%s: %.2f %.2f %.2f %.2f %.2f %.2f %.2f) | %s | %d -> %d | body pairs %d | %.2f s |",
+                      name, j, bodies[j].first ? "man" : "woman", q[0], q[1], q[2], q[3], q[4], q[5], q[6],
+                      r.stop_reason.c_str(), r.self_intersections_before, r.self_intersections_after,
+                      r.body_self_intersections, r.timings.total_ms / 1000);
+        failures.push_back(line);
+      }
+      std::fprintf(stderr, "\r%s %zu/%zu", name, j + 1, bodies.size());
+    }
+    std::fprintf(stderr, "\n");
+    std::string stop_list;
+    for (const auto& [why, n] : stops) stop_list += (stop_list.empty() ? "" : "; ") + why + " " + std::to_string(n);
+    std::printf("| %s | %zu | %d | %.2f / %.2f / %.2f | %d | %d | %.2f / %.2f | %.3f / %.3f | %s |\n", name, bodies.size(),
+                clean, percentile(seconds, 0.5), percentile(seconds, 0.95), percentile(seconds, 1.0), self_ok,
+                worst_increase, 1e3 * percentile(ease, 0.5), 1e3 * percentile(ease, 1.0), ratio_min, ratio_max,
+                stop_list.empty() ? "none" : stop_list.c_str());
+    std::fflush(stdout);
+  }
+  if (!failures.empty()) {
+    std::printf("\n| garment | body (sex: the seven values, m) | why it stopped | garment self-intersections | body | time |\n| --- | --- | --- | --- | --- | --- |\n");
+    for (const std::string& f : failures) std::printf("%s\n", f.c_str());
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc >= 4 && std::strcmp(argv[1], "--diag") == 0) return run_diag(argv[2], std::atoi(argv[3]), argc > 4 ? std::atof(argv[4]) : 0.002);
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--sweep") == 0) return run_sweep();
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--bodies") == 0) return run_bodies();
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--people") == 0) return run_people(i + 1 < argc ? std::atoi(argv[i + 1]) : 100);
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--feasibility") == 0) return run_feasibility(i + 1 < argc ? std::atoi(argv[i + 1]) : 550);
   benchmark::Initialize(&argc, argv);

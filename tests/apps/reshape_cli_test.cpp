@@ -35,8 +35,8 @@ const fs::path& mannequin_model() {
 /// The default mannequin's values as `tryon measure` reports them (a body in
 /// the middle of the mannequin population).
 std::vector<std::string> default_body_flags(const test::ScratchDir&) {
-  return {"--height", "1.7500", "--shoulder", "0.3778", "--chest", "0.9597", "--waist", "0.7996",
-          "--hip",    "0.9812", "--arm",      "0.5457", "--leg",   "0.8158"};
+  return {"--height", "1.7500", "--shoulder", "0.4146", "--chest", "0.9597", "--waist", "0.7996",
+          "--hip",    "0.9812", "--arm",      "0.6039", "--leg",   "0.8501"};
 }
 
 std::vector<std::string> operator+(std::vector<std::string> a, const std::vector<std::string>& b) {

@@ -170,3 +170,24 @@ TEST_CASE("real people's measurements are accepted and reshaped as asked (1,000 
     REQUIRE(validate::self_intersecting_face_pairs(r.body).empty());
   }
 }
+
+TEST_CASE("the mannequin model accepts real people's measurements too", "[reshape][anthropometry]") {
+  // The mannequin's tape measure reports the survey's definitions
+  // (data/measure/mannequin.json, to_standard), so the values a person's tape
+  // gives are what its model expects.
+  const ShapeModel model = fit_shape_model(mannequin_training_set(550, 1));
+  for (const ParameterVector& p : {issue_woman(), issue_man()}) {
+    const ReshapeResult r = reshape_body(model, p);
+    REQUIRE((r.measured - p).cwiseAbs().maxCoeff() <= 2e-4 + 1e-9);
+  }
+  int accepted = 0;
+  for (const auto& person : body::sample_survey(1000, 2))
+    accepted += check_feasibility(model.feasibility, to_vector(person.values)).is_feasible;
+  // 914 of 1000 (204 before the tape measure reported the survey's
+  // definitions). Not 99%: the generator moves the arm's surface inward as
+  // the chest grows (its shoulder width falls by about 2.5 cm per 10 cm of chest),
+  // so broad shoulders on a large chest, common in people, are rare among
+  // mannequins (docs/reshape.md, "Where the mannequin definitions approximate").
+  INFO("accepted " << accepted << " of 1000");
+  REQUIRE(accepted >= 900);
+}

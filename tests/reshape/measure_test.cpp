@@ -2,6 +2,7 @@
 #include "reshape/reshape_fixtures.h"
 
 #include "tryon/body/measure.h"
+#include "tryon/body/population.h"
 #include "tryon/core/errors.h"
 #include "tryon/reshape/measure.h"
 
@@ -43,6 +44,34 @@ TEST_CASE("a measure definition with a bad landmark or rule is refused naming it
   REQUIRE_THROWS_WITH(parse_measure_definition(fraction, "d.json"), Catch::Contains("landmark \"l_shoulder\" must be an integer"));
 }
 
+TEST_CASE("the mannequin's tape measure converts to the survey's definitions by the population's factors",
+          "[reshape][measure]") {
+  // On the default mannequin the calibrated tape gives the survey values of
+  // its proportions (the generator's values over the population's factors).
+  const MeasureDefinition d = builtin_measure_definition("mannequin");
+  const body::BodyParameters k = body::survey_to_mannequin_factors(), g = body::default_body_parameters();
+  const ParameterVector tape = measure_body(body::generate_mannequin(g).mesh, d).values;
+  for (int i = 0; i < kNumParameters; ++i) {
+    INFO(parameter_names()[i]);
+    const auto field = body::body_parameter_fields()[i].member;
+    if (d.to_standard[i] != 1.0) REQUIRE(tape[i] == Approx(g.*field / (k.*field)).epsilon(1e-5));
+  }
+  REQUIRE(d.to_standard[1] != 1.0);
+  REQUIRE(d.to_standard[5] != 1.0);
+  REQUIRE(d.to_standard[6] != 1.0);
+  REQUIRE(builtin_measure_definition("makehuman").to_standard == ParameterVector::Ones());
+  // A factor out of [0.5, 2] or for no parameter is refused.
+  std::string text = d.source_json;
+  const auto at = text.find("1.097256");
+  REQUIRE(at != std::string::npos);
+  REQUIRE_THROWS_WITH(parse_measure_definition(std::string(text).replace(at, 8, "9.0"), "m.json"),
+                      Catch::Contains("to_standard.shoulder_width"));
+  const auto key = text.find("\"shoulder_width\": 1.09");
+  REQUIRE(key != std::string::npos);
+  REQUIRE_THROWS_WITH(parse_measure_definition(std::string(text).replace(key + 1, 14, "neck_girth"), "m.json"),
+                      Catch::Contains("neck_girth"));
+}
+
 TEST_CASE("tape measure on the mannequin: construction, invariances, bad input, picture", "[reshape][measure]") {
   SECTION("agrees with the construction") {
     body::BodyParameters p = body::default_body_parameters();
@@ -59,10 +88,12 @@ TEST_CASE("tape measure on the mannequin: construction, invariances, bad input, 
     REQUIRE(r.chest.girth == Approx(p.chest_girth).margin(0.01));
     REQUIRE(r.waist.girth <= body::horizontal_girth(m.mesh, m.waist_level) + 1e-9);
     REQUIRE(r.hip.girth >= body::horizontal_girth(m.mesh, m.hip_level) - 1e-9);
-    // Shoulder points are on top of the shoulders, wider apart than nothing and
-    // close to the joints' distance; the arm runs shoulder to wrist.
-    REQUIRE(r.values[1] == Approx(p.shoulder_width).margin(0.02));
-    REQUIRE(r.values[5] == Approx(p.arm_length).margin(0.02));
+    // Shoulder points are on top of the shoulders, close to the joints'
+    // distance; the arm runs shoulder to wrist. Both are reported in the
+    // survey's definitions: the landmark values over the generator's factors.
+    const body::BodyParameters k = body::survey_to_mannequin_factors();
+    REQUIRE(r.values[1] * k.shoulder_width == Approx(p.shoulder_width).margin(0.02));
+    REQUIRE(r.values[5] * k.arm_length == Approx(p.arm_length).margin(0.02));
     REQUIRE(r.values[6] < m.joints[m.find_joint("l_hip")].position.y());
     REQUIRE(r.chest.num_loops == 1);
   }

@@ -85,6 +85,13 @@ Vec draw_survey_mm(std::mt19937_64& rng, const Mat& L, bool& is_male) {
 
 }  // namespace
 
+BodyParameters survey_to_mannequin_factors() {
+  const Vec k = definition_factors();
+  BodyParameters f;
+  for (int i = 0; i < kN; ++i) f.*body_parameter_fields()[i].member = k[i];
+  return f;
+}
+
 SurveyLaw survey_law(bool is_male) {
   const Sex& sex = is_male ? kMen : kWomen;
   SurveyLaw law;

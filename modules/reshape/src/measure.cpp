@@ -112,6 +112,18 @@ MeasureDefinition parse_measure_definition(std::string_view json_text, const std
     d.chest = parse_rule(member(j, "chest_girth", what), what + ".chest_girth", d);
     d.waist = parse_rule(member(j, "waist_girth", what), what + ".waist_girth", d);
     d.hip = parse_rule(member(j, "hip_girth", what), what + ".hip_girth", d);
+    if (j.contains("to_standard")) {
+      const json& f = j.at("to_standard");
+      if (!f.is_object()) throw InvalidInput(what + ": to_standard must be an object of parameter factors");
+      for (const auto& [name, v] : f.items()) {
+        const auto& names = parameter_names();
+        const auto at = std::find(names.begin(), names.end(), name);
+        if (at == names.end()) throw InvalidInput(what + ": to_standard names no parameter \"" + name + "\"");
+        if (!v.is_number() || !(v.get<double>() >= 0.5 && v.get<double>() <= 2.0))
+          throw InvalidInput(what + ": to_standard." + name + " must be a number in [0.5, 2]");
+        d.to_standard[at - names.begin()] = v.get<double>();
+      }
+    }
   } catch (const json::exception& e) {
     throw InvalidInput(what + ": " + e.what());
   }
@@ -379,6 +391,7 @@ BodyMeasurements BodyMeasurer::measure(const MatrixX3dR& V) const {
   m.values[2] = m.chest.girth;
   m.values[3] = m.waist.girth;
   m.values[4] = m.hip.girth;
+  m.values = m.values.cwiseProduct(d.to_standard);
   return m;
 }
 

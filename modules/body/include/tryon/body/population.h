@@ -30,6 +30,14 @@ struct SurveyLaw {
 };
 SurveyLaw survey_law(bool is_male);
 
+/// The factors from the survey's definitions to the mannequin generator's:
+/// shoulder width, arm length and leg length are joint-to-joint distances on
+/// the mannequin (mannequin.h), each the survey value times the ratio of the
+/// mannequin's default proportion to the ANSUR II men's mean proportion;
+/// 1 for height and the girths. sample_population draws survey values times
+/// these; the mannequin's tape measure divides by them (data/measure/mannequin.json).
+BodyParameters survey_to_mannequin_factors();
+
 /// `count` adults from the survey law of sample_population (sex 50/50, then
 /// that sex's multivariate normal law; docs/body.md, "Population"), with no
 /// range test: every draw is kept, tails included. Deterministic in `seed`.

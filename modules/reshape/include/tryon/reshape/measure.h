@@ -55,6 +55,11 @@ struct MeasureDefinition {
   std::vector<std::vector<std::string>> arm_paths;      ///< arm length = mean over paths of the polyline length
   std::string crotch;                                   ///< leg length = height of this landmark above the floor
   GirthRule chest, waist, hip;
+  /// Per parameter, the factor from what the landmarks give to the value of
+  /// the parameter's standard definition (JSON "to_standard", default 1):
+  /// for a template whose landmarks cannot be the standard's (the mannequin
+  /// has joints, not an acromion or a radiale), a documented calibration.
+  ParameterVector to_standard = ParameterVector::Ones();
   std::string source_json;  ///< the definition text as read (stored in model files)
 };
 
