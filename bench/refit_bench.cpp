@@ -358,6 +358,10 @@ double percentile(std::vector<double> v, double q) {
 }
 
 int run_people(int count) {
+  if (count < 1 || count > 10000) {
+    std::cerr << "--people COUNT must be in [1, 10000]\n";
+    return 1;
+  }
   const auto& d = data();
   if (!d) {
     std::cerr << "MakeHuman data not found (set TRYON_DATA_DIR)\n";
@@ -429,7 +433,14 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--bodies") == 0) return run_bodies();
   for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], "--people") == 0) return run_people(i + 1 < argc ? std::atoi(argv[i + 1]) : 100);
+    if (std::strcmp(argv[i], "--people") == 0) {
+      try {
+        return run_people(i + 1 < argc ? std::atoi(argv[i + 1]) : 100);
+      } catch (const std::exception& e) {
+        std::cerr << "refit_bench --people: " << e.what() << "\n";
+        return 1;
+      }
+    }
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--feasibility") == 0) return run_feasibility(i + 1 < argc ? std::atoi(argv[i + 1]) : 550);
   benchmark::Initialize(&argc, argv);

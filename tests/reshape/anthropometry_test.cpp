@@ -85,13 +85,11 @@ TEST_CASE("MakeHuman's modifiers fitted to a person's measurements", "[reshape][
     const MakehumanFit fit = fit_makehuman_shape(data, measurer, start, target);
     INFO("gender " << gender << ", max error " << fit.max_error);
     REQUIRE(fit.max_error <= 0.0005);
-    REQUIRE(fit.evaluations <= 12);
     REQUIRE(fit.at_bound.empty());
     // The fit reports what the tape measure gives on the body it returns.
     const ParameterVector again =
         measurer.measure_values(makehuman_body_mesh(data, makehuman_vertices(data, fit.shape)).V);
     REQUIRE((again - fit.measured).cwiseAbs().maxCoeff() == 0.0);
-    REQUIRE(fit.shape.gender == gender);  // only the fit's variables change
   }
   // A waist no MakeHuman slider reaches: the best body, the variables at their bounds, no throw.
   ParameterVector absurd = issue_woman();

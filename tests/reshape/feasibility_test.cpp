@@ -187,6 +187,13 @@ TEST_CASE("a limit on each value's conditional deviation refuses one-value mista
     p[3] = w;
     REQUIRE_FALSE(check_feasibility(m, p).is_feasible);
   }
+  // A value that is not a number is refused with that reason (a NaN passes
+  // every comparison, so it must be caught before them).
+  ParameterVector q = m.mean;
+  q[4] = std::nan("");
+  const Feasibility nan = check_feasibility(m, q);
+  REQUIRE_FALSE(nan.is_feasible);
+  REQUIRE(nan.reasons.at(0) == "hip_girth is not a finite number");
   o.max_conditional_z = -1;
   REQUIRE_THROWS_AS(fit_feasibility(population(600, 1), o), InvalidInput);
   o.max_conditional_z = std::nan("");

@@ -152,6 +152,8 @@ TEST_CASE("mannequin shape model: topology, files, bad input, thread count", "[r
     const ParameterVector p = model.feasibility.mean;
     REQUIRE(predict_vertices(back, p) == predict_vertices(model, p));
     REQUIRE(back.feasibility.threshold == model.feasibility.threshold);
+    REQUIRE(model.feasibility.max_conditional_z == 3.4);  // the mannequin population's limit
+    REQUIRE(back.feasibility.max_conditional_z == model.feasibility.max_conditional_z);
     REQUIRE(back.shape_template.fingerprint() == model.shape_template.fingerprint());
 
     std::string bytes = read_file_to_string(dir / "m.bin");

@@ -165,7 +165,6 @@ std::string describe(const body::BodyParameters& p) {
   return s.str();
 }
 
-
 class Checker {
  public:
   Checker(const std::string& name, std::map<std::string, int> lines, fs::path base)

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace tryon::reshape {
 
@@ -87,7 +88,7 @@ double excess(const GaussianView& v, double threshold, double max_z) {
 // (a parabola around the conditional mean) and each z_j(t) is affine in t;
 // the accepted t are an interval (intersection of intervals), cut to [lo, hi].
 std::string accepted_alone(const Matrix7& inverse, const GaussianView& v, int i, double p_i, double threshold,
-                           double max_z, double lo, double hi) {
+                           double max_z, double lo, double hi, const std::string& qualifier) {
   const double a = inverse(i, i);
   double t_lo = lo - p_i, t_hi = hi - p_i;
   const double disc = v.g[i] * v.g[i] - a * (v.d * v.d - threshold * threshold);
@@ -107,8 +108,8 @@ std::string accepted_alone(const Matrix7& inverse, const GaussianView& v, int i,
       t_lo = std::max(t_lo, std::min(u, w));
       t_hi = std::min(t_hi, std::max(u, w));
     }
-  if (empty || t_lo > t_hi) return "; no value of it alone makes the combination reasonable";
-  return fmt("; with the other six unchanged, %.3f to %.3f m is accepted", p_i + t_lo, p_i + t_hi);
+  if (empty || t_lo > t_hi) return "; no value of it alone makes the combination reasonable" + qualifier;
+  return fmt("; with the other six unchanged, %.3f to %.3f m is accepted", p_i + t_lo, p_i + t_hi) + qualifier;
 }
 
 // The reasons of a combination a Gaussian does not accept: the values that
@@ -123,6 +124,11 @@ void combination_reasons(const ParameterVector& mean, const Matrix7& inverse, do
   for (int i = 0; i < kNumParameters; ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(v.z[a]) > std::abs(v.z[b]); });
   const double named_from = max_z > 0 ? std::min(o.reason_z, max_z) : o.reason_z;
+  // A range to state for one value holds only if the others are in their
+  // ranges, and (with groups) only under the nearest group.
+  bool others_in_range = true;
+  for (int j = 0; j < kNumParameters; ++j) others_in_range = others_in_range && p[j] >= lo[j] && p[j] <= hi[j];
+  const std::string qualifier = under.empty() ? "" : " under that group";
   for (int k = 0; k < kNumParameters; ++k) {
     const int i = order[k];
     if (k > 0 && std::abs(v.z[i]) < named_from) break;
@@ -132,7 +138,9 @@ void combination_reasons(const ParameterVector& mean, const Matrix7& inverse, do
     reasons.push_back(names[i] + fmt(" = %.3f m is %.3f m", p[i], std::abs(p[i] - expected)) + dir +
                       fmt("what the other six values predict (%.3f m, conditional sd %.3f m: %.1f sd)", expected, sd,
                           std::abs(v.z[i])) +
-                      under + accepted_alone(inverse, v, i, p[i], threshold, max_z, lo[i], hi[i]));
+                      under +
+                      (others_in_range ? accepted_alone(inverse, v, i, p[i], threshold, max_z, lo[i], hi[i], qualifier)
+                                       : std::string()));
   }
   std::string last = fmt("the combination is %.2f Mahalanobis units from the training bodies' mean", v.d) + under +
                      fmt(" (accepted up to %.2f)", threshold);
@@ -185,6 +193,14 @@ FeasibilityModel fit_feasibility(const Eigen::MatrixXd& P, const FeasibilityOpti
 Feasibility check_feasibility(const FeasibilityModel& m, const ParameterVector& p, const FeasibilityOptions& o) {
   Feasibility r;
   const auto& names = parameter_names();
+  // A NaN would pass every comparison below: refused first, with the reason.
+  for (int i = 0; i < kNumParameters; ++i)
+    if (!std::isfinite(p[i])) {
+      r.is_feasible = false;
+      r.mahalanobis = std::numeric_limits<double>::infinity();
+      r.reasons.push_back(names[i] + " is not a finite number");
+      return r;
+    }
   for (int i = 0; i < kNumParameters; ++i) {
     if (p[i] < m.min[i])
       r.reasons.push_back(names[i] + fmt(" = %.3f m is %.3f m below the accepted range [%.3f, %.3f] m", p[i],

@@ -75,8 +75,9 @@ Jacobian difference_jacobian(const MakehumanData& data, const BodyMeasurer& meas
 // The Newton step J dx = r inside the box: a variable the full step would
 // take out of its range is held at the bound it crosses, and the others are
 // solved again (least squares) for what remains; repeated until none leaves.
-VariableVector bounded_step(const Jacobian& J, const VariableVector& x, const ParameterVector& r) {
-  std::array<bool, kNumVariables> held{};
+VariableVector bounded_step(const Jacobian& J, const VariableVector& x, const ParameterVector& r,
+                            std::array<bool, kNumVariables>& held) {
+  held = {};
   VariableVector dx = VariableVector::Zero();
   for (int pass = 0; pass < kNumVariables; ++pass) {
     std::vector<int> free;
@@ -133,12 +134,15 @@ MakehumanFit fit_makehuman_shape(const MakehumanData& data, const BodyMeasurer& 
   best.evaluations = 1;
   Jacobian J;
   bool has_jacobian = false;
+  std::array<bool, kNumVariables> ever_held{};
   while (best.evaluations < options.max_evaluations && best.max_error > options.tolerance) {
     if (!has_jacobian) {
       J = difference_jacobian(data, measurer, start, x, m);
       has_jacobian = true;
     }
-    const VariableVector dx = bounded_step(J, x, target - m);
+    std::array<bool, kNumVariables> held;
+    const VariableVector dx = bounded_step(J, x, target - m, held);
+    for (int i = 0; i < kNumVariables; ++i) ever_held[static_cast<std::size_t>(i)] |= held[static_cast<std::size_t>(i)];
     if (dx.cwiseAbs().maxCoeff() < 1e-9) break;  // every useful direction is at a bound
     const VariableVector x_next = x + dx;
     const MakehumanShape shape = with_variables(start, x_next);
@@ -157,7 +161,8 @@ MakehumanFit fit_makehuman_shape(const MakehumanData& data, const BodyMeasurer& 
   }
   const VariableVector xb = variables_of(best.shape);
   for (int i = 0; i < kNumVariables; ++i)
-    if (xb[i] <= lower_bound(i) || xb[i] >= upper_bound(i)) best.at_bound.push_back(i);
+    if (ever_held[static_cast<std::size_t>(i)] && (xb[i] <= lower_bound(i) || xb[i] >= upper_bound(i)))
+      best.at_bound.push_back(i);
   return best;
 }
 

@@ -116,9 +116,12 @@ MeasureDefinition parse_measure_definition(std::string_view json_text, const std
       const json& f = j.at("to_standard");
       if (!f.is_object()) throw InvalidInput(what + ": to_standard must be an object of parameter factors");
       for (const auto& [name, v] : f.items()) {
+        // Only the landmark distances: a girth's factor would disagree with its section.
         const auto& names = parameter_names();
         const auto at = std::find(names.begin(), names.end(), name);
-        if (at == names.end()) throw InvalidInput(what + ": to_standard names no parameter \"" + name + "\"");
+        if (name != "shoulder_width" && name != "arm_length" && name != "leg_length")
+          throw InvalidInput(what + ": to_standard may scale shoulder_width, arm_length and leg_length, not \"" + name +
+                             "\"");
         if (!v.is_number() || !(v.get<double>() >= 0.5 && v.get<double>() <= 2.0))
           throw InvalidInput(what + ": to_standard." + name + " must be a number in [0.5, 2]");
         d.to_standard[at - names.begin()] = v.get<double>();

@@ -242,10 +242,6 @@ std::vector<std::pair<std::string, double>> shape_sources(const MakehumanShape& 
   return src;
 }
 
-}  // namespace
-
-namespace {
-
 // The feasibility model of the bodies marked in_feasibility (all when unmarked).
 FeasibilityModel fit_training_feasibility(const TrainingSet& t, const FeasibilityOptions& options) {
   if (t.in_feasibility.empty()) return fit_feasibility(t.parameters, options, t.groups);

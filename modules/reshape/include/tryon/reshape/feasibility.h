@@ -2,13 +2,15 @@
 // "Are these seven values a reasonable body?" in microseconds, with reasons
 // (docs/reshape.md, "Feasibility").
 //
-// Two tests against the training parameters: each value within the training
-// range widened by a margin, and the Mahalanobis distance under the training
-// parameters' mean and covariance below a threshold. When the distance is
-// too large, the reasons name the parameters that disagree most with the
-// other six: the conditional z-score z_i = (S^-1 (p - mu))_i / sqrt((S^-1)_ii)
-// is how many conditional standard deviations p_i is from E[p_i | the others],
-// and that expected value is reported.
+// Tests against the training parameters: each value within the training
+// range widened by a margin, the Mahalanobis distance under the training
+// parameters' mean and covariance (per group, e.g. per sex, when given)
+// below a threshold, and optionally each value's conditional z-score
+// z_i = (S^-1 (p - mu))_i / sqrt((S^-1)_ii), the number of conditional
+// standard deviations p_i is from E[p_i | the others], below a limit. When
+// a combination is refused, the reasons name the parameters that disagree
+// most with the other six, with that expected value and the values of each
+// alone that would be accepted.
 #include "tryon/reshape/measure.h"
 
 #include <Eigen/Core>
@@ -79,7 +81,8 @@ struct Feasibility {
   std::vector<std::string> reasons;
 };
 
-/// Allocation-free apart from the reason strings. Values must be finite.
+/// Allocation-free apart from the reason strings. A value that is not finite
+/// is refused with that reason (and an infinite distance).
 Feasibility check_feasibility(const FeasibilityModel& model, const ParameterVector& p,
                               const FeasibilityOptions& options = {});
 

@@ -24,7 +24,9 @@ const std::array<std::string, 10>& makehuman_fit_variables();
 
 struct MakehumanFitOptions {
   double tolerance = 0.0005;  ///< stop when every value is within this of the target, metres
-  int max_evaluations = 12;   ///< bodies built and measured, the start included
+  /// Iterates built and measured, the start included (the Jacobian's 10
+  /// bodies come on top: at most 22 bodies per fit with the default).
+  int max_evaluations = 12;
 };
 
 struct MakehumanFit {
@@ -32,15 +34,16 @@ struct MakehumanFit {
   ParameterVector target = ParameterVector::Zero();
   ParameterVector measured = ParameterVector::Zero();  ///< of `shape`, by the tape measure
   double max_error = 0;          ///< max_i |measured_i - target_i|, metres
-  int evaluations = 0;
-  /// The variables (makehuman_fit_variables order) that ended on a bound of
-  /// their slider: the target asks for more than MakeHuman's range gives.
+  int evaluations = 0;  ///< iterates, the start included (not the Jacobian's bodies)
+  /// The variables (makehuman_fit_variables order) that a step had to hold at
+  /// a bound of their slider and that end there: the target asks for more
+  /// than MakeHuman's range gives.
   std::vector<int> at_bound;
 };
 
-/// Fits the seven variables of `start` so that measurer.measure(body(shape))
+/// Fits the ten variables of `start` so that measurer.measure(body(shape))
 /// reaches `target`: Newton steps with a Jacobian by finite differences at
-/// the start (8 bodies), updated by Broyden's rank-one rule after each step,
+/// the start (10 bodies), updated by Broyden's rank-one rule after each step,
 /// each step kept inside the sliders' ranges (a variable that would leave its
 /// range is held at the bound and the others are solved again without it);
 /// the best iterate is returned. Targets outside what the sliders reach end

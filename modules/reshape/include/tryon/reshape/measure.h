@@ -56,7 +56,8 @@ struct MeasureDefinition {
   std::string crotch;                                   ///< leg length = height of this landmark above the floor
   GirthRule chest, waist, hip;
   /// Per parameter, the factor from what the landmarks give to the value of
-  /// the parameter's standard definition (JSON "to_standard", default 1):
+  /// the parameter's standard definition (JSON "to_standard", default 1;
+  /// only shoulder_width, arm_length and leg_length may have one):
   /// for a template whose landmarks cannot be the standard's (the mannequin
   /// has joints, not an acromion or a radiale), a documented calibration.
   ParameterVector to_standard = ParameterVector::Ones();
@@ -99,6 +100,7 @@ struct BodyMeasurements {
 /// Definitions: height = max y - min y; shoulder width = |a - b| of the two
 /// shoulder points; arm length = mean over the arm paths of the polyline
 /// length (shoulder point to wrist); leg length (inseam) = y(crotch) - min y;
+/// those three times the definition's to_standard factors;
 /// a girth = perimeter of the convex hull of the torso's cross-section (the
 /// closed contour of largest enclosed area in the plane: the arms and hands cut
 /// by the same plane are other contours and are excluded); a min/max rule
