@@ -272,12 +272,7 @@ int run_feasibility(int count) {
     if (values) *values = p;
     return reshape::check_feasibility(model.feasibility, p);
   };
-  std::string thresholds = "threshold " + std::to_string(model.feasibility.threshold).substr(0, 4);
-  if (!model.feasibility.groups.empty()) {
-    thresholds = "thresholds";
-    for (const reshape::FeasibilityGroup& g : model.feasibility.groups)
-      thresholds += " " + g.name + " " + std::to_string(g.threshold).substr(0, 4);
-  }
+  const std::string thresholds = reshape::threshold_summary(model.feasibility);
   std::printf("model: %d MakeHuman bodies (seed 1), %s; training height %.3f .. %.3f m (margin included)\n\n",
               count, thresholds.c_str(), model.feasibility.min(0), model.feasibility.max(0));
   std::printf("| body | height (m) | waist (m) | Mahalanobis | feasible | first reason |\n| --- | --- | --- | --- | --- | --- |\n");

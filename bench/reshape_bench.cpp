@@ -5,6 +5,8 @@
 // counters (docs/bench/reshape_bench.json, table in docs/benchmarks.md).
 //
 //   build/bench/reshape_bench --benchmark_out=docs/bench/reshape_bench.json --benchmark_out_format=json
+#include "bench_support.h"
+
 #include "tryon/body/population.h"
 #include "tryon/reshape/shape_model.h"
 
@@ -25,10 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path data_dir() {
-  if (const char* env = std::getenv("TRYON_DATA_DIR"); env && *env) return env;
-  return TRYON_DEFAULT_DATA_DIR;
-}
+using bench::data_dir;
 
 constexpr int kTrainingBodies = 550;
 constexpr std::uint64_t kTrainingSeed = 1, kHeldOutSeed = 2;

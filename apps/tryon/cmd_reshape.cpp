@@ -97,15 +97,10 @@ int run_train(const TrainOptions& o, const GlobalOptions& global) {
     log_info(global, "wrote " + o.population_out);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::string thresholds = "feasibility threshold " + metres(model.feasibility.threshold);
-  if (!model.feasibility.groups.empty()) {
-    thresholds = "feasibility thresholds";
-    for (const reshape::FeasibilityGroup& g : model.feasibility.groups)
-      thresholds += (&g == &model.feasibility.groups.front() ? " " : ", ") + g.name + " " + metres(g.threshold);
-  }
   log_info(global, "wrote " + o.out + ": template " + model.shape_template.name + ", " +
                        std::to_string(model.num_training_bodies) + " bodies, " +
-                       std::to_string(model.basis.cols()) + " PCA components, " + thresholds + ", " +
+                       std::to_string(model.basis.cols()) + " PCA components, feasibility " +
+                       reshape::threshold_summary(model.feasibility) + ", " +
                        metres(seconds) + " s");
   return 0;
 }

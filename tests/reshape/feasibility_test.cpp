@@ -24,6 +24,29 @@ Eigen::MatrixXd population(int n, std::uint64_t seed) {
   }
   return P;
 }
+
+// The range a refusal's first reason states for parameter i alone ("with the
+// other six unchanged, lo to hi m is accepted"), checked against the verdict:
+// inside (rounded to mm) accepted, `outside` beyond either end refused.
+void require_stated_range_holds(const FeasibilityModel& m, ParameterVector p, int i, const std::string& reason,
+                                double outside) {
+  INFO(reason);
+  REQUIRE(reason.rfind(parameter_names()[i], 0) == 0);
+  const std::string key = "with the other six unchanged, ";
+  const auto at = reason.find(key);
+  REQUIRE(at != std::string::npos);
+  double lo = 0, hi = 0;
+  REQUIRE(std::sscanf(reason.c_str() + at + key.size(), "%lf to %lf m", &lo, &hi) == 2);
+  REQUIRE(lo < hi);
+  for (const double w : {lo + 0.001, 0.5 * (lo + hi), hi - 0.001}) {
+    p[i] = w;
+    REQUIRE(check_feasibility(m, p).is_feasible);
+  }
+  for (const double w : {lo - outside, hi + outside}) {
+    p[i] = w;
+    REQUIRE_FALSE(check_feasibility(m, p).is_feasible);
+  }
+}
 }  // namespace
 
 TEST_CASE("feasibility accepts held-out bodies of the training distribution", "[reshape][feasibility]") {
@@ -124,24 +147,7 @@ TEST_CASE("a refusal says which range of the named value would be accepted", "[r
   p[3] *= 1.2;  // the waist far above what the others predict, inside its range
   const Feasibility f = check_feasibility(m, p);
   REQUIRE_FALSE(f.is_feasible);
-  const std::string& first = f.reasons.at(0);
-  INFO(first);
-  REQUIRE(first.rfind("waist_girth", 0) == 0);
-  const std::string key = "with the other six unchanged, ";
-  const auto at = first.find(key);
-  REQUIRE(at != std::string::npos);
-  double lo = 0, hi = 0;
-  REQUIRE(std::sscanf(first.c_str() + at + key.size(), "%lf to %lf m", &lo, &hi) == 2);
-  REQUIRE(lo < hi);
-  // Inside the stated range (rounded to mm) accepted, a few mm outside refused.
-  for (const double w : {lo + 0.001, 0.5 * (lo + hi), hi - 0.001}) {
-    p[3] = w;
-    REQUIRE(check_feasibility(m, p).is_feasible);
-  }
-  for (const double w : {lo - 0.003, hi + 0.003}) {
-    p[3] = w;
-    REQUIRE_FALSE(check_feasibility(m, p).is_feasible);
-  }
+  require_stated_range_holds(m, p, 3, f.reasons.at(0), 0.003);
   // Two values each 6 conditional sd off: no value of one alone is enough.
   ParameterVector q = m.mean;
   q[1] += 6 / std::sqrt(m.covariance_inverse(1, 1));
@@ -171,22 +177,7 @@ TEST_CASE("a limit on each value's conditional deviation refuses one-value mista
   REQUIRE(f.mahalanobis < m.threshold);
   REQUIRE(f.reasons.back().find("conditional sd from what the others predict (accepted up to 3.4)") !=
           std::string::npos);
-  const std::string& first = f.reasons.at(0);
-  INFO(first);
-  REQUIRE(first.rfind("waist_girth", 0) == 0);
-  const std::string key = "with the other six unchanged, ";
-  const auto at = first.find(key);
-  REQUIRE(at != std::string::npos);
-  double lo = 0, hi = 0;
-  REQUIRE(std::sscanf(first.c_str() + at + key.size(), "%lf to %lf m", &lo, &hi) == 2);
-  for (const double w : {lo + 0.001, 0.5 * (lo + hi), hi - 0.001}) {
-    p[3] = w;
-    REQUIRE(check_feasibility(m, p).is_feasible);
-  }
-  for (const double w : {lo - 0.002, hi + 0.002}) {
-    p[3] = w;
-    REQUIRE_FALSE(check_feasibility(m, p).is_feasible);
-  }
+  require_stated_range_holds(m, p, 3, f.reasons.at(0), 0.002);
   // A value that is not a number is refused with that reason (a NaN passes
   // every comparison, so it must be caught before them).
   ParameterVector q = m.mean;

@@ -190,6 +190,14 @@ FeasibilityModel fit_feasibility(const Eigen::MatrixXd& P, const FeasibilityOpti
   return m;
 }
 
+std::string threshold_summary(const FeasibilityModel& m) {
+  if (m.groups.empty()) return fmt("threshold %.4f", m.threshold);
+  std::string s = "thresholds";
+  for (std::size_t k = 0; k < m.groups.size(); ++k)
+    s += (k == 0 ? " " : ", ") + m.groups[k].name + fmt(" %.4f", m.groups[k].threshold);
+  return s;
+}
+
 Feasibility check_feasibility(const FeasibilityModel& m, const ParameterVector& p, const FeasibilityOptions& o) {
   Feasibility r;
   const auto& names = parameter_names();

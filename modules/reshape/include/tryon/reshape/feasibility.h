@@ -86,6 +86,10 @@ struct Feasibility {
 Feasibility check_feasibility(const FeasibilityModel& model, const ParameterVector& p,
                               const FeasibilityOptions& options = {});
 
+/// "threshold 4.7233", or with groups "thresholds female 4.4307, male 4.5677"
+/// (what the command line and the benchmarks print of a model).
+std::string threshold_summary(const FeasibilityModel& model);
+
 /// Throws InvalidInput naming the first parameter that is NaN, infinite,
 /// zero or negative (checked before anything else is computed).
 void check_parameter_values(const ParameterVector& p);
