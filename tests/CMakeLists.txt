@@ -29,6 +29,7 @@ add_executable(tryon_tests
   motion/joint_mapping_test.cpp
   motion/conventions_test.cpp
   motion/retarget_test.cpp
+  motion/makehuman_pose_test.cpp
   motion/procedural_walk_test.cpp
   apps/motion_cli_test.cpp
   spatial/nearest_triangles_test.cpp

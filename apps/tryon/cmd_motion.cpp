@@ -67,23 +67,49 @@ struct MotionInfoOptions {
   double unit_m = 0;
   bool strict = false;
   bool json = false;
+  std::string position_channels = "auto";
 };
 
-BvhMotion read_motion(const std::string& path, bool strict, std::vector<std::string>& warnings) {
+// How the non-root position channels were read, for the report: "absolute
+// (detected)", "relative (given)", or "none" without such channels.
+struct PositionReading {
+  std::string text;
+  nlohmann::json json;
+};
+
+BvhMotion read_motion(const std::string& path, bool strict, const std::string& position_channels,
+                      std::vector<std::string>& warnings, PositionReading& reading) {
   BvhReadOptions ro;
   ro.strict_frame_count = strict;
+  if (position_channels != "auto") ro.non_root_positions = parse_position_channels(position_channels);
   BvhReadInfo info;
   BvhMotion m = read_bvh(path, ro, &info);
   for (const std::string& w : info.warnings) log_warning(w);
   warnings = info.warnings;
+  const std::string how = to_string(m.non_root_positions);
+  const std::string origin = info.non_root_positions_detected ? "detected" : "given";
+  reading.json = {{"joints", info.non_root_joints_with_positions},
+                  {"reading", info.non_root_joints_with_positions > 0 ? nlohmann::json(how) : nlohmann::json(nullptr)},
+                  {"detected", info.non_root_positions_detected}};
+  reading.text = info.non_root_joints_with_positions == 0
+                     ? "none"
+                     : std::to_string(info.non_root_joints_with_positions) + " joints, read as " + how + " (" +
+                           origin + (m.non_root_positions == PositionChannels::Relative
+                                         ? ": added to OFFSET, as in MakeHuman's pose files)"
+                                         : ": replacing OFFSET)");
   return m;
 }
+
+const char* kPositionChannelsHelp =
+    "Non-root position channels: auto (default: the reading that keeps the joints nearer their OFFSET), absolute "
+    "(replace OFFSET), relative (added to OFFSET, MakeHuman's pose files)";
 
 int run_motion_info(const MotionInfoOptions& o, const GlobalOptions& global) {
   PathChecks().input("BVH", o.path).input("--mapping", o.mapping_file).check();
   log_info(global, "reading " + o.path);
   std::vector<std::string> warnings;
-  const BvhMotion m = read_motion(o.path, o.strict, warnings);
+  PositionReading reading;
+  const BvhMotion m = read_motion(o.path, o.strict, o.position_channels, warnings, reading);
   const Skeleton& ours = human_skeleton();
   JointMapping map = automatic_joint_mapping(m, ours);
   if (!o.mapping_file.empty()) apply_mapping_overrides(map, m, ours, std::filesystem::path(o.mapping_file));
@@ -121,6 +147,7 @@ int run_motion_info(const MotionInfoOptions& o, const GlobalOptions& global) {
                           {"frame_time", m.frame_time},
                           {"fps", m.frames_per_second()},
                           {"duration_s", m.duration_seconds()},
+                          {"non_root_position_channels", reading.json},
                           {"conventions", conventions_to_json(conv)},
                           {"mapping", mapping_to_json(map, m, ours)},
                           {"mapped_joints", map.num_mapped()},
@@ -137,6 +164,7 @@ int run_motion_info(const MotionInfoOptions& o, const GlobalOptions& global) {
             << " (" << rotation_channels << " rotation, " << position_channels << " position)\n";
   std::cout << std::setprecision(6) << "  frames " << m.num_frames << ", frame time " << m.frame_time << " s ("
             << m.frames_per_second() << " fps), duration " << m.duration_seconds() << " s\n";
+  std::cout << "  position channels below the root: " << reading.text << "\n";
   std::cout << "  up " << axis_name(conv.up) << (conv.up_detected ? " (detected)" : " (given or default)")
             << ", left " << axis_name(conv.left) << ", facing " << axis_name(conv.facing) << "\n";
   std::cout << "  rest height " << conv.height_units << " units; units " << conv.unit_name;
@@ -191,6 +219,7 @@ struct RetargetCliOptions {
   int decimals = 6;
   bool strict = false;
   bool json = false;
+  std::string position_channels = "auto";
 };
 
 int run_retarget(const RetargetCliOptions& o, const GlobalOptions& global) {
@@ -212,7 +241,8 @@ int run_retarget(const RetargetCliOptions& o, const GlobalOptions& global) {
   const EulerOrder order = parse_euler_order(o.order);
   log_info(global, "reading " + o.path);
   std::vector<std::string> warnings;
-  const BvhMotion m = read_motion(o.path, o.strict, warnings);
+  PositionReading reading;
+  const BvhMotion m = read_motion(o.path, o.strict, o.position_channels, warnings, reading);
   const Skeleton ours = read_skeleton(o.skeleton);
   JointMapping map = automatic_joint_mapping(m, ours);
   if (!o.mapping_file.empty()) apply_mapping_overrides(map, m, ours, std::filesystem::path(o.mapping_file));
@@ -235,6 +265,7 @@ int run_retarget(const RetargetCliOptions& o, const GlobalOptions& global) {
                           {"source_leg_length_units", r.source_leg_length},
                           {"our_leg_length_m", r.our_leg_length},
                           {"conventions", conventions_to_json(r.conventions)},
+                          {"non_root_position_channels", reading.json},
                           {"mapping", mapping_to_json(map, m, ours)},
                           {"unmapped_bvh_joints", unmapped_bvh_joints(map, m)},
                           {"warnings", warnings}};
@@ -259,6 +290,8 @@ Subcommand register_motion(CLI::App& app, const GlobalOptions& global) {
   info_cmd->add_option("--units", info->unit_m, "Metres per source unit (default: detected from the height)")
       ->check(number_above_at_most(0, 1e3));
   info_cmd->add_flag("--strict", info->strict, "More frames of data than 'Frames:' announces is an error");
+  info_cmd->add_option("--position-channels", info->position_channels, kPositionChannelsHelp)
+      ->check(CLI::IsMember({"auto", "absolute", "relative"}));
   info_cmd->add_flag("--json", info->json, "Print the report as JSON on stdout");
 
   auto skel = std::make_shared<SkeletonOptions>();
@@ -295,6 +328,8 @@ Subcommand register_retarget(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--decimals", o->decimals, "Digits after the decimal point in the output (default 6; -1: exact)")
       ->check(number_in(-1, 17));
   cmd->add_flag("--strict", o->strict, "More frames of data than 'Frames:' announces is an error");
+  cmd->add_option("--position-channels", o->position_channels, kPositionChannelsHelp)
+      ->check(CLI::IsMember({"auto", "absolute", "relative"}));
   cmd->add_flag("--json", o->json, "Print a JSON report (mapping, conventions, scale) on stdout");
   return {cmd, [o, &global]() { return run_retarget(*o, global); }};
 }

@@ -55,6 +55,30 @@ TEST_CASE("tryon motion info reports joints, frames, fps, axes, units and the ma
   REQUIRE(text.out.find("l_elbow     <- LeftForeArm") != std::string::npos);
 }
 
+TEST_CASE("tryon motion info and retarget say how position channels below the root are read", "[cli][motion][data]") {
+  TRYON_REQUIRE_DATA(pose, "makehuman/poses/standing01.bvh");
+  const auto detected = run_tryon({"-q", "motion", "info", pose.string(), "--json"});
+  INFO(detected.output);
+  REQUIRE(detected.exit_code == 0);
+  const nlohmann::json d = nlohmann::json::parse(detected.out)["non_root_position_channels"];
+  REQUIRE(d["reading"] == "relative");
+  REQUIRE(d["detected"] == true);
+  REQUIRE(d["joints"] == 133);
+  const auto given = run_tryon({"-q", "motion", "info", pose.string(), "--position-channels", "absolute"});
+  REQUIRE(given.exit_code == 0);
+  REQUIRE(given.out.find("133 joints, read as absolute (given") != std::string::npos);
+  REQUIRE(run_tryon({"-q", "motion", "info", pose.string(), "--position-channels", "offset"}).exit_code == 1);
+  TRYON_REQUIRE_DATA(base, "makehuman/base.obj");
+  test::ScratchDir dir;
+  REQUIRE(run_tryon({"-q", "motion", "skeleton", "--makehuman", base.string(), "--out", (dir / "mh.json").string()})
+              .exit_code == 0);
+  const auto r = run_tryon({"-q", "retarget", pose.string(), "--skeleton", (dir / "mh.json").string(), "--out",
+                            (dir / "pose.bvh").string(), "--json"});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(nlohmann::json::parse(r.out)["non_root_position_channels"]["reading"] == "relative");
+}
+
 TEST_CASE("tryon motion skeleton and tryon retarget write a BVH of our skeleton", "[cli][motion][data]") {
   TRYON_REQUIRE_DATA(base, "makehuman/base.obj");
   TRYON_REQUIRE_DATA(walk, "bvh/cmu_131_01.bvh");

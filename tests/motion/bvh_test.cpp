@@ -3,6 +3,7 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 #include "tryon/motion/bvh.h"
+#include "tryon/motion/kinematics.h"
 
 #include <algorithm>
 #include <cctype>
@@ -395,4 +396,43 @@ TEST_CASE("BVH: the writer checks its input and writes nothing on error", "[moti
   // An existing file is left as it was.
   REQUIRE_THROWS_AS(write_bvh(dir / "ok.bvh", bad), InvalidInput);
   REQUIRE(parse_bvh(read_file_to_string(dir / "ok.bvh"), "ok.bvh").num_frames == 1);
+}
+
+TEST_CASE("BVH: non-root position channels read as absolute when near OFFSET, relative when near 0",
+          "[motion][bvh]") {
+  auto chain = [](const std::string& child_positions) {
+    return "HIERARCHY\nROOT hips\n{\nOFFSET 0 9 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+           "Yrotation\nJOINT knee\n{\nOFFSET 0.5 -4 0.25\nCHANNELS 6 Xposition Yposition Zposition Zrotation "
+           "Xrotation Yrotation\nEnd Site\n{\nOFFSET 0 -4 0\n}\n}\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n"
+           "1 9 2 0 0 0 " + child_positions + " 30 0 0\n1 9 2 0 0 0 " + child_positions + " 0 45 0\n";
+  };
+  const BvhMotion absolute = parse_bvh(chain("0.5 -4 0.25"), "absolute.bvh");
+  REQUIRE(absolute.non_root_positions == PositionChannels::Absolute);
+  BvhReadInfo info;
+  const BvhMotion relative = parse_bvh(chain("0 0 0"), "relative.bvh", {}, &info);
+  REQUIRE(relative.non_root_positions == PositionChannels::Relative);
+  REQUIRE(info.non_root_joints_with_positions == 1);
+  REQUIRE(info.non_root_positions_detected);
+  // Both readings put the knee at its rest offset from the hips.
+  for (const BvhMotion* m : {&absolute, &relative})
+    for (int f = 0; f < 2; ++f) {
+      const JointTrajectories fk = forward_kinematics(*m);
+      REQUIRE((fk.position(f, 1) - fk.position(f, 0) - Eigen::Vector3d(0.5, -4, 0.25)).norm() < 1e-12);
+    }
+  // The reading can be given; a relative displacement is added to OFFSET.
+  BvhReadOptions forced;
+  forced.non_root_positions = PositionChannels::Relative;
+  const BvhMotion moved = parse_bvh(chain("0 1 0"), "moved.bvh", forced, &info);
+  REQUIRE(!info.non_root_positions_detected);
+  REQUIRE((local_translation(moved, 0, 1) - Eigen::Vector3d(0.5, -3, 0.25)).norm() < 1e-12);
+  forced.non_root_positions = PositionChannels::Absolute;
+  REQUIRE((local_translation(parse_bvh(chain("0 1 0"), "moved.bvh", forced), 0, 1) - Eigen::Vector3d(0, 1, 0)).norm() <
+          1e-12);
+  // The root's position channels always replace its OFFSET.
+  REQUIRE(local_translation(relative, 0, 0) == Eigen::Vector3d(1, 9, 2));
+  // Without non-root position channels: absolute.
+  REQUIRE(parse_bvh(test::stick_figure_bvh(), "stick.bvh").non_root_positions == PositionChannels::Absolute);
+  REQUIRE(parse_position_channels("relative") == PositionChannels::Relative);
+  REQUIRE(std::string(to_string(PositionChannels::Absolute)) == "absolute");
+  REQUIRE_THROWS_AS(parse_position_channels("offset"), InvalidInput);
 }

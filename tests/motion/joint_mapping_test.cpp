@@ -128,7 +128,8 @@ TEST_CASE("Joint mapping: the conventions of the data files", "[motion][mapping]
 
 TEST_CASE("Joint mapping: MakeHuman and Mixamo rigs", "[motion][mapping]") {
   const BvhMotion mh = parse_bvh(test::tree_bvh(makehuman_rig()), "makehuman.bvh");
-  require_mapping(mh, {{"pelvis", "root"},               {"spine_1", "spine05"},       {"spine_2", "spine03"},
+  // MakeHuman's spine05 starts at the pelvis; our spine_1..3 sit at spine03..01's heads.
+  require_mapping(mh, {{"pelvis", "root"},               {"spine_1", "spine03"},       {"spine_2", "spine02"},
                        {"spine_3", "spine01"},           {"neck", "neck01"},           {"head", "head"},
                        {"l_shoulder", "upperarm01.L"},   {"l_elbow", "lowerarm01.L"},  {"l_wrist", "wrist.L"},
                        {"r_shoulder", "upperarm01.R"},   {"l_hip", "upperleg01.L"},    {"l_knee", "lowerleg01.L"},

@@ -175,13 +175,22 @@ TEST_CASE("Retarget: absolute rest alignment takes the source's bone directions,
       const Skeleton& s = target.skeleton;
       double worst = 0;
       const int step = std::max(1, source.num_frames / 200);
+      const int l_hip = s.find("l_hip"), r_hip = s.find("r_hip");
+      const bool hips_mapped = map.source[l_hip] >= 0 && map.source[r_hip] >= 0;
       for (int f = 0; f < source.num_frames; f += step)
         for (int j : chain_bones(s)) {
           const int p = s.joints[j].parent;
           if (map.source[j] < 0 || map.source[p] < 0) continue;
-          const Eigen::Vector3d ours = poses.position(f, j) - poses.position(f, p);
-          const Eigen::Vector3d theirs =
-              r.conventions.to_ours * (fk.position(f, map.source[j]) - fk.position(f, map.source[p]));
+          // The pelvis's bone starts at the hips' midpoint, in ours and in the source.
+          const bool from_hips = p == 0 && hips_mapped;
+          const Eigen::Vector3d ours_start =
+              from_hips ? Eigen::Vector3d(0.5 * (poses.position(f, l_hip) + poses.position(f, r_hip)))
+                        : poses.position(f, p);
+          const Eigen::Vector3d theirs_start =
+              from_hips ? Eigen::Vector3d(0.5 * (fk.position(f, map.source[l_hip]) + fk.position(f, map.source[r_hip])))
+                        : fk.position(f, map.source[p]);
+          const Eigen::Vector3d ours = poses.position(f, j) - ours_start;
+          const Eigen::Vector3d theirs = r.conventions.to_ours * (fk.position(f, map.source[j]) - theirs_start);
           if (theirs.norm() < 1e-9) continue;  // CMU 131's lowerback sits on Hips: no direction
           worst = std::max(worst, (ours.normalized() - theirs.normalized()).norm());
         }

@@ -91,6 +91,17 @@ class BvhParser {
     }
     parse_hierarchy();
     parse_motion();
+    motion_.non_root_positions =
+        options_.non_root_positions ? *options_.non_root_positions : detect_position_channels(motion_);
+    if (info_) {
+      for (std::size_t j = 1; j < motion_.joints.size(); ++j)
+        for (Channel c : motion_.joints[j].channels)
+          if (!is_rotation(c)) {
+            ++info_->non_root_joints_with_positions;
+            break;
+          }
+      info_->non_root_positions_detected = !options_.non_root_positions;
+    }
     return std::move(motion_);
   }
 
@@ -458,6 +469,32 @@ const char* to_string(Channel c) {
     case Channel::Zrotation: return "Zrotation";
   }
   return "?";
+}
+
+const char* to_string(PositionChannels p) { return p == PositionChannels::Absolute ? "absolute" : "relative"; }
+
+PositionChannels parse_position_channels(const std::string& text) {
+  if (text == "absolute") return PositionChannels::Absolute;
+  if (text == "relative") return PositionChannels::Relative;
+  throw InvalidInput("position channel reading '" + text + "' is not 'absolute' or 'relative'");
+}
+
+PositionChannels detect_position_channels(const BvhMotion& m) {
+  double absolute_cost = 0, relative_cost = 0;
+  for (std::size_t j = 1; j < m.joints.size(); ++j) {
+    const BvhJoint& joint = m.joints[j];
+    for (std::size_t k = 0; k < joint.channels.size(); ++k) {
+      const Channel c = joint.channels[k];
+      if (is_rotation(c)) continue;
+      const double rest = joint.offset[axis_of(c)];
+      for (int f = 0; f < m.num_frames; ++f) {
+        const double v = m.value(f, joint.first_channel + static_cast<int>(k));
+        absolute_cost += std::abs(v - rest);
+        relative_cost += std::abs(v);
+      }
+    }
+  }
+  return relative_cost < absolute_cost ? PositionChannels::Relative : PositionChannels::Absolute;
 }
 
 int BvhMotion::find_joint(std::string_view name) const {

@@ -129,6 +129,19 @@ NormalisedJointName normalise_joint_name(std::string_view name) {
   return out;
 }
 
+namespace {
+
+// The spine path of MakeHuman's default skeleton: spine05, spine04, ..., spine01.
+bool is_makehuman_spine(const BvhMotion& m, const std::vector<int>& path) {
+  static const char* names[] = {"spine05", "spine04", "spine03", "spine02", "spine01"};
+  if (path.size() != 5) return false;
+  for (int i = 0; i < 5; ++i)
+    if (normalise_joint_name(m.joints[path[i]].name).base != names[i]) return false;
+  return true;
+}
+
+}  // namespace
+
 JointMapping automatic_joint_mapping(const BvhMotion& m, const Skeleton& ours) {
   JointMapping map;
   map.source.assign(ours.joints.size(), -1);
@@ -233,7 +246,12 @@ JointMapping automatic_joint_mapping(const BvhMotion& m, const Skeleton& ours) {
     std::reverse(path.begin(), path.end());
     const int k = static_cast<int>(path.size());
     const int ns = static_cast<int>(our_spine.size());
-    if (k >= 1 && ns >= 1) {
+    if (is_makehuman_spine(m, path) && ns == 3) {
+      // MakeHuman's default skeleton: spine05 starts at the pelvis and our skeleton
+      // made from its base mesh puts spine_1..3 at the heads of spine03, spine02 and
+      // spine01 (joint-spine-3, -2, -1 in data/skeleton/makehuman_joints.json).
+      for (int i = 0; i < 3; ++i) set(our_spine[i], path[2 + i]);
+    } else if (k >= 1 && ns >= 1) {
       if (k == 1 || ns == 1) {
         set(our_spine[0], path[0]);
       } else if (k >= ns) {

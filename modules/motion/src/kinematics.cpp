@@ -24,10 +24,12 @@ Eigen::Quaterniond local_rotation(const BvhMotion& motion, int frame, int joint)
 Eigen::Vector3d local_translation(const BvhMotion& motion, int frame, int joint) {
   const BvhJoint& j = motion.joints[joint];
   Eigen::Vector3d t = j.offset;
+  const bool relative = j.parent >= 0 && motion.non_root_positions == PositionChannels::Relative;
   for (std::size_t k = 0; k < j.channels.size(); ++k) {
     const Channel c = j.channels[k];
     if (is_rotation(c)) continue;
-    t[axis_of(c)] = motion.value(frame, j.first_channel + static_cast<int>(k));
+    const double v = motion.value(frame, j.first_channel + static_cast<int>(k));
+    t[axis_of(c)] = relative ? t[axis_of(c)] + v : v;
   }
   return t;
 }

@@ -29,6 +29,33 @@ int aim_child(const Skeleton& ours, const JointMapping& map, int j) {
   }
 }
 
+// Our left and right hip, if both are mapped; empty otherwise.
+std::vector<int> mapped_hips(const Skeleton& ours, const JointMapping& map) {
+  const auto l = ours.joints_with_role(JointRole::Hip, Side::Left);
+  const auto r = ours.joints_with_role(JointRole::Hip, Side::Right);
+  if (l.empty() || r.empty() || map.source[l[0]] < 0 || map.source[r[0]] < 0) return {};
+  return {l[0], r[0]};
+}
+
+// The rotation taking the frame (up, left) onto (up', left'): up exactly, left made
+// orthogonal to it. Identity if either pair is degenerate.
+Eigen::Quaterniond frame_rotation(const Eigen::Vector3d& up, const Eigen::Vector3d& left, const Eigen::Vector3d& up_to,
+                                  const Eigen::Vector3d& left_to) {
+  auto frame = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, Eigen::Matrix3d& F) {
+    if (a.norm() < 1e-12 || b.norm() < 1e-12) return false;
+    const Eigen::Vector3d e1 = a.normalized();
+    const Eigen::Vector3d e2 = b - b.dot(e1) * e1;
+    if (e2.norm() < 1e-9 * b.norm()) return false;
+    F.col(0) = e1;
+    F.col(1) = e2.normalized();
+    F.col(2) = F.col(0).cross(F.col(1));
+    return true;
+  };
+  Eigen::Matrix3d from, to;
+  if (!frame(up, left, from) || !frame(up_to, left_to, to)) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond(Eigen::Matrix3d(to * from.transpose())).normalized();
+}
+
 }  // namespace
 
 RestAlignment parse_rest_alignment(const std::string& text) {
@@ -85,26 +112,48 @@ RetargetedMotion retarget(const BvhMotion& source, const Skeleton& ours, const J
                        "units are unknown; give a root scale or the units");
   }
 
-  // Per joint of ours: its aim, the source bone's rest vector (our axes) and, for
-  // absolute alignment, the rotation from our bind bone to the source's rest bone.
+  // Per joint of ours: its aim, where the source bone starts (the source joint, or for
+  // the pelvis with both hips mapped the hips' midpoint: a source root away from the
+  // hips, as MakeHuman's behind them, says nothing of where the spine leans), the
+  // source bone's rest vector (our axes) and, for absolute alignment, the rotation
+  // from our bind bone (or pelvis frame) to the source's.
   std::vector<int> aim_source(nj, -1);
+  std::vector<std::vector<int>> aim_start(nj);
   std::vector<Eigen::Vector3d> d_rest(nj, Eigen::Vector3d::Zero());
   std::vector<Eigen::Quaterniond> R(nj, Eigen::Quaterniond::Identity());
   const double tiny = 1e-9 * std::max(1.0, out.conventions.height_units);
+  const std::vector<int> hips = mapped_hips(ours, mapping);
+  auto mean_of = [](const std::vector<int>& joints, auto position) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int i : joints) sum += position(i);
+    return Eigen::Vector3d(sum / static_cast<double>(joints.size()));
+  };
   for (int j = 0; j < nj; ++j) {
     const int s = mapping.source[j];
+    const int p = ours.joints[j].parent;
     const int k = s >= 0 ? aim_child(ours, mapping, j) : -1;
+    const bool from_hips = p < 0 && hips.size() == 2;
     if (k >= 0) {
       const int t = mapping.source[k];
-      const Eigen::Vector3d d = C * (rest.p_joint[t] - rest.p_joint[s]);
+      std::vector<int> start = {s};
+      if (from_hips) start = {mapping.source[hips[0]], mapping.source[hips[1]]};
+      const Eigen::Vector3d d =
+          C * (rest.p_joint[t] - mean_of(start, [&](int i) { return rest.p_joint[i]; }));
       if (d.norm() > tiny) {
         aim_source[j] = t;
+        aim_start[j] = start;
         d_rest[j] = d;
       }
     }
     if (options.rest_alignment == RestAlignment::Absolute) {
-      const int p = ours.joints[j].parent;
-      if (s >= 0 && aim_source[j] >= 0) {
+      if (aim_source[j] >= 0 && from_hips) {
+        // The pelvis frame (hips' midpoint -> spine, then right hip -> left hip) onto the source's.
+        auto our_position = [&](int i) { return ours.joints[i].position; };
+        auto source_position = [&](int i) { return Eigen::Vector3d(C * rest.p_joint[mapping.source[i]]); };
+        R[j] = frame_rotation(ours.joints[k].position - mean_of(hips, our_position),
+                              our_position(hips[0]) - our_position(hips[1]), d_rest[j],
+                              source_position(hips[0]) - source_position(hips[1]));
+      } else if (aim_source[j] >= 0) {
         const Eigen::Vector3d ours_dir = ours.joints[k].position - ours.joints[j].position;
         R[j] = Eigen::Quaterniond::FromTwoVectors(ours_dir, d_rest[j]).normalized();
       } else if (p >= 0) {
@@ -130,7 +179,8 @@ RetargetedMotion retarget(const BvhMotion& source, const Skeleton& ours, const J
           Eigen::Quaterniond W = C * src.orientation(f, s) * C_inv;
           const int t = aim_source[j];
           if (t >= 0) {
-            const Eigen::Vector3d d_now = C * (src.position(f, t) - src.position(f, s));
+            const Eigen::Vector3d d_now =
+                C * (src.position(f, t) - mean_of(aim_start[j], [&](int i) { return src.position(f, i); }));
             if (d_now.norm() > tiny) W = Eigen::Quaterniond::FromTwoVectors(W * d_rest[j], d_now) * W;
           }
           world[j] = (W * R[j]).normalized();

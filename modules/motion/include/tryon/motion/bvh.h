@@ -26,11 +26,22 @@
 // as some exporters write N+1; assimp's own reader also keeps N). The extra lines
 // must still be valid frames.
 //
+// Position channels on non-root joints are read one of two ways (PositionChannels):
+// absolute, each value replacing that OFFSET component (the common reading:
+// Blender, three.js), or relative, each value added to OFFSET (MakeHuman's pose
+// files, which write 0 on every joint's position channels and whose own loader
+// ignores them). By default the reader picks, per file, the reading under which the
+// joints stay nearer their rest translation over all frames (a bone keeps its
+// length, so the right reading moves the joints least; see detect_position_channels):
+// a file whose values are near its OFFSETs reads as absolute, one whose values are
+// near 0 as relative. The root's position channels are always absolute.
+//
 // Units and axes are whatever the file uses (see conventions.h to detect them).
 #include <Eigen/Core>
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -59,6 +70,13 @@ struct BvhJoint {
   Eigen::Vector3d end_site = Eigen::Vector3d::Zero();
 };
 
+/// What a non-root joint's position channels hold (see the top of this file).
+enum class PositionChannels { Absolute, Relative };
+/// "absolute" / "relative".
+const char* to_string(PositionChannels p);
+/// "absolute" / "relative"; InvalidInput otherwise.
+PositionChannels parse_position_channels(const std::string& text);
+
 /// A parsed BVH file: the hierarchy (joints in file order, parents before
 /// children) and the frames (row-major, #frames by #channels, values as in the
 /// file: positions in file units, rotations in degrees).
@@ -68,6 +86,8 @@ struct BvhMotion {
   int num_frames = 0;
   double frame_time = 0.0;  ///< seconds per frame, > 0
   std::vector<double> values;  ///< num_frames * num_channels
+  /// How non-root joints' position channels are read (forward kinematics).
+  PositionChannels non_root_positions = PositionChannels::Absolute;
 
   double value(int frame, int column) const { return values[static_cast<std::size_t>(frame) * num_channels + column]; }
   double& value(int frame, int column) { return values[static_cast<std::size_t>(frame) * num_channels + column]; }
@@ -82,13 +102,25 @@ struct BvhMotion {
 struct BvhReadOptions {
   /// More frames of data than `Frames:` announces is an error (default: kept out, with a warning).
   bool strict_frame_count = false;
+  /// How to read non-root position channels; empty (default): detected.
+  std::optional<PositionChannels> non_root_positions;
 };
 
 /// What the reader tolerated.
 struct BvhReadInfo {
   int extra_frames_ignored = 0;  ///< complete frames after the announced count
   std::vector<std::string> warnings;  ///< "name:line: ..." messages
+  /// Non-root joints with position channels, and whether their reading was detected.
+  int non_root_joints_with_positions = 0;
+  bool non_root_positions_detected = false;
 };
+
+/// The reading of non-root position channels that keeps the joints nearest their
+/// rest translation: over every frame and every position channel c of a non-root
+/// joint with OFFSET component o, absolute costs |value - o| and relative |value|;
+/// relative only if its total is smaller (so a file without such channels, or
+/// whose OFFSET components on them are 0, reads as absolute).
+PositionChannels detect_position_channels(const BvhMotion& motion);
 
 /// Parses BVH text; `name` is used in error messages ("name:line: ...").
 BvhMotion parse_bvh(std::string_view text, const std::string& name, const BvhReadOptions& options = {},

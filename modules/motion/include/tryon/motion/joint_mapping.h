@@ -18,7 +18,9 @@
 //    centre joint nearest the root below the neck whose base is "head" (not "headtop...");
 //  - pelvis: the lowest common ancestor of the mapped hips and neck (the root if none);
 //  - spine: the joints strictly between pelvis and neck, spread over spine_1..spine_n
-//    with first to first and last to last (5 MakeHuman spine bones -> 1st, 3rd, 5th).
+//    with first to first and last to last; MakeHuman's default skeleton (spine05 at
+//    the pelvis, ..., spine01 below the neck) -> spine03, spine02, spine01, the joints
+//    at whose heads our MakeHuman skeleton puts spine_1..3 (makehuman_joints.json).
 // BVH joints left out (CMU's LHipJoint, a clavicle, Neck1) are "composed into their
 // mapped child": a mapped joint follows its world rotation, which includes them.
 //

@@ -5,7 +5,8 @@
 // Per joint j with parent p, in frame f:
 //   q_local = product of its rotation channels in channel order (rotation.h),
 //   t_local = OFFSET, with each position channel replacing its component
-//             (Blender's and three.js's reading of root position channels);
+//             (Blender's and three.js's reading), or, on a non-root joint of a
+//             motion whose non_root_positions is Relative, added to it (bvh.h);
 //   q_world(j) = q_world(p) * q_local,  p_world(j) = p_world(p) + q_world(p) * t_local;
 //   the root: q_world = q_local, p_world = t_local.
 // Positions are in file units and axes, orientations map joint-frame vectors to world.
@@ -34,7 +35,7 @@ struct JointTrajectories {
 /// Local rotation of joint j in frame f (identity for a joint without rotation channels).
 Eigen::Quaterniond local_rotation(const BvhMotion& motion, int frame, int joint);
 
-/// Local translation of joint j in frame f (OFFSET, position channels replacing components).
+/// Local translation of joint j in frame f (OFFSET with its position channels, as above).
 Eigen::Vector3d local_translation(const BvhMotion& motion, int frame, int joint);
 
 /// World poses of every joint in every frame. Frames run in parallel (TBB), each

@@ -8,8 +8,10 @@
 //   if j has an aim child k (the child on the same side, e.g. l_knee for l_hip, neck
 //   for spine_3; through unmapped joints of ours) driven by BVH joint t, the source
 //   bone s->t may bend through unmapped BVH joints, so D is corrected by the smallest
-//   rotation A taking D d_rest onto d_now (d = p_t - p_s at rest and in frame f):
-//   W_j = A D. Without an aim child W_j = D. An unmapped joint of ours keeps its
+//   rotation A taking D d_rest onto d_now (d = p_t - p_s at rest and in frame f; for
+//   the pelvis, when both hips are mapped, d = p_t - the hips' midpoint, since a source
+//   root away from the hips, as MakeHuman's behind them, says nothing of the spine's
+//   lean): W_j = A D. Without an aim child W_j = D. An unmapped joint of ours keeps its
 //   parent's world rotation (W_j = W_parent).
 //   Relative alignment (default): our bone keeps its bind direction when the source is
 //   at its rest pose: world rotation of j = W_j, so our bone b_j turns by exactly the
@@ -17,6 +19,9 @@
 //   Absolute alignment: world rotation of j = W_j R_j, with R_j the smallest rotation
 //   from our bind bone direction to the source's rest bone direction (leaf joints take
 //   their parent's R), so our bones point where the source bones point in every frame.
+//   The pelvis's R instead takes our pelvis frame (the hips' midpoint -> the first spine
+//   joint exactly, then right hip -> left hip) onto the source's, when both hips are mapped
+//   (MakeHuman's root bone to the spine is horizontal: it would tilt the whole body).
 //   Local rotation (what skinning uses, relative to the bind pose, in which every joint
 //   frame is the world frame): q_local_j = q_world_parent^-1 q_world_j.
 //   Root translation: p_pelvis(f) = bind pelvis + k C (p_s(f) - p_s(rest)) with
