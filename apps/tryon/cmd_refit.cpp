@@ -25,6 +25,18 @@ struct RefitCliOptions {
   bool no_self_check = false;
 };
 
+nlohmann::json openings_to_json(const std::vector<refit::RefitResult::Opening>& openings) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const refit::RefitResult::Opening& o : openings)
+    out.push_back({{"vertices", o.vertices},
+                   {"length_after_global_m", o.length_global},
+                   {"length_after_m", o.length_after},
+                   {"ratio", o.ratio},
+                   {"inside_after_global", o.inside_after_global},
+                   {"centroid", {o.centroid.x(), o.centroid.y(), o.centroid.z()}}});
+  return out;
+}
+
 nlohmann::json result_to_json(const RefitCliOptions& o, const refit::RefitResult& r) {
   using nlohmann::json;
   json rounds = json::array();
@@ -71,7 +83,9 @@ nlohmann::json result_to_json(const RefitCliOptions& o, const refit::RefitResult
           {"budget_reached", r.budget_reached},
           {"kept_round", r.kept_round},
           {"body_self_intersecting_pairs", r.body_self_intersections},
-          {"worse_than_input", r.is_clean && r.self_intersections_after > r.self_intersections_before},
+          {"worse_than_input", !r.worse_than_input.empty()},
+          {"worse_reasons", r.worse_than_input},
+          {"opening_tolerance", o.refit.opening_tolerance},
           {"verdict",
            {{"status", verify::to_string(v.status)},
             {"reason", v.reason},
@@ -98,6 +112,7 @@ nlohmann::json result_to_json(const RefitCliOptions& o, const refit::RefitResult
           {"introduced_self_intersections", r.introduced_self_intersections.size()},
           {"boundary_loops", r.boundary_loops},
           {"boundary_length_ratio", {r.boundary_length_ratio_min, r.boundary_length_ratio_max}},
+          {"openings", openings_to_json(r.openings)},
           {"ease", regions},
           {"binding",
            {{"vertices", r.bind_report.vertices},
@@ -173,14 +188,11 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
   }
   log_info(global, "wrote " + o.out + (o.report.empty() ? "" : " and " + o.report));
   log_info(global, "stopped: " + r.stop_reason + " (positions of round " + std::to_string(r.kept_round) + ")");
+  for (const std::string& why : r.worse_than_input)
+    log_warning(std::string(r.is_clean ? "clean, but worse than the input: " : "worse than the input: ") + why);
   if (!r.is_clean)
     return r.verdict.status == verify::FrameStatus::Undecided ? exit_code::kUndecided : exit_code::kViolation;
-  if (r.self_intersections_after > r.self_intersections_before) {
-    log_warning("the refitted garment crosses itself at " + std::to_string(r.self_intersections_after) +
-                " face pairs, the input at " + std::to_string(r.self_intersections_before) + ": clean, but worse");
-    return exit_code::kWorseThanInput;
-  }
-  return exit_code::kOk;
+  return r.worse_than_input.empty() ? exit_code::kOk : exit_code::kWorseThanInput;
 }
 
 }  // namespace
@@ -212,6 +224,10 @@ Subcommand register_refit(CLI::App& app, const GlobalOptions& global) {
                   "Scale of the template body alone (e.g. 0.1 for MakeHuman's base.obj beside a reshape --base-out "
                   "body in metres)")
       ->check(number_above(0));
+  cmd->add_option("--opening-tolerance", o->refit.opening_tolerance,
+                  "An opening whose length changes by more than this fraction after the global adjustment makes the "
+                  "result worse than its input (default 0.02)")
+      ->check(number_in(0, 1));
   cmd->add_option("--time-budget", o->refit.time_budget_s,
                   "Seconds at most (0: none): then the best state so far is written and the report says so")
       ->check(number_in(0, 86400));
@@ -221,8 +237,9 @@ Subcommand register_refit(CLI::App& app, const GlobalOptions& global) {
   cmd->footer("--group applies to both bodies, --scale to the bodies and the garment (--body-scale, --template-scale, "
               "--garment-scale for one side: e.g. --garment-scale 1 for mhclo-place --scale 0.1 output). Exit code 3: "
               "written (its best round), but a penetration remains (at the iteration limit, or the refit diverged); "
-              "5: written, but the verifier could not decide; 6: clean, but the garment crosses itself more than the "
-              "input did.");
+              "5: written, but the verifier could not decide; 6: clean, but worse than the input (the garment crosses itself "
+              "more than the input did, or an opening changed length by more than --opening-tolerance); the reasons "
+              "are printed and in the report's worse_reasons.");
   return {cmd, [o, &global]() { return run_refit(*o, global); }};
 }
 

@@ -70,9 +70,23 @@ TEST_CASE("tryon refit takes an mhclo-place garment on MakeHuman bodies", "[refi
                                   (mh / "base.obj").string(), "--group", "body", "--scale", "0.1", "--garment",
                                   (dir / "placed.obj").string(), "-o", (dir / "fit.obj").string(), "--json"});
   INFO(r.output);
-  REQUIRE(r.exit_code == 0);
+  // Clean, but its sleeve and neck openings sit inside the skin as placed, so they
+  // grow by more than 2% to clear it: exit 6, each reason naming the opening.
+  REQUIRE(r.exit_code == 6);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   CHECK(j["inside_template"].get<int>() > 0);
   CHECK(j["inside_after"].get<int>() == 0);
   CHECK(j["is_clean"] == true);
+  CHECK(j["worse_than_input"] == true);
+  CHECK(j["self_intersections_after"].get<int>() <= j["self_intersections_before"].get<int>());
+  REQUIRE(!j["worse_reasons"].empty());
+  int stretched = 0;
+  for (const auto& o : j["openings"])
+    if (std::abs(o["ratio"].get<double>() - 1.0) > 0.02) {
+      ++stretched;
+      CHECK(o["inside_after_global"].get<int>() > 0);
+    }
+  CHECK(stretched == static_cast<int>(j["worse_reasons"].size()));
+  for (const auto& why : j["worse_reasons"]) CHECK_THAT(why.get<std::string>(), Catch::Contains("to clear the skin"));
+  CHECK_THAT(r.output, Catch::Contains("clean, but worse than the input: opening"));
 }

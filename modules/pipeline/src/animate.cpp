@@ -826,6 +826,9 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       report_progress(progress, "refit", static_cast<int>(g), static_cast<int>(garments.size()));
       const refit::RefitResult r = refit::refit_garment(in.template_body, in.body, in.garments[g], ro);
       garments[g] = r.garment;
+      if (options.warn)
+        for (const std::string& why : r.worse_than_input)
+          options.warn("refit of garment " + in.garment_names[g] + " is worse than its input: " + why);
       double abs_change_median = 0;
       for (const refit::EaseRegionStats& s : r.ease_regions)
         if (s.name == "all") abs_change_median = s.abs_change_median;
@@ -836,6 +839,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                                {"body_self_intersecting_pairs", r.body_self_intersections},
                                {"self_intersections_before", r.self_intersections_before},
                                {"self_intersections_after", r.self_intersections_after},
+                               {"worse_than_input", !r.worse_than_input.empty()},
+                               {"worse_reasons", r.worse_than_input},
                                {"iterations", r.iterations},
                                {"inside_template", r.inside_template},
                                {"inside_after_global", r.inside_after_global},

@@ -276,6 +276,30 @@ EaseRegionStats region_stats(const std::string& name, const std::vector<int>& vs
   return s;
 }
 
+// Why `r` is worse than the garment it started from (see RefitResult::worse_than_input).
+std::vector<std::string> worse_than_input(const RefitResult& r, double opening_tolerance) {
+  std::vector<std::string> reasons;
+  if (r.self_intersections_before >= 0 && r.self_intersections_after > r.self_intersections_before)
+    reasons.push_back("the garment crosses itself at " + std::to_string(r.self_intersections_after) +
+                      " face pairs, the input at " + std::to_string(r.self_intersections_before));
+  for (std::size_t k = 0; k < r.openings.size(); ++k) {
+    const RefitResult::Opening& o = r.openings[k];
+    if (std::abs(o.ratio - 1.0) <= opening_tolerance) continue;
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "opening %zu (%d vertices, around (%.3f, %.3f, %.3f)) is %.3f times its length after the global "
+                  "adjustment (%.1f -> %.1f mm; at most %g%% either way)",
+                  k, o.vertices, o.centroid.x(), o.centroid.y(), o.centroid.z(), o.ratio, o.length_global * 1e3,
+                  o.length_after * 1e3, opening_tolerance * 100);
+    std::string why = text;
+    if (o.inside_after_global > 0)
+      why += "; " + std::to_string(o.inside_after_global) + " of its vertices were inside the body after the global "
+             "adjustment, so it had to " + (o.ratio > 1 ? "grow" : "change") + " to clear the skin";
+    reasons.push_back(why);
+  }
+  return reasons;
+}
+
 double loop_length(const MatrixX3dR& V, const std::vector<int>& loop) {
   double len = 0;
   for (std::size_t i = 0; i < loop.size(); ++i) len += (V.row(loop[i]) - V.row(loop[(i + 1) % loop.size()])).norm();
@@ -330,6 +354,7 @@ void check_refit_options(const RefitOptions& o) {
   if (o.max_self_intersection_rounds < 0) bad("max_self_intersection_rounds must be >= 0");
   if (o.global_repair_attempts < 0) bad("global_repair_attempts must be >= 0");
   if (!(o.time_budget_s >= 0) || !std::isfinite(o.time_budget_s)) bad("time_budget_s must be finite and >= 0 (0: none)");
+  if (!(o.opening_tolerance >= 0 && o.opening_tolerance <= 1)) bad("opening_tolerance must be in [0, 1]");
   if (!(o.target_margin >= 0 && o.target_margin <= 1)) bad("target_margin must lie in [0, 1]");
   if (o.rays < 1 || o.rays > 8) bad("rays must lie in [1, 8]");
   if (!(o.case_two_radius > 0) || !std::isfinite(o.case_two_radius)) bad("case_two_radius must be finite and > 0");
@@ -474,6 +499,8 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   result.body_self_intersections = report.body_self_intersecting_pairs;
   tm.verify_ms += ms_since(t0);
   result.inside_after_global = static_cast<int>(report.inside_vertices.size());
+  std::vector<char> inside_global(n, 0);  // an opening inside the skin must grow to clear it
+  for (const verify::InsideVertex& iv : report.inside_vertices) inside_global[iv.vertex] = 1;
 
   std::vector<char> ever_case_one(n, 0), ever_case_two(n, 0), ever_smoothed(n, 0), ever_boosted(n, 0), ever_spread(n, 0);
   std::vector<char> needs_ray_test(n, 1);  // first round: every vertex; later: the moved ones
@@ -1270,13 +1297,23 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     result.boundary_length_ratio_min = std::numeric_limits<double>::infinity();
     result.boundary_length_ratio_max = 0;
     for (const auto& loop : gr.boundary_loops) {
-      const double l0 = loop_length(V_global, loop);
-      const double ratio = l0 > 0 ? loop_length(V, loop) / l0 : 1.0;
-      result.boundary_length_ratio_min = std::min(result.boundary_length_ratio_min, ratio);
-      result.boundary_length_ratio_max = std::max(result.boundary_length_ratio_max, ratio);
+      RefitResult::Opening opening;
+      opening.vertices = static_cast<int>(loop.size());
+      opening.length_global = loop_length(V_global, loop);
+      opening.length_after = loop_length(V, loop);
+      opening.ratio = opening.length_global > 0 ? opening.length_after / opening.length_global : 1.0;
+      for (int v : loop) {
+        opening.centroid += V.row(v).transpose();
+        opening.inside_after_global += inside_global[v];
+      }
+      opening.centroid /= std::max<double>(1.0, static_cast<double>(loop.size()));
+      result.boundary_length_ratio_min = std::min(result.boundary_length_ratio_min, opening.ratio);
+      result.boundary_length_ratio_max = std::max(result.boundary_length_ratio_max, opening.ratio);
+      result.openings.push_back(opening);
     }
     if (gr.boundary_loops.empty()) result.boundary_length_ratio_min = result.boundary_length_ratio_max = 1;
   }
+  result.worse_than_input = worse_than_input(result, o.opening_tolerance);
   tm.ease_ms = ms_since(t0);
   result.verdict = std::move(report);
   tm.total_ms = ms_since(t_total);

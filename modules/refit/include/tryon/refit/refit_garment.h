@@ -104,6 +104,10 @@ struct RefitOptions {
   /// guard's passes) are deterministic; this one is not, so it is off unless
   /// asked for.
   double time_budget_s = 0;
+  /// An opening (boundary loop) whose length after the refit differs from its
+  /// length after the global adjustment by more than this fraction makes the
+  /// result worse than its input (RefitResult::worse_than_input). In [0, 1].
+  double opening_tolerance = 0.02;
 };
 
 /// Throws InvalidInput naming the first option out of range.
@@ -196,6 +200,19 @@ struct RefitResult {
   /// global adjustment (1: the opening kept its size).
   int boundary_loops = 0;
   double boundary_length_ratio_min = 1, boundary_length_ratio_max = 1;
+  /// Each opening: its vertex count, length after the global adjustment and
+  /// after the refit (metres), their ratio, the loop's centroid after the refit,
+  /// and how many of its vertices were inside the body after the global adjustment.
+  struct Opening {
+    int vertices = 0, inside_after_global = 0;
+    double length_global = 0, length_after = 0, ratio = 1;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  };
+  std::vector<Opening> openings;
+  /// Why the result is worse than its input, in words; empty when it is not:
+  /// more garment self-intersections than the input, an opening stretched or
+  /// shrunk beyond RefitOptions::opening_tolerance. Set whether clean or not.
+  std::vector<std::string> worse_than_input;
 
   /// Per garment vertex: template ease, fitted ease (metres, signed).
   std::vector<double> template_ease, fitted_ease;
