@@ -16,7 +16,8 @@
 //    anthropometric MakeHuman model (issue 28's sweep): time, verdict, why it
 //    stopped, self-intersection and ease changes, openings.
 //  - `refit_bench --diag GARMENT BODY_INDEX [MIN_CLEARANCE]`: one refit of
-//    the sweep with its rounds, ease regions and introduced self-intersections.
+//    the sweep with its rounds, ease regions and introduced self-intersections;
+//    `--people-diag GARMENT INDEX [MIN_CLEARANCE]` the same on survey adult INDEX.
 #include "bench_support.h"
 #include "support/makehuman_sweep.h"
 
@@ -322,15 +323,14 @@ int run_feasibility(int count) {
 
 }  // namespace
 
-int run_diag(const char* garment, int shape_index, double clearance) {
+int diag_refit(const char* garment, const std::string& body_name, const TriangleMesh& body, double clearance) {
   const auto& d = data();
   const Garment g = load_garment(*d, garment);
-  const test::MakehumanSweepBody shape = test::makehuman_shape_sweep()[shape_index];
-  const TriangleMesh body = reshaped(*d, shape.shape).mesh;
   refit::RefitOptions o;
   o.min_clearance = clearance;
+  if (const char* rings = std::getenv("TRYON_DIAG_RINGS")) o.smoothing_rings = std::atoi(rings);
   const refit::RefitResult r = refit::refit_garment(d->template_body, body, g.mesh, o);
-  std::printf("%s on %s: clean %d iterations %d moved c1 %d c2 %d smooth %d boost %d\n", garment, shape.name.c_str(), r.is_clean, r.iterations, r.moved_case_one, r.moved_case_two, r.moved_by_smoothing, r.moved_by_boost);
+  std::printf("%s on %s: clean %d iterations %d moved c1 %d c2 %d smooth %d boost %d\n", garment, body_name.c_str(), r.is_clean, r.iterations, r.moved_case_one, r.moved_case_two, r.moved_by_smoothing, r.moved_by_boost);
   for (const auto& it : r.rounds) std::printf("  round: cand %d inside %d tooclose %d c2 %d pushed %d smoothed %d boosted %d selfpairs %d guarded %d -> %s pairs %d inside %d tooclose %d min %.3f mm\n", it.case_one_candidates, it.case_one_inside, it.too_close, it.case_two_body_vertices, it.pushed_vertices, it.smoothed_vertices, it.boosted_vertices, it.self_intersection_pairs, it.guarded_vertices, verify::to_string(it.status), it.intersecting_pairs, it.inside_vertices, it.too_close_vertices, 1e3*it.min_clearance);
   for (const auto& e : r.ease_regions) std::printf("  %-12s n %5d template %.2f fitted %.2f change %.2f |change| %.2f p95 %.2f max %.2f same %.2f\n", e.name.c_str(), e.vertices, 1e3*e.template_median, 1e3*e.fitted_median, 1e3*e.change_median, 1e3*e.abs_change_median, 1e3*e.abs_change_p95, 1e3*e.abs_change_max, e.same_class_fraction);
   std::printf("  self-int before %d after global %d after repair %d (%d attempts) after %d introduced %zu\n", r.self_intersections_before, r.self_intersections_after_global, r.self_intersections_after_repair, r.global_repair_attempts, r.self_intersections_after, r.introduced_self_intersections.size());
@@ -345,11 +345,32 @@ int run_diag(const char* garment, int shape_index, double clearance) {
   return 0;
 }
 
+int run_diag(const char* garment, int shape_index, double clearance) {
+  const test::MakehumanSweepBody shape = test::makehuman_shape_sweep()[shape_index];
+  return diag_refit(garment, shape.name, reshaped(*data(), shape.shape).mesh, clearance);
+}
+
 // ---- Survey adults (issue 28): the reshaped bodies users make.
 
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+// The first `count` survey adults (seed 3) the 550-body anthropometric model
+// accepts, reshaped (sex, result), and how many were drawn.
+std::vector<std::pair<bool, reshape::ReshapeResult>> people_bodies(int count, int& drawn) {
+  const reshape::ShapeModel model = reshape::fit_shape_model(reshape::makehuman_training_set(data()->mh, 550, 1));
+  std::vector<std::pair<bool, reshape::ReshapeResult>> bodies;
+  drawn = 0;
+  for (const body::SurveyMember& p : body::sample_survey(4 * count, 3)) {
+    if (static_cast<int>(bodies.size()) == count) break;
+    ++drawn;
+    const reshape::ParameterVector v = reshape::to_vector(p.values);
+    if (!reshape::check_feasibility(model.feasibility, v).is_feasible) continue;
+    bodies.emplace_back(p.is_male, reshape::reshape_body(model, v));
+  }
+  return bodies;
 }
 
 int run_people(int count) {
@@ -362,24 +383,16 @@ int run_people(int count) {
     std::cerr << "MakeHuman data not found (set TRYON_DATA_DIR)\n";
     return 1;
   }
-  const reshape::ShapeModel model = reshape::fit_shape_model(reshape::makehuman_training_set(d->mh, 550, 1));
-  std::vector<std::pair<bool, reshape::ReshapeResult>> bodies;
   int drawn = 0;
-  for (const body::SurveyMember& p : body::sample_survey(4 * count, 3)) {
-    if (static_cast<int>(bodies.size()) == count) break;
-    ++drawn;
-    const reshape::ParameterVector v = reshape::to_vector(p.values);
-    if (!reshape::check_feasibility(model.feasibility, v).is_feasible) continue;
-    bodies.emplace_back(p.is_male, reshape::reshape_body(model, v));
-  }
+  const auto bodies = people_bodies(count, drawn);
   std::printf("%d survey adults (seed 3) drawn, %zu accepted and reshaped (550-body anthropometric model)\n\n", drawn,
               bodies.size());
-  std::printf("| garment | refits | proven clean | time median / p95 / max (s) | self-intersections at most the input's | largest increase | median ease change: median / max over bodies (mm) | opening length ratio min / max | stops other than clean |\n");
-  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
-  std::vector<std::string> failures;
+  std::printf("| garment | refits | proven clean | time median / p95 / max (s) | self-intersections at most the input's | largest increase | median ease change: median / max over bodies (mm) | opening length ratio min / max | refits with an opening beyond 2%%: inside the skin / not | not worse than the input | stops other than clean |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n");
+  std::vector<std::string> failures, crossing;
   for (const char* name : kGarments) {
     const Garment g = load_garment(*d, name);
-    int clean = 0, self_ok = 0, worst_increase = 0;
+    int clean = 0, self_ok = 0, worst_increase = 0, opening_inside = 0, opening_outside = 0, not_worse = 0;
     double ratio_min = 1e9, ratio_max = 0;
     std::vector<double> seconds, ease;
     std::map<std::string, int> stops;
@@ -392,8 +405,28 @@ int run_people(int count) {
       ease.push_back(r.ease_regions.front().abs_change_median);
       ratio_min = std::min(ratio_min, r.boundary_length_ratio_min);
       ratio_max = std::max(ratio_max, r.boundary_length_ratio_max);
+      bool beyond_inside = false, beyond_outside = false;
+      for (const auto& o : r.openings)
+        if (std::abs(o.ratio - 1.0) > refit::RefitOptions{}.opening_tolerance)
+          (o.inside_after_global > 0 ? beyond_inside : beyond_outside) = true;
+      opening_inside += beyond_inside;
+      opening_outside += beyond_outside;
+      not_worse += r.worse_than_input.empty();
+      if (r.is_clean && r.self_intersections_after > r.self_intersections_before) {
+        const reshape::ParameterVector& q = bodies[j].second.requested;
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "| %s | %zu (%s: %.2f %.2f %.2f %.2f %.2f %.2f %.2f) | %d | %d | %d | %d | %zu |", name, j,
+                      bodies[j].first ? "man" : "woman", q[0], q[1], q[2], q[3], q[4], q[5], q[6],
+                      r.self_intersections_before, r.self_intersections_after_global,
+                      r.self_intersections_after_repair, r.self_intersections_after,
+                      r.introduced_self_intersections.size());
+        crossing.push_back(line);
+      }
       if (!r.is_clean) {
-        ++stops[r.stop_reason.substr(0, r.stop_reason.find(':'))];
+        ++stops[r.stop_reason.substr(0, r.stop_reason.find(" in round") < r.stop_reason.find(':')
+                                            ? r.stop_reason.find(" in round")
+                                            : r.stop_reason.find(':'))];
         const reshape::ParameterVector& q = bodies[j].second.requested;
         char line[512];
         std::snprintf(line, sizeof line,
@@ -408,11 +441,15 @@ int run_people(int count) {
     std::fprintf(stderr, "\n");
     std::string stop_list;
     for (const auto& [why, n] : stops) stop_list += (stop_list.empty() ? "" : "; ") + why + " " + std::to_string(n);
-    std::printf("| %s | %zu | %d | %.2f / %.2f / %.2f | %d | %d | %.2f / %.2f | %.3f / %.3f | %s |\n", name, bodies.size(),
-                clean, percentile(seconds, 0.5), percentile(seconds, 0.95), percentile(seconds, 1.0), self_ok,
-                worst_increase, 1e3 * percentile(ease, 0.5), 1e3 * percentile(ease, 1.0), ratio_min, ratio_max,
-                stop_list.empty() ? "none" : stop_list.c_str());
+    std::printf("| %s | %zu | %d | %.2f / %.2f / %.2f | %d | %d | %.2f / %.2f | %.3f / %.3f | %d / %d | %d | %s |\n", name,
+                bodies.size(), clean, percentile(seconds, 0.5), percentile(seconds, 0.95), percentile(seconds, 1.0),
+                self_ok, worst_increase, 1e3 * percentile(ease, 0.5), 1e3 * percentile(ease, 1.0), ratio_min, ratio_max,
+                opening_inside, opening_outside, not_worse, stop_list.empty() ? "none" : stop_list.c_str());
     std::fflush(stdout);
+  }
+  if (!crossing.empty()) {
+    std::printf("\n| garment | clean refit that crosses itself more (body; sex: the seven values, m) | input | after the global adjustment | after its repair (-1: none needed) | returned | introduced pairs |\n| --- | --- | --- | --- | --- | --- | --- |\n");
+    for (const std::string& c : crossing) std::printf("%s\n", c.c_str());
   }
   if (!failures.empty()) {
     std::printf("\n| garment | body (sex: the seven values, m) | why it stopped | garment self-intersections | body | time |\n| --- | --- | --- | --- | --- | --- |\n");
@@ -423,6 +460,13 @@ int run_people(int count) {
 
 int main(int argc, char** argv) {
   if (argc >= 4 && std::strcmp(argv[1], "--diag") == 0) return run_diag(argv[2], std::atoi(argv[3]), argc > 4 ? std::atof(argv[4]) : 0.002);
+  if (argc >= 4 && std::strcmp(argv[1], "--people-diag") == 0) {
+    const int index = std::atoi(argv[3]);
+    int drawn = 0;
+    const auto bodies = people_bodies(index + 1, drawn);
+    return diag_refit(argv[2], "survey adult " + std::to_string(index), bodies.at(index).second.body,
+                      argc > 4 ? std::atof(argv[4]) : 0.002);
+  }
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--sweep") == 0) return run_sweep();
   for (int i = 1; i < argc; ++i)

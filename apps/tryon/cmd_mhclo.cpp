@@ -26,7 +26,7 @@ int run_mhclo_place(const MhcloOptions& o, const GlobalOptions& global) {
   // base is read whole and unscaled, the result scaled at the end.
   const TriangleMesh base = io::read_mesh(o.base);
   const io::MhcloFitting fit = io::read_mhclo(o.mhclo);
-  io::check_mhclo_base(fit, base.num_vertices(), o.base);
+  io::check_mhclo_base(fit, base, o.base);
   TriangleMesh garment = io::read_mesh(o.garment);
   if (static_cast<int>(fit.rows.size()) != garment.num_vertices())
     throw InvalidInput(o.mhclo + " places " + std::to_string(fit.rows.size()) + " vertices but " + o.garment +

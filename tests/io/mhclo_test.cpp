@@ -3,6 +3,7 @@
 #include "support/test_support.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/io/mesh_io.h"
 #include "tryon/io/mhclo.h"
 
 using namespace tryon;
@@ -70,3 +71,29 @@ TEST_CASE("mhclo: a fitting made for hm08 refuses a base with another vertex cou
   REQUIRE(io::place_mhclo_garment(fit, MatrixX3dR::Zero(19158, 3)).rows() == 1);
 }
 
+
+TEST_CASE("mhclo: a fitting made for hm08 refuses a base with its vertex count but other faces; any reshaping passes",
+          "[io][mhclo][data]") {
+  TRYON_REQUIRE_DATA(base_obj, "makehuman/base.obj");
+  test::ScratchDir dir;
+  const io::MhcloFitting fit = read_text(dir, "basemesh hm08\nverts 0\n0 1 2 1 0 0 0 0 0\n");
+  TriangleMesh base = io::read_mesh(base_obj);
+  REQUIRE_NOTHROW(io::check_mhclo_base(fit, base, "base.obj"));
+  // Reshaped (every position moved, non-uniformly) and with faces listed in another
+  // order and corners rotated: the same faces.
+  TriangleMesh reshaped = base;
+  for (Eigen::Index v = 0; v < reshaped.V.rows(); ++v)
+    reshaped.V.row(v) = Eigen::RowVector3d(1.3 * base.V(v, 0), 0.8 * base.V(v, 1) + 0.01 * v, base.V(v, 2));
+  reshaped.F.row(0).swap(reshaped.F.row(reshaped.F.rows() - 1));
+  reshaped.F.row(7) = Eigen::RowVector3i(base.F(7, 1), base.F(7, 2), base.F(7, 0));
+  REQUIRE_NOTHROW(io::check_mhclo_base(fit, reshaped, "reshaped.obj"));
+  // One face changed: another mesh with the same vertex count.
+  TriangleMesh other = base;
+  other.F.row(100) = Eigen::RowVector3i(0, 1, 2);
+  REQUIRE_THROWS_WITH(io::check_mhclo_base(fit, other, "other.obj"),
+                      Catch::Contains("other.obj, with its vertex count, has other faces") &&
+                          Catch::Contains("hm08's is de64e34e63da7029"));
+  // A fitting for a base mesh we do not know is not checked.
+  const io::MhcloFitting unknown = read_text(dir, "basemesh other\nverts 0\n0 1 2 1 0 0 0 0 0\n");
+  REQUIRE_NOTHROW(io::check_mhclo_base(unknown, other, "other.obj"));
+}

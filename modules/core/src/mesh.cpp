@@ -1,10 +1,12 @@
 #include "tryon/core/mesh.h"
 
+#include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -47,6 +49,16 @@ void check_mesh(const TriangleMesh& mesh, const std::string& what) {
   if (mesh.N.rows() != 0 && mesh.N.rows() != nv)
     throw InvalidInput(what + ": " + std::to_string(mesh.N.rows()) + " normals for " +
                        std::to_string(nv) + " vertices");
+}
+
+std::uint64_t face_set_fingerprint(const MatrixX3iR& F) {
+  std::vector<std::array<int, 3>> faces(static_cast<std::size_t>(F.rows()));
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    faces[f] = {F(f, 0), F(f, 1), F(f, 2)};
+    std::sort(faces[f].begin(), faces[f].end());
+  }
+  std::sort(faces.begin(), faces.end());
+  return fnv1a64_bytes(faces.data(), faces.size() * sizeof(faces[0]));
 }
 
 Eigen::AlignedBox3d bounding_box(const TriangleMesh& mesh) {

@@ -1,6 +1,7 @@
 #include "tryon/io/mhclo.h"
 
 #include "tryon/core/atomic_file.h"
+#include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 
 #include "text_scan.h"
@@ -139,6 +140,19 @@ void check_mhclo_base(const MhcloFitting& fit, int base_vertices, const std::str
                        std::to_string(base_vertices) +
                        " vertices: give base.obj or a reshaped copy of it (tryon reshape --base-out), not a proxy "
                        "mesh or its body group alone");
+}
+
+void check_mhclo_base(const MhcloFitting& fit, const TriangleMesh& base, const std::string& base_name) {
+  check_mhclo_base(fit, base.num_vertices(), base_name);
+  // hm08's base.obj read by io::read_mesh (all groups, quads split as it splits them).
+  const std::uint64_t expected = fit.basemesh == "hm08" ? 0xde64e34e63da7029ull : 0;
+  if (expected == 0) return;
+  const std::uint64_t found = face_set_fingerprint(base.F);
+  if (found != expected)
+    throw InvalidInput(fit.source + " was made for MakeHuman's base mesh " + fit.basemesh + ", but " + base_name +
+                       ", with its vertex count, has other faces (face fingerprint " + to_hex(found) + ", " +
+                       fit.basemesh + "'s is " + to_hex(expected) + "): it is another mesh, or a copy whose faces "
+                       "were changed; give base.obj or a reshaped copy of it (tryon reshape --base-out)");
 }
 
 MatrixX3dR place_mhclo_garment(const MhcloFitting& fit, const MatrixX3dR& V_base) {

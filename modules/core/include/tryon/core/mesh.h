@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,11 @@ void check_mesh(const TriangleMesh& mesh, const std::string& what = "mesh");
 /// Axis-aligned bounding box of the vertices (all of them, referenced or not).
 /// @pre mesh.num_vertices() > 0
 Eigen::AlignedBox3d bounding_box(const TriangleMesh& mesh);
+
+/// A fingerprint of the faces alone, which no reshaping changes: FNV-1a over
+/// each face's vertex indices sorted, the faces sorted (their order and the
+/// rotation of their corners do not matter; their triangulation does).
+std::uint64_t face_set_fingerprint(const MatrixX3iR& F);
 
 /// Removes vertices no face uses and renumbers the faces; keeps the order of
 /// the remaining vertices. Returns old-to-new indices (-1 for removed ones).

@@ -55,6 +55,13 @@ int known_basemesh_vertices(const std::string& basemesh);
 /// on it would read other vertices and shred the garment.
 void check_mhclo_base(const MhcloFitting& fitting, int base_vertices, const std::string& base_name);
 
+/// The same, and, for a known base mesh, that the base has its faces
+/// (face_set_fingerprint, which no reshaping changes): another mesh with the
+/// same vertex count, or a copy whose faces were changed, is refused too,
+/// naming both fingerprints. Vertex positions are not compared, so any
+/// reshaped copy (`tryon reshape --base-out`) passes.
+void check_mhclo_base(const MhcloFitting& fitting, const TriangleMesh& base, const std::string& base_name);
+
 /// Garment vertex positions on a base mesh (#V_base by 3, base.obj's full
 /// vertex list in its own units). Throws InvalidInput naming the .mhclo file
 /// and line if a row names a vertex the base does not have, or as
