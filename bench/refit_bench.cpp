@@ -17,7 +17,8 @@
 //    stopped, self-intersection and ease changes, openings.
 //  - `refit_bench --diag GARMENT BODY_INDEX [MIN_CLEARANCE]`: one refit of
 //    the sweep with its rounds, ease regions and introduced self-intersections;
-//    `--people-diag GARMENT INDEX [MIN_CLEARANCE]` the same on survey adult INDEX.
+//    `--people-diag GARMENT INDEX [MIN_CLEARANCE [SMOOTHING_RINGS]]` the same on
+//    survey adult INDEX of the --people sweep.
 #include "bench_support.h"
 #include "support/makehuman_sweep.h"
 
@@ -323,12 +324,10 @@ int run_feasibility(int count) {
 
 }  // namespace
 
-int diag_refit(const char* garment, const std::string& body_name, const TriangleMesh& body, double clearance) {
+int diag_refit(const char* garment, const std::string& body_name, const TriangleMesh& body,
+               const refit::RefitOptions& o) {
   const auto& d = data();
   const Garment g = load_garment(*d, garment);
-  refit::RefitOptions o;
-  o.min_clearance = clearance;
-  if (const char* rings = std::getenv("TRYON_DIAG_RINGS")) o.smoothing_rings = std::atoi(rings);
   const refit::RefitResult r = refit::refit_garment(d->template_body, body, g.mesh, o);
   std::printf("%s on %s: clean %d iterations %d moved c1 %d c2 %d smooth %d boost %d\n", garment, body_name.c_str(), r.is_clean, r.iterations, r.moved_case_one, r.moved_case_two, r.moved_by_smoothing, r.moved_by_boost);
   for (const auto& it : r.rounds) std::printf("  round: cand %d inside %d tooclose %d c2 %d pushed %d smoothed %d boosted %d selfpairs %d guarded %d -> %s pairs %d inside %d tooclose %d min %.3f mm\n", it.case_one_candidates, it.case_one_inside, it.too_close, it.case_two_body_vertices, it.pushed_vertices, it.smoothed_vertices, it.boosted_vertices, it.self_intersection_pairs, it.guarded_vertices, verify::to_string(it.status), it.intersecting_pairs, it.inside_vertices, it.too_close_vertices, 1e3*it.min_clearance);
@@ -347,7 +346,9 @@ int diag_refit(const char* garment, const std::string& body_name, const Triangle
 
 int run_diag(const char* garment, int shape_index, double clearance) {
   const test::MakehumanSweepBody shape = test::makehuman_shape_sweep()[shape_index];
-  return diag_refit(garment, shape.name, reshaped(*data(), shape.shape).mesh, clearance);
+  refit::RefitOptions o;
+  o.min_clearance = clearance;
+  return diag_refit(garment, shape.name, reshaped(*data(), shape.shape).mesh, o);
 }
 
 // ---- Survey adults (issue 28): the reshaped bodies users make.
@@ -464,8 +465,10 @@ int main(int argc, char** argv) {
     const int index = std::atoi(argv[3]);
     int drawn = 0;
     const auto bodies = people_bodies(index + 1, drawn);
-    return diag_refit(argv[2], "survey adult " + std::to_string(index), bodies.at(index).second.body,
-                      argc > 4 ? std::atof(argv[4]) : 0.002);
+    refit::RefitOptions o;
+    if (argc > 4) o.min_clearance = std::atof(argv[4]);
+    if (argc > 5) o.smoothing_rings = std::atoi(argv[5]);
+    return diag_refit(argv[2], "survey adult " + std::to_string(index), bodies.at(index).second.body, o);
   }
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--sweep") == 0) return run_sweep();

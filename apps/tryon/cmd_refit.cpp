@@ -7,6 +7,8 @@
 #include "tryon/core/exit_codes.h"
 #include "tryon/verify/garment_scale.h"
 #include "tryon/refit/refit_garment.h"
+#include "tryon/reshape/feasibility.h"
+#include "tryon/reshape/measure.h"
 
 #include <iostream>
 #include <memory>
@@ -24,6 +26,31 @@ struct RefitCliOptions {
   bool json = false;
   bool no_self_check = false;
 };
+
+// A body of a known template that measures more than 8 Mahalanobis units from
+// the survey's adults is not a person's shape (a forced reshape, a modelling
+// mistake): said before the refit, which may then not become clean. Null for an
+// unknown template. (99.9% of adults lie within 4.8; MakeHuman's default human,
+// whose shoulders are wide for its girths, at 6.8.)
+constexpr double kNotAPersonDistance = 8.0;
+
+nlohmann::json survey_deviation_of(const TriangleMesh& body, const std::string& name) {
+  const auto definition = reshape::recognise_template(body.num_vertices(), body.num_faces());
+  if (!definition) return nullptr;
+  const reshape::SurveyDeviation d = reshape::survey_deviation(reshape::measure_body(body, *definition).values);
+  const bool beyond = !(d.mahalanobis <= kNotAPersonDistance);
+  if (beyond)
+    log_warning(name + " does not have a person's shape: " + d.sentence() + " (adults lie within about 4.8); "
+                "the garment may not fit it without penetration");
+  return {{"mahalanobis", std::isfinite(d.mahalanobis) ? nlohmann::json(d.mahalanobis) : nlohmann::json(nullptr)},
+          {"parameter", reshape::parameter_names()[d.parameter]},
+          {"value", d.value},
+          {"expected", d.expected},
+          {"conditional_z", d.z},
+          {"beyond_people", beyond},
+          {"limit", kNotAPersonDistance},
+          {"sentence", d.sentence()}};
+}
 
 nlohmann::json openings_to_json(const std::vector<refit::RefitResult::Opening>& openings) {
   nlohmann::json out = nlohmann::json::array();
@@ -162,6 +189,7 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
                        std::to_string(body.num_faces()) + " triangles, but the template body " + o.template_body +
                        " has " + std::to_string(template_body.num_vertices()) + " and " +
                        std::to_string(template_body.num_faces()) + ": a reshaped body must keep the template's topology");
+  const nlohmann::json deviation = survey_deviation_of(body, o.body);
   refit::RefitResult r;
   try {
     r = refit::refit_garment(template_body, body, garment, o.refit);
@@ -172,7 +200,8 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
     log_warning(o.body + " intersects itself at " + std::to_string(r.body_self_intersections) +
                 " face pairs (where its parts press into each other): a garment between them cannot be outside both");
   // Outputs only once everything is known; each file is written atomically.
-  const nlohmann::json j = result_to_json(o, r);
+  nlohmann::json j = result_to_json(o, r);
+  j["body_survey_deviation"] = deviation;
   io::write_mesh(o.out, r.garment);
   if (!o.report.empty()) write_file_atomically(o.report, [&](std::ostream& out) { out << j.dump(2) << "\n"; });
   if (o.json) std::cout << j.dump(2) << "\n";

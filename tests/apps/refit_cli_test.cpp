@@ -90,3 +90,37 @@ TEST_CASE("tryon refit takes an mhclo-place garment on MakeHuman bodies", "[refi
   for (const auto& why : j["worse_reasons"]) CHECK_THAT(why.get<std::string>(), Catch::Contains("to clear the skin"));
   CHECK_THAT(r.output, Catch::Contains("clean, but worse than the input: opening"));
 }
+
+TEST_CASE("tryon refit says before refitting when the body does not have a person's shape",
+          "[refit][cli][makehuman]") {
+  const auto body = test::makehuman_body();
+  if (!body) return;
+  TRYON_REQUIRE_DATA(mh, "makehuman");
+  test::ScratchDir dir;
+  // The MakeHuman body, its girths 1.6 times wider (same vertices and faces, same height).
+  TriangleMesh wide = *body;
+  wide.V.col(0) *= 1.6;
+  wide.V.col(2) *= 1.6;
+  io::write_mesh(dir / "template.obj", *body);
+  io::write_mesh(dir / "wide.obj", wide);
+  const std::string g = (mh / "clothes/male_casualsuit01/male_casualsuit01").string();
+  REQUIRE(test::run_tryon({"mhclo-place", "--base", (mh / "base.obj").string(), "--mhclo", g + ".mhclo", "--garment",
+                           g + ".obj", "-o", (dir / "placed.obj").string(), "--scale", "0.1"})
+              .exit_code == 0);
+  auto refit = [&](const std::string& target) {
+    return test::run_tryon({"refit", "--template-body", (dir / "template.obj").string(), "--body",
+                            (dir / target).string(), "--garment", (dir / "placed.obj").string(), "-o",
+                            (dir / "fit.obj").string(), "--json", "--max-iterations", "2"});
+  };
+  const auto far = refit("wide.obj");
+  INFO(far.output);
+  REQUIRE(far.exit_code != 1);  // refitted all the same: a warning, not a refusal
+  CHECK_THAT(far.output, Catch::Contains("wide.obj does not have a person's shape"));
+  const nlohmann::json d = nlohmann::json::parse(far.out)["body_survey_deviation"];
+  CHECK(d["beyond_people"] == true);
+  CHECK(d["mahalanobis"].get<double>() > 8.0);
+  // The template itself is a person's shape.
+  const auto near = refit("template.obj");
+  CHECK_THAT(near.output, !Catch::Contains("does not have a person's shape"));
+  CHECK(nlohmann::json::parse(near.out)["body_survey_deviation"]["beyond_people"] == false);
+}

@@ -72,7 +72,7 @@ TEST_CASE("mhclo: a fitting made for hm08 refuses a base with another vertex cou
 }
 
 
-TEST_CASE("mhclo: a fitting made for hm08 refuses a base with its vertex count but other faces; any reshaping passes",
+TEST_CASE("mhclo: a fitting made for hm08 refuses a base with its vertex count but other faces, and any reshaping passes",
           "[io][mhclo][data]") {
   TRYON_REQUIRE_DATA(base_obj, "makehuman/base.obj");
   test::ScratchDir dir;

@@ -1,10 +1,14 @@
 // The feasibility predictor on a known Gaussian population.
 #include "support/test_support.h"
 
+#include "tryon/body/population.h"
 #include "tryon/core/errors.h"
 #include "tryon/reshape/feasibility.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -189,4 +193,39 @@ TEST_CASE("a limit on each value's conditional deviation refuses one-value mista
   REQUIRE_THROWS_AS(fit_feasibility(population(600, 1), o), InvalidInput);
   o.max_conditional_z = std::nan("");
   REQUIRE_THROWS_AS(fit_feasibility(population(600, 1), o), InvalidInput);
+}
+
+TEST_CASE("survey deviation: adults are near, a forced absurd body is far, with the value that disagrees most",
+          "[reshape][feasibility]") {
+  // 2,000 survey adults (both sexes, tails kept): none beyond the line tryon refit draws (8).
+  std::vector<double> distances;
+  for (const body::SurveyMember& m : body::sample_survey(2000, 11))
+    distances.push_back(reshape::survey_deviation(reshape::to_vector(m.values)).mahalanobis);
+  std::sort(distances.begin(), distances.end());
+  INFO("median " << distances[1000] << ", 99th percentile " << distances[1980] << ", largest " << distances.back());
+  REQUIRE(distances[1980] < 5.5);
+  REQUIRE(distances.back() < 8.0);
+  // A 1.50 m body with a 1.40 m waist (issue 28's forced body).
+  reshape::ParameterVector absurd;
+  absurd << 1.50, 0.36, 1.00, 1.40, 1.10, 0.50, 0.68;
+  const reshape::SurveyDeviation d = reshape::survey_deviation(absurd);
+  REQUIRE(d.mahalanobis > 8.0);
+  REQUIRE(reshape::parameter_names()[d.parameter] == "waist_girth");
+  REQUIRE(d.z > 5.0);
+  REQUIRE(d.expected < 1.10);
+  REQUIRE_THAT(d.sentence(), Catch::Contains("waist_girth 1.400 m") && Catch::Contains("above what the other six"));
+  // The expected value is what the other six predict: the distance is smallest there.
+  reshape::ParameterVector at_expected = absurd;
+  at_expected[d.parameter] = d.expected;
+  const double least = reshape::survey_deviation(at_expected).mahalanobis;
+  REQUIRE(least < d.mahalanobis);
+  for (double step : {-0.01, 0.01}) {
+    reshape::ParameterVector moved = at_expected;
+    moved[d.parameter] += step;
+    REQUIRE(reshape::survey_deviation(moved).mahalanobis > least);
+  }
+  // Not a number: infinitely far.
+  reshape::ParameterVector nan = absurd;
+  nan[2] = std::numeric_limits<double>::quiet_NaN();
+  REQUIRE(std::isinf(reshape::survey_deviation(nan).mahalanobis));
 }

@@ -98,6 +98,7 @@ SurveyLaw survey_law(bool is_male) {
   for (int i = 0; i < kN; ++i) {
     law.mean.*body_parameter_fields()[i].member = sex.mean[i] / 1000.0;
     law.sd.*body_parameter_fields()[i].member = sex.sd[i] / 1000.0;
+    for (int j = 0; j < kN; ++j) law.correlation[i][j] = kCorrelation[i][j];
   }
   return law;
 }

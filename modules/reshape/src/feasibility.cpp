@@ -1,6 +1,7 @@
 // The feasibility predictor (docs/reshape.md, "Feasibility").
 #include "tryon/reshape/feasibility.h"
 
+#include "tryon/body/population.h"
 #include "tryon/core/errors.h"
 
 #include <Eigen/Cholesky>
@@ -246,6 +247,54 @@ Feasibility check_feasibility(const FeasibilityModel& m, const ParameterVector& 
   }
   r.is_feasible = r.reasons.empty();
   return r;
+}
+
+SurveyDeviation survey_deviation(const ParameterVector& values) {
+  // The pooled law of both sexes (half each): mean the average, covariance the
+  // average within-sex covariance plus the spread of the two means.
+  using Matrix = Eigen::Matrix<double, kNumParameters, kNumParameters>;
+  ParameterVector mean = ParameterVector::Zero();
+  Matrix covariance = Matrix::Zero();
+  ParameterVector sex_mean[2];
+  for (int sex = 0; sex < 2; ++sex) {
+    const body::SurveyLaw law = body::survey_law(sex == 1);
+    sex_mean[sex] = to_vector(law.mean);
+    const ParameterVector sd = to_vector(law.sd);
+    for (int i = 0; i < kNumParameters; ++i)
+      for (int j = 0; j < kNumParameters; ++j) covariance(i, j) += 0.5 * law.correlation[i][j] * sd[i] * sd[j];
+    mean += 0.5 * sex_mean[sex];
+  }
+  const ParameterVector between = sex_mean[1] - sex_mean[0];
+  covariance += 0.25 * between * between.transpose();
+  const Matrix precision = covariance.inverse();
+  const ParameterVector w = precision * (values - mean);
+  SurveyDeviation d;
+  const double squared = (values - mean).dot(w);  // NaN for a value that is not a number: infinitely far
+  d.mahalanobis = std::isfinite(squared) ? std::sqrt(std::max(0.0, squared)) : std::numeric_limits<double>::infinity();
+  double largest = -1;
+  for (int k = 0; k < kNumParameters; ++k) {
+    // Given the other six: z_k = w_k / sqrt(P_kk), E[x_k | others] = x_k - w_k / P_kk, sd 1 / sqrt(P_kk).
+    const double zc = w[k] / std::sqrt(precision(k, k));
+    if (!(std::abs(zc) <= largest)) {
+      largest = std::isfinite(zc) ? std::abs(zc) : std::numeric_limits<double>::infinity();
+      d.parameter = k;
+      d.value = values[k];
+      d.z = zc;
+      d.conditional_sd = 1.0 / std::sqrt(precision(k, k));
+      d.expected = values[k] - w[k] / precision(k, k);
+    }
+  }
+  return d;
+}
+
+std::string SurveyDeviation::sentence() const {
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "%.1f Mahalanobis units from the survey's adults; most of all %s %.3f m, %.1f sd %s what the other "
+                "six predict (%.3f m, sd %.3f m)",
+                mahalanobis, parameter_names()[parameter].c_str(), value, std::abs(z), z >= 0 ? "above" : "below",
+                expected, conditional_sd);
+  return text;
 }
 
 }  // namespace tryon::reshape

@@ -3,6 +3,7 @@
 // an adult distribution, every one accepted by check_body_parameters.
 #include "tryon/body/mannequin.h"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -24,9 +25,11 @@ struct SurveyMember {
 };
 
 /// The survey law's per-sex means and standard deviations (metres, survey
-/// definitions; the within-sex correlations are in docs/body.md).
+/// definitions) and the within-sex correlations (docs/body.md), in the order
+/// of body_parameter_fields().
 struct SurveyLaw {
   BodyParameters mean, sd;
+  std::array<std::array<double, 7>, 7> correlation{};
 };
 SurveyLaw survey_law(bool is_male);
 

@@ -94,4 +94,22 @@ std::string threshold_summary(const FeasibilityModel& model);
 /// zero or negative (checked before anything else is computed).
 void check_parameter_values(const ParameterVector& p);
 
+/// How far a body's seven values (survey definitions, metres) are from real
+/// adults, without a trained model: the Mahalanobis distance under the survey
+/// law of both sexes pooled (body::survey_law: half each, the within-sex
+/// correlations, the spread of the two means added), so that a body between
+/// the sexes (MakeHuman's default human) is not far; and the value farthest
+/// from what the other six predict (its conditional z). 99.9% of a
+/// 7-dimensional normal law lies within 4.8 (MakeHuman's default human, its
+/// shoulders wide for its girths, is at 6.8); `tryon refit` calls a body
+/// beyond 8 not a person's shape (a unit or modelling mistake, a forced reshape).
+struct SurveyDeviation {
+  double mahalanobis = 0;
+  int parameter = 0;  ///< index into parameter_names(): the largest |conditional z|
+  double value = 0, expected = 0, conditional_sd = 0, z = 0;  ///< z signed
+  /// "9.8 Mahalanobis units from the survey's adults; most of all waist_girth 1.400 m, ...".
+  std::string sentence() const;
+};
+SurveyDeviation survey_deviation(const ParameterVector& values);
+
 }  // namespace tryon::reshape
