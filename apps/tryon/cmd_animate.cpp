@@ -20,6 +20,7 @@ struct AnimateCliOptions {
   CLI::App* cmd = nullptr;  // what was given on the command line overrides the configuration
   std::string config_file, out, cache;
   std::string body;
+  std::string refit_template;
   std::vector<std::string> body_groups;
   PairScaleOptions scale;
   std::vector<std::string> garments, generated;
@@ -83,6 +84,7 @@ int run_pipeline(const pipeline::PipelineConfig& config, const std::string& out,
 int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
   PathChecks paths;
   paths.input("--config", o.config_file).input("--body", o.body).input("--motion", o.motion);
+  paths.input("--refit-template", o.refit_template);
   for (const std::string& g : o.garments) paths.input("--garment", g);
   paths.input("--reshape", o.reshape).input("--skeleton", o.skeleton).input("--mapping", o.mapping);
   paths.output_folder("--out", o.out).output_folder("--cache", o.cache);
@@ -129,6 +131,7 @@ int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
   if (!o.skinning.empty()) c.rig.skinning = o.skinning;
   if (o.no_refit) c.refit.enabled = false;
   if (o.given("--min-clearance")) c.refit.min_clearance = o.min_clearance;
+  if (!o.refit_template.empty()) c.refit.template_body = o.refit_template;
   if (o.given("--width")) c.output.width = o.width;
   if (o.given("--height")) c.output.height = o.height;
   if (o.no_video) c.output.video = false;
@@ -172,6 +175,9 @@ Subcommand register_animate(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--skeleton", o->skeleton, "Skeleton file to use instead of embedding one");
   cmd->add_option("--skinning", o->skinning, "lbs (linear blend, default) or dqs (dual quaternion)");
   cmd->add_flag("--no-refit", o->no_refit, "Use the garments as given");
+  cmd->add_option("--refit-template", o->refit_template,
+                  "The body the garments were made for, when --body is a reshaped copy of it (same vertices and "
+                  "faces; read with --group and the body's scale): the garments are refitted from it");
   cmd->add_option("--min-clearance", o->min_clearance, "Refit: minimum garment-to-skin distance, metres")
       ->check(number_in(0, 0.05));
   cmd->add_option("--width", o->width, "Picture width, pixels")->check(number_in(16, 8192));

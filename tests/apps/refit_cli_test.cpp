@@ -61,10 +61,7 @@ TEST_CASE("tryon refit refuses a body of another topology and writes nothing", "
 TEST_CASE("tryon refit takes an mhclo-place garment on MakeHuman bodies", "[refit][cli][makehuman]") {
   TRYON_REQUIRE_DATA(mh, "makehuman");
   test::ScratchDir dir;
-  const std::string g = (mh / "clothes/female_sportsuit01/female_sportsuit01").string();
-  REQUIRE(test::run_tryon({"mhclo-place", "--base", (mh / "base.obj").string(), "--mhclo", g + ".mhclo", "--garment",
-                           g + ".obj", "-o", (dir / "placed.obj").string()})
-              .exit_code == 0);
+  test::place_makehuman_garment("female_sportsuit01", dir / "placed.obj");
   // Template and target: the MakeHuman body itself (decimetres, --scale 0.1 for all three inputs).
   const auto r = test::run_tryon({"refit", "--template-body", (mh / "base.obj").string(), "--body",
                                   (mh / "base.obj").string(), "--group", "body", "--scale", "0.1", "--garment",
@@ -103,10 +100,7 @@ TEST_CASE("tryon refit says before refitting when the body does not have a perso
   wide.V.col(2) *= 1.6;
   io::write_mesh(dir / "template.obj", *body);
   io::write_mesh(dir / "wide.obj", wide);
-  const std::string g = (mh / "clothes/male_casualsuit01/male_casualsuit01").string();
-  REQUIRE(test::run_tryon({"mhclo-place", "--base", (mh / "base.obj").string(), "--mhclo", g + ".mhclo", "--garment",
-                           g + ".obj", "-o", (dir / "placed.obj").string(), "--scale", "0.1"})
-              .exit_code == 0);
+  test::place_makehuman_garment("male_casualsuit01", dir / "placed.obj", 0.1);
   auto refit = [&](const std::string& target) {
     return test::run_tryon({"refit", "--template-body", (dir / "template.obj").string(), "--body",
                             (dir / target).string(), "--garment", (dir / "placed.obj").string(), "-o",

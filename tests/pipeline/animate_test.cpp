@@ -6,6 +6,7 @@
 #include "support/test_support.h"
 
 #include "tryon/core/atomic_file.h"
+#include "tryon/io/mesh_io.h"
 
 #include <catch2/catch.hpp>
 #include <tiny_gltf.h>
@@ -231,4 +232,47 @@ TEST_CASE("Animate: a reused output folder keeps no file of an earlier run that 
     INFO(name);
     CHECK(fs::exists(reused / name.get<std::string>()));
   }
+}
+
+TEST_CASE("Animate: a refit template of another topology than the body is refused with both counts, before any work",
+          "[pipeline][animate][makehuman]") {
+  const auto mh_body = test::makehuman_body();
+  if (!mh_body) return;
+  TRYON_REQUIRE_DATA(mh, "makehuman");
+  test::ScratchDir dir;
+  io::write_mesh(dir / "template.obj", *mh_body);
+  test::place_makehuman_garment("male_casualsuit01", dir / "suit.obj", 0.1);
+  // Another mesh (the generated mannequin) as the body: not a reshaped copy of the template.
+  REQUIRE(test::run_tryon({"generate", "--body", (dir / "other.obj").string()}).exit_code == 0);
+  const auto r = test::run_tryon({"animate", "--body", (dir / "other.obj").string(), "--refit-template",
+                                  (dir / "template.obj").string(), "--garment", (dir / "suit.obj").string(), "--out",
+                                  (dir / "out").string()});
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("but the refit template") &&
+                           Catch::Contains(std::to_string(mh_body->num_vertices())) &&
+                           Catch::Contains("of their template's topology"));
+  CHECK_FALSE(fs::exists(dir / "out" / "report.json"));
+
+  // A reshaped copy (girths 4% wider): refitted from the template, both measured in the report.
+  TriangleMesh wider = *mh_body;
+  wider.V.col(0) *= 1.04;
+  wider.V.col(2) *= 1.04;
+  io::write_mesh(dir / "wider.obj", wider);
+  TRYON_REQUIRE_DATA(pose, "makehuman/poses/standing01.bvh");
+  const auto ok = test::run_tryon({"animate", "--body", (dir / "wider.obj").string(), "--refit-template",
+                                   (dir / "template.obj").string(), "--garment", (dir / "suit.obj").string(),
+                                   "--motion", pose.string(), "--no-video", "--no-glb", "--no-fail", "--out",
+                                   (dir / "ok").string()});
+  INFO(ok.output);
+  REQUIRE(ok.exit_code == 0);
+  const json report = test::read_json(dir / "ok" / "report.json");
+  const json& p = report["parameters"];
+  REQUIRE(p["template"].is_object());
+  REQUIRE(p["body"].is_object());
+  CHECK(p["body"]["waist_girth"].get<double>() > 1.02 * p["template"]["waist_girth"].get<double>());
+  CHECK(std::abs(p["body"]["height"].get<double>() - p["template"]["height"].get<double>()) < 0.01);
+  CHECK(report["config"]["refit"]["template"].get<std::string>().find("template.obj") != std::string::npos);
+  CHECK(report["fit"].size() == 1);
+  CHECK(report["fit"][0]["inside_after_global"].get<int>() >= 0);
 }

@@ -71,6 +71,7 @@ TEST_CASE("Pipeline config: mistakes are named by their JSON pointer", "[pipelin
   CHECK_THAT(message({{"verify", {{"continuous_budget", 0}}}}), Catch::Contains("/verify/continuous_budget"));
   CHECK_THAT(message({{"verify", {{"continuous", "on"}, {"every_frame", false}}}}),
              Catch::Contains("needs /verify/every_frame"));
+  CHECK_THAT(message({{"refit", {{"template", "t.obj"}}}}), Catch::Contains("/refit/template needs a body file"));
   CHECK_THAT(message(json::array()), Catch::Contains("must be an object"));
   CHECK(message(json::object()) == "accepted");
 }

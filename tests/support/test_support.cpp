@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -127,6 +128,17 @@ void write_text(const fs::path& path, const std::string& content) {
   std::ofstream out(path, std::ios::binary);
   out << content;
   REQUIRE(out.good());
+}
+
+void place_makehuman_garment(const std::string& name, const std::filesystem::path& out, double scale) {
+  const std::filesystem::path mh = data_dir() / "makehuman";
+  const std::string g = (mh / "clothes" / name / name).string();
+  char scale_text[32];
+  std::snprintf(scale_text, sizeof scale_text, "%.17g", scale);
+  const CommandResult r = run_tryon({"-q", "mhclo-place", "--base", (mh / "base.obj").string(), "--mhclo", g + ".mhclo",
+                                     "--garment", g + ".obj", "-o", out.string(), "--scale", scale_text});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
 }
 
 std::optional<TriangleMesh> makehuman_body() {

@@ -59,6 +59,11 @@ void write_text(const std::filesystem::path& path, const std::string& content);
 /// The MakeHuman base mesh's `body` group, in metres; nullopt (or a CI failure) if absent.
 std::optional<TriangleMesh> makehuman_body();
 
+/// Places the shared MakeHuman garment `name` (e.g. "male_casualsuit01") on
+/// base.obj with `tryon mhclo-place --scale scale`, writing `out`; fails the
+/// test if the command fails. @pre the makehuman data folder exists.
+void place_makehuman_garment(const std::string& name, const std::filesystem::path& out, double scale = 1.0);
+
 }  // namespace tryon::test
 
 /// Skips (returns from) the current test when the data is missing outside CI.

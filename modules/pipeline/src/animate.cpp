@@ -117,12 +117,27 @@ Inputs prepare_inputs(const PipelineConfig& c) {
     io::MeshReadOptions ro;
     ro.groups = c.body.groups;
     ro.scale = c.body.scale;
-    in.template_body = io::read_mesh(c.body.file, ro);
-    in.files.push_back(input_file_json("body", c.body.file));
     if (c.reshape)
       throw InvalidInput("reshaping a body read from a file needs a reshape model: reshape it with `tryon reshape` "
-                         "first and give the result as the body (and the original as the refit template)");
-    in.body = in.template_body;
+                         "first and give the result as the body (and the original as refit.template)");
+    in.body = io::read_mesh(c.body.file, ro);
+    in.files.push_back(input_file_json("body", c.body.file));
+    if (c.refit.template_body.empty()) {
+      in.template_body = in.body;
+    } else {
+      // The garments were made for another body: the refit carries them from it
+      // to this one vertex by vertex, so it must be this body's topology.
+      in.template_body = io::read_mesh(c.refit.template_body, ro);
+      in.files.push_back(input_file_json("refit template", c.refit.template_body));
+      if (in.template_body.num_vertices() != in.body.num_vertices() ||
+          in.template_body.num_faces() != in.body.num_faces())
+        throw InvalidInput(c.body.file + ": " + std::to_string(in.body.num_vertices()) + " vertices and " +
+                           std::to_string(in.body.num_faces()) + " triangles, but the refit template " +
+                           c.refit.template_body + " has " + std::to_string(in.template_body.num_vertices()) +
+                           " and " + std::to_string(in.template_body.num_faces()) +
+                           ": the garments can only be refitted to a body of their template's topology (a "
+                           "reshaped copy of it), not to another mesh such as a proxy");
+    }
   }
   std::map<std::string, int> used_names;
   for (const GarmentSource& g : c.garments) {
@@ -151,7 +166,9 @@ Inputs prepare_inputs(const PipelineConfig& c) {
   // centimetres on a body in metres is never called clean).
   for (std::size_t g = 0; g < in.garments.size(); ++g)
     verify::check_garment_on_body(in.template_body.V, in.garments[g].V,
-                                  c.body.file.empty() ? std::string("the generated mannequin") : c.body.file,
+                                  c.body.file.empty()                 ? std::string("the generated mannequin")
+                                  : c.refit.template_body.empty()     ? c.body.file
+                                                                      : c.refit.template_body,
                                   c.garments[g].file.empty() ? "the generated " + c.garments[g].generate
                                                              : c.garments[g].file);
   if (!c.motion.mapping.empty()) in.files.push_back(input_file_json("joint mapping", c.motion.mapping));
@@ -531,7 +548,7 @@ void remove_stale_outputs(const std::filesystem::path& out_dir, const std::vecto
 
 // ---------------------------------------------------------------- parameters
 
-json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& template_body) {
+json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& template_body, const TriangleMesh* body) {
   if (c.body.file.empty())
     return {{"template", parameters_to_json(c.body.mannequin)},
             {"body", c.reshape ? parameters_to_json(*c.reshape) : json(nullptr)},
@@ -544,16 +561,28 @@ json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& templ
   if (!d) return nothing("the body's template is not known");
   // A body is recognised by its counts alone; a mesh of those counts that
   // is not the template (open, reordered, in other units) is not measured.
-  reshape::BodyMeasurements m;
-  try {
-    m = reshape::measure_body(template_body, *d);
-  } catch (const Error& e) {
-    return nothing(std::string("the tape measure refused the body (") + e.what() + ")");
+  // The seven values, or the reason they are not given.
+  auto measure = [&](const TriangleMesh& mesh, json& values) -> std::string {
+    reshape::BodyMeasurements m;
+    try {
+      m = reshape::measure_body(mesh, *d);
+    } catch (const Error& e) {
+      return std::string("the tape measure refused the body (") + e.what() + ")";
+    }
+    if (!m.values.allFinite() || !(m.values[0] >= 0.5 && m.values[0] <= 2.6))
+      return "its vertex and face counts are template " + d->name + "'s, but its measured height is not a person's";
+    values = json::object();
+    for (int i = 0; i < reshape::kNumParameters; ++i) values[reshape::parameter_names()[i]] = m.values[i];
+    return "";
+  };
+  json measured, measured_body = nullptr;
+  if (const std::string why = measure(template_body, measured); !why.empty()) return nothing(why);
+  if (body) {
+    if (const std::string why = measure(*body, measured_body); !why.empty()) return nothing(why);
+    return {{"template", measured},
+            {"body", measured_body},
+            {"source", "measured on the refit template and the body file (template " + d->name + ")"}};
   }
-  if (!m.values.allFinite() || !(m.values[0] >= 0.5 && m.values[0] <= 2.6))
-    return nothing("its vertex and face counts are template " + d->name + "'s, but its measured height is not a person's");
-  json measured = json::object();
-  for (int i = 0; i < reshape::kNumParameters; ++i) measured[reshape::parameter_names()[i]] = m.values[i];
   return {{"template", measured}, {"body", nullptr}, {"source", "measured on the body file (template " + d->name + ")"}};
 }
 
@@ -813,7 +842,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     report["inputs"]["garments"].push_back({{"name", in.garment_names[g]},
                                             {"vertices", in.garments[g].num_vertices()},
                                             {"faces", in.garments[g].num_faces()}});
-  report["parameters"] = reported_body_parameters(c, in.template_body);
+  report["parameters"] =
+      reported_body_parameters(c, in.template_body, c.refit.template_body.empty() ? nullptr : &in.body);
 
   // Refit.
   std::vector<TriangleMesh> garments = in.garments;

@@ -202,6 +202,7 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     ObjectReader r = root.child("refit", *v);
     r.boolean("enabled", c.refit.enabled);
     r.number("min_clearance", c.refit.min_clearance);
+    r.path("template", c.refit.template_body);
     r.finish();
   }
   if (const json* v = root.find("rig")) {
@@ -281,6 +282,7 @@ PipelineConfig with_absolute_paths(PipelineConfig c) {
   absolute(c.motion.bvh);
   absolute(c.motion.mapping);
   absolute(c.rig.skeleton);
+  absolute(c.refit.template_body);
   return c;
 }
 
@@ -315,7 +317,8 @@ json config_to_json(const PipelineConfig& c) {
             {"step", c.motion.step},
             {"rest_alignment", c.motion.rest_alignment},
             {"mapping", c.motion.mapping}}},
-          {"refit", {{"enabled", c.refit.enabled}, {"min_clearance", c.refit.min_clearance}}},
+          {"refit",
+           {{"enabled", c.refit.enabled}, {"min_clearance", c.refit.min_clearance}, {"template", c.refit.template_body}}},
           {"rig",
            {{"skeleton", c.rig.skeleton},
             {"skinning", c.rig.skinning},
@@ -392,6 +395,8 @@ void check_pipeline_config(const PipelineConfig& c) {
   require(c.motion.rest_alignment == "relative" || c.motion.rest_alignment == "absolute",
           "/motion/rest_alignment must be 'relative' or 'absolute'");
   require(c.refit.min_clearance >= 0 && c.refit.min_clearance <= 0.05, "/refit/min_clearance must be in [0, 0.05] m");
+  require(c.refit.template_body.empty() || !c.body.file.empty(),
+          "/refit/template needs a body file (/body/file): the generated mannequin is its own template");
   require(c.rig.skinning == "lbs" || c.rig.skinning == "dqs", "/rig/skinning must be 'lbs' or 'dqs'");
   require(c.rig.contact == "resolve" || c.rig.contact == "off", "/rig/contact must be 'resolve' or 'off'");
   require(c.rig.contact_gap >= 0 && c.rig.contact_gap <= 0.05, "/rig/contact_gap must be in [0, 0.05] m");

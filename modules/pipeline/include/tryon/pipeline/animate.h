@@ -93,8 +93,10 @@ struct AnimationResult {
 /// mannequin's as configured (and the reshape's), or, for a body read from
 /// a file, what the tape measure finds on it when its template is known
 /// (the MakeHuman body, the mannequin), else null; never the generator's
-/// defaults for a body they did not make. `source` says which.
-nlohmann::json reported_body_parameters(const PipelineConfig& config, const TriangleMesh& template_body);
+/// defaults for a body they did not make. `source` says which. With a
+/// refit template (refit.template), `body` is the body file, measured too.
+nlohmann::json reported_body_parameters(const PipelineConfig& config, const TriangleMesh& template_body,
+                                        const TriangleMesh* body = nullptr);
 
 /// The files a run always or sometimes writes into its folder under these
 /// names (besides worst_<k>.png): an input must not be one of them.

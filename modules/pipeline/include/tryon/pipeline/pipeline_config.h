@@ -13,7 +13,7 @@
 //    "garments": [{"file": "", "generate": "suit", "ease": 0.015, "faces": 0, ...}],
 //    "motion": {"bvh": "", "walk": {"duration_s": 4, ...}, "first_frame": 0, "last_frame": -1,
 //               "fps": 30, "rest_alignment": "absolute", "mapping": ""},
-//    "refit": {"enabled": true, "min_clearance": 0.002},
+//    "refit": {"enabled": true, "min_clearance": 0.002, "template": ""},
 //    "rig": {"skeleton": "", "skinning": "lbs", "contact": "resolve", "contact_gap": 0.01},
 //    "bind": {"max_triangles": 8, "max_distance": 0.05},
 //    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
@@ -73,6 +73,11 @@ struct MotionSource {
 struct RefitSettings {
   bool enabled = true;           ///< refit the garments when the body is reshaped
   double min_clearance = 0.002;  ///< metres
+  /// The body the garment files were made for, when `body.file` is another
+  /// (reshaped) body of its topology: read with the body's groups and scale,
+  /// and refused before any work unless its vertex and face counts are the
+  /// body's. Empty: the body file is its own template.
+  std::string template_body;
 };
 
 struct RigSettings {
