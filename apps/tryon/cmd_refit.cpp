@@ -30,18 +30,24 @@ struct RefitCliOptions {
 // A body of a known template that measures more than 8 Mahalanobis units from
 // the survey's adults is not a person's shape (a forced reshape, a modelling
 // mistake): said before the refit, which may then not become clean. Null for an
-// unknown template. (99.9% of adults lie within 4.8; MakeHuman's default human,
-// whose shoulders are wide for its girths, at 6.8.)
+// unknown template or a body the tape measure cannot measure. (The largest of
+// 2,000 survey adults is 4.8; MakeHuman's default human, whose shoulders are
+// wide for its girths, is at 6.8.)
 constexpr double kNotAPersonDistance = 8.0;
 
 nlohmann::json survey_deviation_of(const TriangleMesh& body, const std::string& name) {
   const auto definition = reshape::recognise_template(body.num_vertices(), body.num_faces());
   if (!definition) return nullptr;
-  const reshape::SurveyDeviation d = reshape::survey_deviation(reshape::measure_body(body, *definition).values);
+  reshape::SurveyDeviation d;
+  try {
+    d = reshape::survey_deviation(reshape::measure_body(body, *definition).values);
+  } catch (const Error& e) {  // advisory only: the refit's own checks name what is wrong
+    return {{"not_measured", e.what()}};
+  }
   const bool beyond = !(d.mahalanobis <= kNotAPersonDistance);
   if (beyond)
-    log_warning(name + " does not have a person's shape: " + d.sentence() + " (adults lie within about 4.8); "
-                "the garment may not fit it without penetration");
+    log_warning(name + " does not have a person's shape: " + d.sentence() + " (the largest of 2,000 survey adults is "
+                "4.8); the garment may not fit it without penetration");
   return {{"mahalanobis", std::isfinite(d.mahalanobis) ? nlohmann::json(d.mahalanobis) : nlohmann::json(nullptr)},
           {"parameter", reshape::parameter_names()[d.parameter]},
           {"value", d.value},
@@ -112,6 +118,7 @@ nlohmann::json result_to_json(const RefitCliOptions& o, const refit::RefitResult
           {"body_self_intersecting_pairs", r.body_self_intersections},
           {"worse_than_input", !r.worse_than_input.empty()},
           {"worse_reasons", r.worse_than_input},
+          {"openings_grown_to_clear_skin", r.openings_grown_to_clear_skin},
           {"opening_tolerance", o.refit.opening_tolerance},
           {"verdict",
            {{"status", verify::to_string(v.status)},
@@ -217,6 +224,7 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
   }
   log_info(global, "wrote " + o.out + (o.report.empty() ? "" : " and " + o.report));
   log_info(global, "stopped: " + r.stop_reason + " (positions of round " + std::to_string(r.kept_round) + ")");
+  for (const std::string& why : r.openings_grown_to_clear_skin) log_info(global, why);
   for (const std::string& why : r.worse_than_input)
     log_warning(std::string(r.is_clean ? "clean, but worse than the input: " : "worse than the input: ") + why);
   if (!r.is_clean)
@@ -267,8 +275,8 @@ Subcommand register_refit(CLI::App& app, const GlobalOptions& global) {
               "--garment-scale for one side: e.g. --garment-scale 1 for mhclo-place --scale 0.1 output). Exit code 3: "
               "written (its best round), but a penetration remains (at the iteration limit, or the refit diverged); "
               "5: written, but the verifier could not decide; 6: clean, but worse than the input (the garment crosses itself "
-              "more than the input did, or an opening changed length by more than --opening-tolerance); the reasons "
-              "are printed and in the report's worse_reasons.");
+              "more than the input did, or an opening changed length by more than --opening-tolerance, other than one "
+              "that grew to clear the skin it was inside); the reasons are printed and in the report's worse_reasons.");
   return {cmd, [o, &global]() { return run_refit(*o, global); }};
 }
 

@@ -67,25 +67,44 @@ TEST_CASE("tryon refit takes an mhclo-place garment on MakeHuman bodies", "[refi
                                   (mh / "base.obj").string(), "--group", "body", "--scale", "0.1", "--garment",
                                   (dir / "placed.obj").string(), "-o", (dir / "fit.obj").string(), "--json"});
   INFO(r.output);
-  // Clean, but its sleeve and neck openings sit inside the skin as placed, so they
-  // grow by more than 2% to clear it: exit 6, each reason naming the opening.
-  REQUIRE(r.exit_code == 6);
+  // Clean. Its sleeve and neck openings sit inside the skin as placed, so they grow
+  // by more than 2% to clear it: said, but not "worse than the input" (exit 0).
+  REQUIRE(r.exit_code == 0);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   CHECK(j["inside_template"].get<int>() > 0);
   CHECK(j["inside_after"].get<int>() == 0);
   CHECK(j["is_clean"] == true);
-  CHECK(j["worse_than_input"] == true);
+  CHECK(j["worse_than_input"] == false);
+  CHECK(j["worse_reasons"].empty());
   CHECK(j["self_intersections_after"].get<int>() <= j["self_intersections_before"].get<int>());
-  REQUIRE(!j["worse_reasons"].empty());
-  int stretched = 0;
+  int grown = 0;
   for (const auto& o : j["openings"])
     if (std::abs(o["ratio"].get<double>() - 1.0) > 0.02) {
-      ++stretched;
+      ++grown;
+      CHECK(o["ratio"].get<double>() > 1.0);
       CHECK(o["inside_after_global"].get<int>() > 0);
     }
-  CHECK(stretched == static_cast<int>(j["worse_reasons"].size()));
-  for (const auto& why : j["worse_reasons"]) CHECK_THAT(why.get<std::string>(), Catch::Contains("to clear the skin"));
-  CHECK_THAT(r.output, Catch::Contains("clean, but worse than the input: opening"));
+  REQUIRE(grown > 0);
+  CHECK(grown == static_cast<int>(j["openings_grown_to_clear_skin"].size()));
+  for (const auto& why : j["openings_grown_to_clear_skin"])
+    CHECK_THAT(why.get<std::string>(), Catch::Contains("to clear the skin"));
+  // With no tolerance, every opening that changed at all is either grown to clear
+  // the skin or worse, and the exit code follows.
+  const auto strict = test::run_tryon({"refit", "--template-body", (mh / "base.obj").string(), "--body",
+                                       (mh / "base.obj").string(), "--group", "body", "--scale", "0.1", "--garment",
+                                       (dir / "placed.obj").string(), "-o", (dir / "fit2.obj").string(), "--json",
+                                       "--opening-tolerance", "0"});
+  const nlohmann::json k = nlohmann::json::parse(strict.out);
+  int worse = k["self_intersections_after"].get<int>() > k["self_intersections_before"].get<int>() ? 1 : 0;
+  int cleared = 0;
+  for (const auto& o : k["openings"]) {
+    const double ratio = o["ratio"].get<double>();
+    if (ratio == 1.0) continue;
+    (ratio > 1.0 && o["inside_after_global"].get<int>() > 0 ? cleared : worse) += 1;
+  }
+  CHECK(static_cast<int>(k["worse_reasons"].size()) == worse);
+  CHECK(static_cast<int>(k["openings_grown_to_clear_skin"].size()) == cleared);
+  CHECK(strict.exit_code == (worse == 0 ? 0 : 6));
 }
 
 TEST_CASE("tryon refit says before refitting when the body does not have a person's shape",

@@ -274,5 +274,7 @@ TEST_CASE("Animate: a refit template of another topology than the body is refuse
   CHECK(std::abs(p["body"]["height"].get<double>() - p["template"]["height"].get<double>()) < 0.01);
   CHECK(report["config"]["refit"]["template"].get<std::string>().find("template.obj") != std::string::npos);
   CHECK(report["fit"].size() == 1);
-  CHECK(report["fit"][0]["inside_after_global"].get<int>() >= 0);
+  // The garment, placed on the template, is inside it in places (MakeHuman hides the skin under clothes).
+  CHECK(report["fit"][0]["inside_template"].get<int>() > 0);
+  CHECK(report["motion"]["non_root_position_channels"]["reading"] == "relative");
 }

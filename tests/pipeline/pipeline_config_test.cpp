@@ -72,6 +72,10 @@ TEST_CASE("Pipeline config: mistakes are named by their JSON pointer", "[pipelin
   CHECK_THAT(message({{"verify", {{"continuous", "on"}, {"every_frame", false}}}}),
              Catch::Contains("needs /verify/every_frame"));
   CHECK_THAT(message({{"refit", {{"template", "t.obj"}}}}), Catch::Contains("/refit/template needs a body file"));
+  CHECK_THAT(message({{"body", {{"file", "b.obj"}}},
+                      {"garments", {{{"file", "g.obj"}}}},
+                      {"refit", {{"template", "t.obj"}, {"enabled", false}}}}),
+             Catch::Contains("/refit/template needs /refit/enabled"));
   CHECK_THAT(message(json::array()), Catch::Contains("must be an object"));
   CHECK(message(json::object()) == "accepted");
 }

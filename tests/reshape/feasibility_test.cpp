@@ -227,5 +227,8 @@ TEST_CASE("survey deviation: adults are near, a forced absurd body is far, with 
   // Not a number: infinitely far.
   reshape::ParameterVector nan = absurd;
   nan[2] = std::numeric_limits<double>::quiet_NaN();
-  REQUIRE(std::isinf(reshape::survey_deviation(nan).mahalanobis));
+  const reshape::SurveyDeviation n = reshape::survey_deviation(nan);
+  REQUIRE(std::isinf(n.mahalanobis));
+  REQUIRE(reshape::parameter_names()[n.parameter] == "chest_girth");
+  REQUIRE(n.sentence() == "chest_girth is not a number");
 }

@@ -58,7 +58,13 @@ std::uint64_t face_set_fingerprint(const MatrixX3iR& F) {
     std::sort(faces[f].begin(), faces[f].end());
   }
   std::sort(faces.begin(), faces.end());
-  return fnv1a64_bytes(faces.data(), faces.size() * sizeof(faces[0]));
+  // Each index as four little-endian bytes, so the value is the same on any machine.
+  std::vector<unsigned char> bytes;
+  bytes.reserve(faces.size() * 12);
+  for (const auto& face : faces)
+    for (int v : face)
+      for (int b = 0; b < 4; ++b) bytes.push_back(static_cast<unsigned char>((static_cast<std::uint32_t>(v) >> (8 * b)) & 0xFF));
+  return fnv1a64_bytes(bytes.data(), bytes.size());
 }
 
 Eigen::AlignedBox3d bounding_box(const TriangleMesh& mesh) {

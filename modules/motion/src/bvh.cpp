@@ -100,7 +100,7 @@ class BvhParser {
             ++info_->non_root_joints_with_positions;
             break;
           }
-      info_->non_root_positions_detected = !options_.non_root_positions;
+      info_->non_root_positions_detected = !options_.non_root_positions && info_->non_root_joints_with_positions > 0;
     }
     return std::move(motion_);
   }

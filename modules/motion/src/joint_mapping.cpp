@@ -133,7 +133,7 @@ namespace {
 
 // The spine path of MakeHuman's default skeleton: spine05, spine04, ..., spine01.
 bool is_makehuman_spine(const BvhMotion& m, const std::vector<int>& path) {
-  static const char* names[] = {"spine05", "spine04", "spine03", "spine02", "spine01"};
+  constexpr const char* names[] = {"spine05", "spine04", "spine03", "spine02", "spine01"};
   if (path.size() != 5) return false;
   for (int i = 0; i < 5; ++i)
     if (normalise_joint_name(m.joints[path[i]].name).base != names[i]) return false;

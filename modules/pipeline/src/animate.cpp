@@ -254,6 +254,15 @@ Motion prepare_motion(const PipelineConfig& c, const std::optional<motion::BvhMo
     m.info["source"] = c.motion.bvh;
     m.info["mapped_joints"] = mapping.num_mapped();
     m.info["root_scale"] = m.full.root_scale;
+    m.info["rest_alignment"] = c.motion.rest_alignment;
+    // How position channels below the root were read (detected; bvh.h).
+    int with_positions = 0;
+    for (std::size_t j = 1; j < bvh.joints.size(); ++j)
+      with_positions += std::any_of(bvh.joints[j].channels.begin(), bvh.joints[j].channels.end(),
+                                    [](motion::Channel ch) { return !motion::is_rotation(ch); });
+    m.info["non_root_position_channels"] = {
+        {"joints", with_positions},
+        {"reading", with_positions > 0 ? json(motion::to_string(bvh.non_root_positions)) : json(nullptr)}};
   }
   check_frame_range(c, m.full.num_frames, c.motion.bvh.empty() ? "the generated walk" : c.motion.bvh);
   const int last = c.motion.last_frame < 0 ? m.full.num_frames - 1 : c.motion.last_frame;
@@ -492,7 +501,7 @@ void check_output_folder(const std::filesystem::path& out_dir, const PipelineCon
   std::error_code ec;
   if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec))
     throw InvalidInput(out_dir.string() + ": the output folder exists and is not a folder");
-  std::vector<std::string> inputs = {c.body.file, c.motion.bvh, c.motion.mapping, c.rig.skeleton};
+  std::vector<std::string> inputs = {c.body.file, c.motion.bvh, c.motion.mapping, c.rig.skeleton, c.refit.template_body};
   for (const GarmentSource& g : c.garments) inputs.push_back(g.file);
   const std::filesystem::path folder = std::filesystem::weakly_canonical(std::filesystem::absolute(out_dir), ec);
   for (const std::string& in : inputs) {
@@ -871,6 +880,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                                {"self_intersections_after", r.self_intersections_after},
                                {"worse_than_input", !r.worse_than_input.empty()},
                                {"worse_reasons", r.worse_than_input},
+                               {"openings_grown_to_clear_skin", r.openings_grown_to_clear_skin},
                                {"iterations", r.iterations},
                                {"inside_template", r.inside_template},
                                {"inside_after_global", r.inside_after_global},

@@ -363,6 +363,7 @@ void check_pipeline_inputs(const PipelineConfig& c) {
   existing_file(c.motion.bvh, "/motion/bvh");
   existing_file(c.motion.mapping, "/motion/mapping");
   existing_file(c.rig.skeleton, "/rig/skeleton");
+  existing_file(c.refit.template_body, "/refit/template");
 }
 
 void check_pipeline_config(const PipelineConfig& c) {
@@ -397,6 +398,9 @@ void check_pipeline_config(const PipelineConfig& c) {
   require(c.refit.min_clearance >= 0 && c.refit.min_clearance <= 0.05, "/refit/min_clearance must be in [0, 0.05] m");
   require(c.refit.template_body.empty() || !c.body.file.empty(),
           "/refit/template needs a body file (/body/file): the generated mannequin is its own template");
+  require(c.refit.template_body.empty() || c.refit.enabled,
+          "/refit/template needs /refit/enabled: without the refit, garments made for the template would be worn "
+          "unchanged on another body");
   require(c.rig.skinning == "lbs" || c.rig.skinning == "dqs", "/rig/skinning must be 'lbs' or 'dqs'");
   require(c.rig.contact == "resolve" || c.rig.contact == "off", "/rig/contact must be 'resolve' or 'off'");
   require(c.rig.contact_gap >= 0 && c.rig.contact_gap <= 0.05, "/rig/contact_gap must be in [0, 0.05] m");

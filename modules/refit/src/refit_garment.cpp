@@ -276,28 +276,36 @@ EaseRegionStats region_stats(const std::string& name, const std::vector<int>& vs
   return s;
 }
 
-// Why `r` is worse than the garment it started from (see RefitResult::worse_than_input).
-std::vector<std::string> worse_than_input(const RefitResult& r, double opening_tolerance) {
-  std::vector<std::string> reasons;
+// An opening beyond the tolerance, in words.
+std::string opening_sentence(std::size_t k, const RefitResult::Opening& o, double opening_tolerance) {
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "opening %zu (%d vertices, around (%.3f, %.3f, %.3f)) is %.3f times its length after the global "
+                "adjustment (%.1f -> %.1f mm; at most %g%% either way)",
+                k, o.vertices, o.centroid.x(), o.centroid.y(), o.centroid.z(), o.ratio, o.length_global * 1e3,
+                o.length_after * 1e3, opening_tolerance * 100);
+  return text;
+}
+
+// Why `r` is worse than the garment it started from, and the openings that grew
+// because they were inside the skin (see RefitResult::worse_than_input).
+void judge_against_input(RefitResult& r, double opening_tolerance) {
+  r.worse_than_input.clear();
+  r.openings_grown_to_clear_skin.clear();
   if (r.self_intersections_before >= 0 && r.self_intersections_after > r.self_intersections_before)
-    reasons.push_back("the garment crosses itself at " + std::to_string(r.self_intersections_after) +
-                      " face pairs, the input at " + std::to_string(r.self_intersections_before));
+    r.worse_than_input.push_back("the garment crosses itself at " + std::to_string(r.self_intersections_after) +
+                                 " face pairs, the input at " + std::to_string(r.self_intersections_before));
   for (std::size_t k = 0; k < r.openings.size(); ++k) {
     const RefitResult::Opening& o = r.openings[k];
-    if (std::abs(o.ratio - 1.0) <= opening_tolerance) continue;
-    char text[320];
-    std::snprintf(text, sizeof text,
-                  "opening %zu (%d vertices, around (%.3f, %.3f, %.3f)) is %.3f times its length after the global "
-                  "adjustment (%.1f -> %.1f mm; at most %g%% either way)",
-                  k, o.vertices, o.centroid.x(), o.centroid.y(), o.centroid.z(), o.ratio, o.length_global * 1e3,
-                  o.length_after * 1e3, opening_tolerance * 100);
-    std::string why = text;
-    if (o.inside_after_global > 0)
-      why += "; " + std::to_string(o.inside_after_global) + " of its vertices were inside the body after the global "
-             "adjustment, so it had to " + (o.ratio > 1 ? "grow" : "change") + " to clear the skin";
-    reasons.push_back(why);
+    if (std::abs(o.ratio - 1.0) <= opening_tolerance) continue;  // a NaN ratio is beyond
+    if (o.inside_after_global > 0 && o.ratio > 1)
+      r.openings_grown_to_clear_skin.push_back(opening_sentence(k, o, opening_tolerance) + "; " +
+                                               std::to_string(o.inside_after_global) +
+                                               " of its vertices were inside the body after the global adjustment, "
+                                               "so it had to grow to clear the skin");
+    else
+      r.worse_than_input.push_back(opening_sentence(k, o, opening_tolerance));
   }
-  return reasons;
 }
 
 double loop_length(const MatrixX3dR& V, const std::vector<int>& loop) {
@@ -1301,7 +1309,9 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
       opening.vertices = static_cast<int>(loop.size());
       opening.length_global = loop_length(V_global, loop);
       opening.length_after = loop_length(V, loop);
-      opening.ratio = opening.length_global > 0 ? opening.length_after / opening.length_global : 1.0;
+      // A loop of length 0 after the global adjustment has no ratio: NaN, beyond any tolerance.
+      opening.ratio = opening.length_global > 0 ? opening.length_after / opening.length_global
+                                                : std::numeric_limits<double>::quiet_NaN();
       for (int v : loop) {
         opening.centroid += V.row(v).transpose();
         opening.inside_after_global += inside_global[v];
@@ -1313,7 +1323,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     }
     if (gr.boundary_loops.empty()) result.boundary_length_ratio_min = result.boundary_length_ratio_max = 1;
   }
-  result.worse_than_input = worse_than_input(result, o.opening_tolerance);
+  judge_against_input(result, o.opening_tolerance);
   tm.ease_ms = ms_since(t0);
   result.verdict = std::move(report);
   tm.total_ms = ms_since(t_total);

@@ -266,17 +266,25 @@ SurveyDeviation survey_deviation(const ParameterVector& values) {
   }
   const ParameterVector between = sex_mean[1] - sex_mean[0];
   covariance += 0.25 * between * between.transpose();
+  SurveyDeviation d;
+  for (int k = 0; k < kNumParameters; ++k)
+    if (!std::isfinite(values[k])) {  // not a number: infinitely far, and this is the value
+      d.mahalanobis = std::numeric_limits<double>::infinity();
+      d.parameter = k;
+      d.value = values[k];
+      d.z = std::numeric_limits<double>::infinity();
+      d.expected = d.conditional_sd = std::numeric_limits<double>::quiet_NaN();
+      return d;
+    }
   const Matrix precision = covariance.inverse();
   const ParameterVector w = precision * (values - mean);
-  SurveyDeviation d;
-  const double squared = (values - mean).dot(w);  // NaN for a value that is not a number: infinitely far
-  d.mahalanobis = std::isfinite(squared) ? std::sqrt(std::max(0.0, squared)) : std::numeric_limits<double>::infinity();
+  d.mahalanobis = std::sqrt(std::max(0.0, (values - mean).dot(w)));
   double largest = -1;
   for (int k = 0; k < kNumParameters; ++k) {
     // Given the other six: z_k = w_k / sqrt(P_kk), E[x_k | others] = x_k - w_k / P_kk, sd 1 / sqrt(P_kk).
     const double zc = w[k] / std::sqrt(precision(k, k));
-    if (!(std::abs(zc) <= largest)) {
-      largest = std::isfinite(zc) ? std::abs(zc) : std::numeric_limits<double>::infinity();
+    if (std::abs(zc) > largest) {
+      largest = std::abs(zc);
       d.parameter = k;
       d.value = values[k];
       d.z = zc;
@@ -288,6 +296,7 @@ SurveyDeviation survey_deviation(const ParameterVector& values) {
 }
 
 std::string SurveyDeviation::sentence() const {
+  if (!std::isfinite(value)) return parameter_names()[parameter] + " is not a number";
   char text[320];
   std::snprintf(text, sizeof text,
                 "%.1f Mahalanobis units from the survey's adults; most of all %s %.3f m, %.1f sd %s what the other "

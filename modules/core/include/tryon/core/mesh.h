@@ -43,8 +43,9 @@ void check_mesh(const TriangleMesh& mesh, const std::string& what = "mesh");
 Eigen::AlignedBox3d bounding_box(const TriangleMesh& mesh);
 
 /// A fingerprint of the faces alone, which no reshaping changes: FNV-1a over
-/// each face's vertex indices sorted, the faces sorted (their order and the
-/// rotation of their corners do not matter; their triangulation does).
+/// each face's vertex indices sorted (four little-endian bytes each), the
+/// faces sorted (their order and the rotation of their corners do not matter;
+/// their triangulation does).
 std::uint64_t face_set_fingerprint(const MatrixX3iR& F);
 
 /// Removes vertices no face uses and renumbers the faces; keeps the order of

@@ -110,7 +110,8 @@ struct BvhReadOptions {
 struct BvhReadInfo {
   int extra_frames_ignored = 0;  ///< complete frames after the announced count
   std::vector<std::string> warnings;  ///< "name:line: ..." messages
-  /// Non-root joints with position channels, and whether their reading was detected.
+  /// Non-root joints with position channels, and whether their reading was
+  /// detected (false without such joints, or when the options gave it).
   int non_root_joints_with_positions = 0;
   bool non_root_positions_detected = false;
 };

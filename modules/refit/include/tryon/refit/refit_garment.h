@@ -211,8 +211,13 @@ struct RefitResult {
   std::vector<Opening> openings;
   /// Why the result is worse than its input, in words; empty when it is not:
   /// more garment self-intersections than the input, an opening stretched or
-  /// shrunk beyond RefitOptions::opening_tolerance. Set whether clean or not.
+  /// shrunk beyond RefitOptions::opening_tolerance (or without a length after
+  /// the global adjustment), except an opening that grew and had vertices
+  /// inside the body after the global adjustment: it had to grow to clear the
+  /// skin, and is listed in openings_grown_to_clear_skin instead (MakeHuman's
+  /// garments place sleeves and collars inside the skin). Set whether clean or not.
   std::vector<std::string> worse_than_input;
+  std::vector<std::string> openings_grown_to_clear_skin;
 
   /// Per garment vertex: template ease, fitted ease (metres, signed).
   std::vector<double> template_ease, fitted_ease;

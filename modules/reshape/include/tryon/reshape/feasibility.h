@@ -99,10 +99,11 @@ void check_parameter_values(const ParameterVector& p);
 /// law of both sexes pooled (body::survey_law: half each, the within-sex
 /// correlations, the spread of the two means added), so that a body between
 /// the sexes (MakeHuman's default human) is not far; and the value farthest
-/// from what the other six predict (its conditional z). 99.9% of a
-/// 7-dimensional normal law lies within 4.8 (MakeHuman's default human, its
+/// from what the other six predict (its conditional z). Of 2,000 survey
+/// adults the largest is 4.8 (tested; MakeHuman's default human, its
 /// shoulders wide for its girths, is at 6.8); `tryon refit` calls a body
-/// beyond 8 not a person's shape (a unit or modelling mistake, a forced reshape).
+/// beyond 8 not a person's shape (a unit or modelling mistake, a forced
+/// reshape). A value that is not finite: infinitely far, naming it.
 struct SurveyDeviation {
   double mahalanobis = 0;
   int parameter = 0;  ///< index into parameter_names(): the largest |conditional z|
