@@ -94,12 +94,7 @@ class BvhParser {
     motion_.non_root_positions =
         options_.non_root_positions ? *options_.non_root_positions : detect_position_channels(motion_);
     if (info_) {
-      for (std::size_t j = 1; j < motion_.joints.size(); ++j)
-        for (Channel c : motion_.joints[j].channels)
-          if (!is_rotation(c)) {
-            ++info_->non_root_joints_with_positions;
-            break;
-          }
+      info_->non_root_joints_with_positions = count_non_root_joints_with_positions(motion_);
       info_->non_root_positions_detected = !options_.non_root_positions && info_->non_root_joints_with_positions > 0;
     }
     return std::move(motion_);
@@ -495,6 +490,14 @@ PositionChannels detect_position_channels(const BvhMotion& m) {
     }
   }
   return relative_cost < absolute_cost ? PositionChannels::Relative : PositionChannels::Absolute;
+}
+
+int count_non_root_joints_with_positions(const BvhMotion& m) {
+  int count = 0;
+  for (std::size_t j = 1; j < m.joints.size(); ++j)
+    count += std::any_of(m.joints[j].channels.begin(), m.joints[j].channels.end(),
+                         [](Channel c) { return !is_rotation(c); });
+  return count;
 }
 
 int BvhMotion::find_joint(std::string_view name) const {

@@ -256,10 +256,7 @@ Motion prepare_motion(const PipelineConfig& c, const std::optional<motion::BvhMo
     m.info["root_scale"] = m.full.root_scale;
     m.info["rest_alignment"] = c.motion.rest_alignment;
     // How position channels below the root were read (detected; bvh.h).
-    int with_positions = 0;
-    for (std::size_t j = 1; j < bvh.joints.size(); ++j)
-      with_positions += std::any_of(bvh.joints[j].channels.begin(), bvh.joints[j].channels.end(),
-                                    [](motion::Channel ch) { return !motion::is_rotation(ch); });
+    const int with_positions = motion::count_non_root_joints_with_positions(bvh);
     m.info["non_root_position_channels"] = {
         {"joints", with_positions},
         {"reading", with_positions > 0 ? json(motion::to_string(bvh.non_root_positions)) : json(nullptr)}};

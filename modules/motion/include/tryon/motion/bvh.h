@@ -123,6 +123,10 @@ struct BvhReadInfo {
 /// whose OFFSET components on them are 0, reads as absolute).
 PositionChannels detect_position_channels(const BvhMotion& motion);
 
+/// Joints below the root with at least one position channel (those whose
+/// reading non_root_positions decides).
+int count_non_root_joints_with_positions(const BvhMotion& motion);
+
 /// Parses BVH text; `name` is used in error messages ("name:line: ...").
 BvhMotion parse_bvh(std::string_view text, const std::string& name, const BvhReadOptions& options = {},
                     BvhReadInfo* info = nullptr);
