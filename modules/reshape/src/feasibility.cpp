@@ -252,9 +252,8 @@ Feasibility check_feasibility(const FeasibilityModel& m, const ParameterVector& 
 SurveyDeviation survey_deviation(const ParameterVector& values) {
   // The pooled law of both sexes (half each): mean the average, covariance the
   // average within-sex covariance plus the spread of the two means.
-  using Matrix = Eigen::Matrix<double, kNumParameters, kNumParameters>;
   ParameterVector mean = ParameterVector::Zero();
-  Matrix covariance = Matrix::Zero();
+  Matrix7 covariance = Matrix7::Zero();
   ParameterVector sex_mean[2];
   for (int sex = 0; sex < 2; ++sex) {
     const body::SurveyLaw law = body::survey_law(sex == 1);
@@ -276,22 +275,15 @@ SurveyDeviation survey_deviation(const ParameterVector& values) {
       d.expected = d.conditional_sd = std::numeric_limits<double>::quiet_NaN();
       return d;
     }
-  const Matrix precision = covariance.inverse();
-  const ParameterVector w = precision * (values - mean);
-  d.mahalanobis = std::sqrt(std::max(0.0, (values - mean).dot(w)));
-  double largest = -1;
-  for (int k = 0; k < kNumParameters; ++k) {
-    // Given the other six: z_k = w_k / sqrt(P_kk), E[x_k | others] = x_k - w_k / P_kk, sd 1 / sqrt(P_kk).
-    const double zc = w[k] / std::sqrt(precision(k, k));
-    if (std::abs(zc) > largest) {
-      largest = std::abs(zc);
-      d.parameter = k;
-      d.value = values[k];
-      d.z = zc;
-      d.conditional_sd = 1.0 / std::sqrt(precision(k, k));
-      d.expected = values[k] - w[k] / precision(k, k);
-    }
-  }
+  const Matrix7 precision = covariance.inverse();
+  const GaussianView v = view(mean, precision, values);
+  d.mahalanobis = v.d;
+  v.z.cwiseAbs().maxCoeff(&d.parameter);  // the value farthest from what the other six predict
+  const int k = d.parameter;
+  d.value = values[k];
+  d.z = v.z[k];
+  d.conditional_sd = 1.0 / std::sqrt(precision(k, k));
+  d.expected = values[k] - v.g[k] / precision(k, k);
   return d;
 }
 
