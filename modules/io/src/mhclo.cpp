@@ -130,7 +130,22 @@ MhcloFitting parse_mhclo(std::string_view text, const std::string& name) {
   return fit;
 }
 
-int known_basemesh_vertices(const std::string& basemesh) { return basemesh == "hm08" ? 19158 : 0; }
+namespace {
+
+// What we know of the base meshes .mhclo files name.
+struct KnownBasemesh {
+  int vertices = 0;                 ///< 0: not known
+  std::uint64_t face_fingerprint = 0;  ///< face_set_fingerprint as io::read_mesh reads it (all groups)
+};
+
+KnownBasemesh known_basemesh(const std::string& basemesh) {
+  if (basemesh == "hm08") return {19158, 0xde64e34e63da7029ull};
+  return {};
+}
+
+}  // namespace
+
+int known_basemesh_vertices(const std::string& basemesh) { return known_basemesh(basemesh).vertices; }
 
 void check_mhclo_base(const MhcloFitting& fit, int base_vertices, const std::string& base_name) {
   const int expected = known_basemesh_vertices(fit.basemesh);
@@ -144,8 +159,7 @@ void check_mhclo_base(const MhcloFitting& fit, int base_vertices, const std::str
 
 void check_mhclo_base(const MhcloFitting& fit, const TriangleMesh& base, const std::string& base_name) {
   check_mhclo_base(fit, base.num_vertices(), base_name);
-  // hm08's base.obj read by io::read_mesh (all groups, quads split as it splits them).
-  const std::uint64_t expected = fit.basemesh == "hm08" ? 0xde64e34e63da7029ull : 0;
+  const std::uint64_t expected = known_basemesh(fit.basemesh).face_fingerprint;
   if (expected == 0) return;
   const std::uint64_t found = face_set_fingerprint(base.F);
   if (found != expected)
