@@ -191,11 +191,7 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
   const TriangleMesh garment = io::read_mesh(o.garment, garment_read);
   warn_if_implausible_body_height(template_body, o.template_body);
   verify::check_garment_on_body(template_body.V, garment.V, o.template_body, o.garment);
-  if (body.num_vertices() != template_body.num_vertices() || body.num_faces() != template_body.num_faces())
-    throw InvalidInput(o.body + ": " + std::to_string(body.num_vertices()) + " vertices and " +
-                       std::to_string(body.num_faces()) + " triangles, but the template body " + o.template_body +
-                       " has " + std::to_string(template_body.num_vertices()) + " and " +
-                       std::to_string(template_body.num_faces()) + ": a reshaped body must keep the template's topology");
+  refit::check_refit_bodies(template_body, body, "the template body " + o.template_body, o.body);
   const nlohmann::json deviation = survey_deviation_of(body, o.body);
   refit::RefitResult r;
   try {

@@ -129,14 +129,7 @@ Inputs prepare_inputs(const PipelineConfig& c) {
       // to this one vertex by vertex, so it must be this body's topology.
       in.template_body = io::read_mesh(c.refit.template_body, ro);
       in.files.push_back(input_file_json("refit template", c.refit.template_body));
-      if (in.template_body.num_vertices() != in.body.num_vertices() ||
-          in.template_body.num_faces() != in.body.num_faces())
-        throw InvalidInput(c.body.file + ": " + std::to_string(in.body.num_vertices()) + " vertices and " +
-                           std::to_string(in.body.num_faces()) + " triangles, but the refit template " +
-                           c.refit.template_body + " has " + std::to_string(in.template_body.num_vertices()) +
-                           " and " + std::to_string(in.template_body.num_faces()) +
-                           ": the garments can only be refitted to a body of their template's topology (a "
-                           "reshaped copy of it), not to another mesh such as a proxy");
+      refit::check_refit_bodies(in.template_body, in.body, "the refit template " + c.refit.template_body, c.body.file);
     }
   }
   std::map<std::string, int> used_names;

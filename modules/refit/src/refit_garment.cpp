@@ -355,6 +355,23 @@ MatrixX3dR apply_binding_keeping_offsets(const bind::GarmentBinding& binding, co
 
 const char* ease_class_name(double ease) { return kClassNames[ease_class(ease)]; }
 
+void check_refit_bodies(const TriangleMesh& T, const TriangleMesh& B, const std::string& template_name,
+                        const std::string& body_name) {
+  if (B.num_vertices() != T.num_vertices() || B.num_faces() != T.num_faces())
+    throw InvalidInput(body_name + " has " + std::to_string(B.num_vertices()) + " vertices and " +
+                       std::to_string(B.num_faces()) + " faces, but " + template_name + " has " +
+                       std::to_string(T.num_vertices()) + " and " + std::to_string(T.num_faces()) +
+                       ": a reshaped body must keep the template's topology (garments are refitted only to a body "
+                       "of their template's topology, a reshaped copy of it, not to another mesh such as a proxy)");
+  for (int f = 0; f < T.num_faces(); ++f)
+    if (B.F.row(f) != T.F.row(f))
+      throw InvalidInput(body_name + " face " + std::to_string(f) + " is (" + std::to_string(B.F(f, 0)) + ", " +
+                         std::to_string(B.F(f, 1)) + ", " + std::to_string(B.F(f, 2)) + "), " + template_name +
+                         " face " + std::to_string(f) + " is (" + std::to_string(T.F(f, 0)) + ", " +
+                         std::to_string(T.F(f, 1)) + ", " + std::to_string(T.F(f, 2)) +
+                         "): a reshaped body must keep the template's faces");
+}
+
 void check_refit_options(const RefitOptions& o) {
   auto bad = [](const std::string& what) { throw InvalidInput("refit option " + what); };
   if (!(o.min_clearance > 0) || !std::isfinite(o.min_clearance)) bad("min_clearance must be finite and > 0 (metres)");
@@ -389,17 +406,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   check_mesh(garment, "garment");
   if (T.is_empty()) throw InvalidInput("template body is empty");
   if (garment.is_empty()) throw InvalidInput("garment is empty");
-  if (B.num_vertices() != T.num_vertices() || B.num_faces() != T.num_faces())
-    throw InvalidInput("body has " + std::to_string(B.num_vertices()) + " vertices and " +
-                       std::to_string(B.num_faces()) + " faces, the template body " +
-                       std::to_string(T.num_vertices()) + " and " + std::to_string(T.num_faces()) +
-                       ": a reshaped body must keep the template's topology");
-  for (int f = 0; f < T.num_faces(); ++f)
-    if (B.F.row(f) != T.F.row(f))
-      throw InvalidInput("body face " + std::to_string(f) + " is (" + std::to_string(B.F(f, 0)) + ", " +
-                         std::to_string(B.F(f, 1)) + ", " + std::to_string(B.F(f, 2)) + "), template face " +
-                         std::to_string(f) + " is (" + std::to_string(T.F(f, 0)) + ", " + std::to_string(T.F(f, 1)) +
-                         ", " + std::to_string(T.F(f, 2)) + "): a reshaped body must keep the template's faces");
+  check_refit_bodies(T, B);
   check_closed_oriented(T, "template body");
   check_same_units(T, B);
   if (unit_scaled_signed_volume(T.V, T.F) <= 0) throw TopologyError("template body faces point inward (negative volume): orient it outward");

@@ -113,6 +113,14 @@ struct RefitOptions {
 /// Throws InvalidInput naming the first option out of range.
 void check_refit_options(const RefitOptions& options);
 
+/// Throws InvalidInput unless `body` is a reshaped copy of `template_body`:
+/// the same vertex and face counts (naming both, as for a proxy mesh) and the
+/// same faces (naming the first that differs). The names label the meshes in
+/// the message. refit_garment checks this first; callers may check it before
+/// other expensive work.
+void check_refit_bodies(const TriangleMesh& template_body, const TriangleMesh& body,
+                        const std::string& template_name = "the template body", const std::string& body_name = "body");
+
 /// Ease statistics of one region of the garment (metres). Ease is the
 /// signed distance of a garment vertex to the body (negative inside):
 /// template ease against the template body, fitted ease against the body.
