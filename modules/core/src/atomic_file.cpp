@@ -2,6 +2,7 @@
 
 #include "tryon/core/errors.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -32,13 +33,39 @@ void check_folder(const fs::path& path) {
     throw IoError("cannot write " + path.string() + ": folder " + folder.string() + " does not exist");
 }
 
+// fsync(2) of a file or folder by name; `what` says which in the message.
+void sync_to_disk(const fs::path& target, int flags, const fs::path& path, const char* what) {
+  const int fd = ::open(target.c_str(), flags | O_CLOEXEC);
+  if (fd < 0) throw IoError("cannot write " + path.string() + ": cannot open " + what + ": " + std::strerror(errno));
+  int rc;
+  while ((rc = ::fsync(fd)) != 0 && errno == EINTR) {
+  }
+  const int err = errno;
+  ::close(fd);
+  // EINVAL: a file system without fsync for folders (some network ones); the
+  // rename is then as durable as that file system makes it.
+  if (rc != 0 && err != EINVAL) throw IoError("cannot write " + path.string() + ": fsync of " + what + " failed: " + std::strerror(err));
+}
+
+// The temporary's bytes reach the disk before the rename, and the rename
+// (the folder's entry) after it: a crash of the machine at any moment leaves
+// the old file or the complete new one, never an empty or truncated file
+// under the final name (rename alone orders nothing on ext4 or XFS).
 void rename_into_place(const fs::path& tmp, const fs::path& path) {
   std::error_code ec;
+  try {
+    sync_to_disk(tmp, O_RDONLY, path, "the temporary file");
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
   fs::rename(tmp, path, ec);
   if (ec) {
     fs::remove(tmp, ec);
     throw IoError("cannot write " + path.string() + ": rename failed: " + ec.message());
   }
+  const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  sync_to_disk(folder, O_RDONLY | O_DIRECTORY, path, "its folder");
 }
 
 }  // namespace

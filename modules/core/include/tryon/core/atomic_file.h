@@ -2,6 +2,9 @@
 // Nothing is written half-way: every output goes to a temporary file in the
 // destination's folder (same file system, so rename is atomic) and is renamed
 // over the destination only once complete. A failure removes the temporary.
+// The temporary is fsync'ed before the rename and its folder after it, so a
+// crash of the machine (not only of the process) never leaves a truncated or
+// empty file under the final name (about 0.5 ms per file on this machine).
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
