@@ -30,6 +30,25 @@ TEST_CASE("the sbatch script is a job array whose task i runs shard i of N", "[b
   REQUIRE_THAT(t, Catch::Contains("--shard \"${SLURM_ARRAY_TASK_ID}/4\""));
   o.partition = "a;rm -rf /";
   REQUIRE_THROWS_AS(batch::slurm_array_script("/opt/tryon", "/r", 16, o), InvalidInput);
+  o.partition = "debug,gpu";  // sbatch takes a list
+  REQUIRE_THAT(batch::slurm_array_script("/opt/tryon", "/r", 16, o), Catch::Contains("#SBATCH --partition=debug,gpu\n"));
+  o.partition = "debug,";
+  REQUIRE_THROWS_AS(batch::slurm_array_script("/opt/tryon", "/r", 16, o), InvalidInput);
+}
+
+TEST_CASE("the Slurm time limit takes exactly the forms sbatch accepts", "[batch][slurm]") {
+  for (const char* good : {"30", "30:00", "02:00:00", "100:00:00", "1-12", "2-00:30", "1-12:30:15", "UNLIMITED", "0"})
+    REQUIRE(batch::is_slurm_time_limit(good));
+  for (const char* bad : {"bogus", "", "1:2:3:4", "01:60", "1:00:61", "1-24", "-5", "1-", "1--2", "2h", "1.5",
+                          "1-2-3", ":30", "30:"})
+    REQUIRE_FALSE(batch::is_slurm_time_limit(bad));
+  batch::SlurmOptions o;
+  o.time_limit = "bogus";
+  REQUIRE_THROWS_WITH(batch::slurm_array_script("/opt/tryon", "/r", 16, o), Catch::Contains("not a Slurm time limit"));
+  o.time_limit = "1-12:00:00";
+  REQUIRE_THAT(batch::slurm_array_script("/opt/tryon", "/r", 16, o), Catch::Contains("#SBATCH --time=1-12:00:00\n"));
+  o.job_name = "my job";
+  REQUIRE_THROWS_AS(batch::slurm_array_script("/opt/tryon", "/r", 16, o), InvalidInput);
 }
 
 TEST_CASE("write_slurm_script puts the script and its log folder in the run folder", "[batch][slurm]") {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cctype>
 #include <sstream>
+#include <vector>
 
 namespace tryon::batch {
 
@@ -23,11 +24,53 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
-bool is_safe_word(const std::string& s) {
-  return std::all_of(s.begin(), s.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.' || c == ':';
+// Letters, digits, '-', '_' and '.' (a partition or job name on an #SBATCH
+// line, which sbatch reads without a shell).
+bool is_name(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' || c == '.';
   });
 }
+
+// One or more decimal digits, at most `max` when max >= 0.
+bool is_count(const std::string& s, long max) {
+  if (s.empty() || s.size() > 9 || !std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return false;
+  return max < 0 || std::stol(s) <= max;
+}
+
+// Parts of `s` between `sep`s.
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> parts(1);
+  for (char c : s) {
+    if (c == sep) parts.emplace_back();
+    else parts.back().push_back(c);
+  }
+  return parts;
+}
+
+}  // namespace
+
+bool is_slurm_time_limit(const std::string& t) {
+  if (t == "UNLIMITED" || t == "INFINITE") return true;
+  const std::vector<std::string> day = split(t, '-');
+  if (day.size() > 2) return false;
+  const std::vector<std::string> hms = split(day.back(), ':');
+  if (hms.size() > 3) return false;
+  if (day.size() == 2) {  // days-hours[:minutes[:seconds]]
+    if (!is_count(day[0], -1) || !is_count(hms[0], 23)) return false;
+    for (std::size_t k = 1; k < hms.size(); ++k)
+      if (!is_count(hms[k], 59)) return false;
+    return true;
+  }
+  // minutes, minutes:seconds or hours:minutes:seconds.
+  if (!is_count(hms[0], -1)) return false;
+  for (std::size_t k = 1; k < hms.size(); ++k)
+    if (!is_count(hms[k], 59)) return false;
+  return true;
+}
+
+namespace {
 
 }  // namespace
 
@@ -36,9 +79,16 @@ std::string slurm_array_script(const fs::path& tryon, const fs::path& run_dir, i
   if (o.max_parallel < 0) throw InvalidInput("--max-parallel must be >= 0");
   if (o.shards < 0) throw InvalidInput("--shards must be >= 0");
   if (o.cpus_per_task < 1) throw InvalidInput("--cpus-per-task must be >= 1");
-  if (!is_safe_word(o.partition)) throw InvalidInput("--partition " + o.partition + ": not a partition name");
-  if (!is_safe_word(o.time_limit)) throw InvalidInput("--time " + o.time_limit + ": expected e.g. 02:00:00");
-  if (!is_safe_word(o.job_name) || o.job_name.empty()) throw InvalidInput("job name " + o.job_name + ": letters, digits, -_.");
+  if (!o.partition.empty())
+    for (const std::string& p : split(o.partition, ','))
+      if (!is_name(p))
+        throw InvalidInput("--partition " + o.partition + ": not a partition name (letters, digits, '-', '_', '.'; "
+                           "several separated by commas)");
+  if (!o.time_limit.empty() && !is_slurm_time_limit(o.time_limit))
+    throw InvalidInput("--time " + o.time_limit + ": not a Slurm time limit (minutes, minutes:seconds, "
+                       "hours:minutes:seconds, days-hours, days-hours:minutes, days-hours:minutes:seconds, "
+                       "or UNLIMITED; e.g. 02:00:00)");
+  if (!is_name(o.job_name)) throw InvalidInput("--job-name " + o.job_name + ": letters, digits, '-', '_', '.'");
   // Slurm's default MaxArraySize is 1001 (indices 0..1000).
   const int shards = std::min(o.shards > 0 ? o.shards : job_count, std::min(job_count, 1000));
   std::ostringstream s;

@@ -17,6 +17,12 @@ struct SlurmOptions {
   std::string job_name = "tryon-batch";
 };
 
+/// Whether `t` is a time limit sbatch accepts: minutes, minutes:seconds,
+/// hours:minutes:seconds, days-hours, days-hours:minutes,
+/// days-hours:minutes:seconds (minutes and seconds after a colon < 60, hours
+/// after a day < 24), UNLIMITED or INFINITE.
+bool is_slurm_time_limit(const std::string& t);
+
 /// The sbatch script text. `tryon` is the absolute path of the program the
 /// nodes run; `run_dir` absolute. Throws InvalidInput for bad options.
 std::string slurm_array_script(const std::filesystem::path& tryon, const std::filesystem::path& run_dir,
