@@ -11,6 +11,7 @@
 #include "tryon/core/errors.h"
 
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -40,17 +41,24 @@ fs::path own_executable() {
 struct BatchOptions {
   std::string manifest, run_dir, shard = "0/1", job_id;
   int jobs = 1, threads = 0;
+  bool retry_failed = false;
   batch::SlurmOptions slurm;
 };
 
 int run_plan(const BatchOptions& o, const GlobalOptions& global) {
   PathChecks().input("MANIFEST", o.manifest).output_folder("-o", o.run_dir).check();
   const batch::Plan plan = batch::plan_jobs(o.manifest);
-  const bool created = batch::write_plan(plan, o.run_dir);
+  std::vector<std::string> restored;
+  const bool created = batch::write_plan(plan, o.run_dir, &restored);
   log_info(global, std::string(created ? "planned " : "already planned (unchanged): ") + std::to_string(plan.jobs.size()) +
                        " jobs (" + std::to_string(plan.bodies.size()) + " bodies x " +
                        std::to_string(plan.garments.size()) + " garment sets x " + std::to_string(plan.motions.size()) +
                        " motions) in " + o.run_dir);
+  if (!restored.empty()) {
+    std::string ids;
+    for (const std::string& id : restored) ids += (ids.empty() ? "" : ", ") + id;
+    log_info(global, "wrote again " + std::to_string(restored.size()) + " job specs that were missing or changed: " + ids);
+  }
   return 0;
 }
 
@@ -61,16 +69,32 @@ int run_run(const BatchOptions& o, const GlobalOptions& global) {
   ro.threads_per_job = o.threads;
   ro.worker = own_executable();
   ro.worker_args = {"batch", "worker"};
+  ro.retry_failed = o.retry_failed;
+  ro.stop_on_signals = true;
+  // A Slurm task logs under its array job and task, so resubmissions and
+  // tasks never share a log.
+  const char* array_job = std::getenv("SLURM_ARRAY_JOB_ID");
+  const char* array_task = std::getenv("SLURM_ARRAY_TASK_ID");
+  if (array_job && array_task) ro.log_name = std::string("slurm-") + array_job + "_" + array_task;
   if (!global.quiet) ro.log = [](const std::string& s) { std::cerr << "tryon batch: " << s << std::endl; };
   const batch::RunSummary s = batch::run_batch(o.run_dir, ro);
-  log_info(global, std::to_string(s.ran) + " jobs run (" + std::to_string(s.failed) + " failed), " +
-                       std::to_string(s.already_done) + " done before, " + std::to_string(s.interrupted) +
-                       " interrupted");
-  return s.interrupted > 0 ? 4 : 0;
+  // Printed even when quiet: what this runner did, and what is left.
+  std::cerr << "tryon batch: " << s.ran << " jobs run by this runner (" << s.failed << " failed), " << s.already_done
+            << " done before (" << s.already_failed << " failed), " << s.done_elsewhere << " done by another runner, "
+            << s.interrupted << " interrupted, " << s.unusable_specs << " with an unusable job spec" << std::endl;
+  if (s.stop_signal != 0)
+    std::cerr << "tryon batch: stopped by signal " << s.stop_signal << " (" << strsignal(s.stop_signal)
+              << "); rerun `tryon batch run " << o.run_dir << "` to resume" << std::endl;
+  else if (s.interrupted > 0)
+    std::cerr << "tryon batch: rerun `tryon batch run " << o.run_dir << "` to resume the interrupted jobs" << std::endl;
+  if (s.failed + s.already_failed > 0)
+    std::cerr << "tryon batch: failed jobs are final; once their cause is fixed, `tryon batch run " << o.run_dir
+              << " --retry-failed` runs them again" << std::endl;
+  return batch::exit_code_of(s);
 }
 
 int run_one_job(const BatchOptions& o) {
-  batch::run_job(o.run_dir, o.job_id, job_executor(), job_executor_name(), o.threads);
+  batch::run_job(o.run_dir, o.job_id, job_executor(), job_executor_name(), o.threads, o.retry_failed);
   return 0;
 }
 
@@ -80,7 +104,8 @@ int run_worker(const BatchOptions& o) {
   if (const char* parent = std::getenv("TRYON_BATCH_PARENT_PID")) batch::die_with_parent(std::atol(parent));
   int threads = 0;
   if (const char* t = std::getenv("TRYON_BATCH_THREADS")) threads = std::atoi(t);
-  batch::serve_jobs(o.run_dir, job_executor(), job_executor_name(), threads, 0, 3);
+  const char* retry = std::getenv("TRYON_BATCH_RETRY_FAILED");
+  batch::serve_jobs(o.run_dir, job_executor(), job_executor_name(), threads, 0, 3, retry && std::string(retry) == "1");
   return 0;
 }
 
@@ -115,8 +140,10 @@ Subcommand register_batch(CLI::App& app, const GlobalOptions& global) {
   plan->add_option("manifest", o->manifest, "Manifest (JSON; YAML if named *.yaml or *.yml; see docs/batch.md)")->required();
   plan->add_option("-o,--out", o->run_dir, "Run folder to create")->required();
 
-  CLI::App* run = cmd->add_subcommand("run", "Run the jobs of a run folder that have no result yet (exit 0 when "
-                                             "every job of the shard has a result, 4 if some were interrupted)");
+  CLI::App* run = cmd->add_subcommand("run", "Run the jobs of a run folder without a result that stands (none, "
+                                             "unreadable, changed, a picture missing); exit 0 when every job of the "
+                                             "shard has one and none failed, 4 if some failed, were interrupted or "
+                                             "were stopped by SIGTERM/SIGINT (rerun to resume)");
   run->add_option("run_dir", o->run_dir, "Run folder (from `tryon batch plan`)")->required();
   run->add_option("--shard", o->shard, "K/N: only jobs k with k mod N == K (0 <= K < N)")->capture_default_str();
   run->add_option("-j,--jobs", o->jobs, "Jobs run at the same time (one worker process each)")
@@ -125,12 +152,14 @@ Subcommand register_batch(CLI::App& app, const GlobalOptions& global) {
   run->add_option("--threads", o->threads, "TBB threads per job (0: hardware threads / jobs)")
       ->check(number_in(0, 1024))
       ->capture_default_str();
+  run->add_flag("--retry-failed", o->retry_failed, "Also run the jobs whose result is failed (once the cause is fixed)");
 
   CLI::App* one = cmd->add_subcommand("run-job", "Run one job of a run folder in this process (debugging; "
                                                 "does nothing if it has a result)");
   one->add_option("run_dir", o->run_dir, "Run folder")->required();
   one->add_option("job", o->job_id, "Job id")->required();
   one->add_option("--threads", o->threads, "TBB threads (0: all)")->check(number_in(0, 1024))->capture_default_str();
+  one->add_flag("--retry-failed", o->retry_failed, "Run it again if its result is failed");
 
   CLI::App* worker = cmd->add_subcommand("worker", "Worker process of `tryon batch run` (job ids on stdin)");
   worker->group("");  // hidden from --help

@@ -40,10 +40,10 @@ TEST_CASE("tryon batch plan, run, report and slurm on a small batch", "[batch][c
   const test::CommandResult first = test::run_tryon({"batch", "run", run, "--shard", "1/4", "--jobs", "2"});
   INFO(first.output);
   REQUIRE(first.exit_code == 0);
-  REQUIRE_THAT(first.output, Catch::Contains("4 jobs run (0 failed)"));
+  REQUIRE_THAT(first.output, Catch::Contains("4 jobs run by this runner (0 failed)"));
   REQUIRE(test::run_tryon({"batch", "report", run}).exit_code == 4);  // 12 jobs still missing
   const test::CommandResult all = test::run_tryon({"batch", "run", run, "-j", "2"});
-  REQUIRE_THAT(all.output, Catch::Contains("12 jobs run (0 failed), 4 done before"));
+  REQUIRE_THAT(all.output, Catch::Contains("12 jobs run by this runner (0 failed), 4 done before"));
   const test::CommandResult report = test::run_tryon({"batch", "report", run});
   REQUIRE(report.exit_code == 3);  // tight shell inside body_3
   for (const char* f : {"report.html", "report.json", "junit.xml", "timings.json"}) REQUIRE(fs::exists(dir / "run" / f));
@@ -71,14 +71,34 @@ TEST_CASE("a job whose input changed after the plan fails with its error and doe
     "garments": [{"id": "shell", "file": "shell.obj"}], "motions": [{"id": "w", "file": "w.bvh"}], "pipeline": {"executor": "rest-pose"}})");
   const std::string run = (dir / "run").string();
   REQUIRE(test::run_tryon({"batch", "plan", (dir / "m.json").string(), "-o", run}).exit_code == 0);
+  const std::string planned_body = read_file_to_string(dir / "body.obj");
   test::write_text(dir / "body.obj", "v 0 0 0\n");
-  REQUIRE(test::run_tryon({"batch", "run", run}).exit_code == 0);
+  // `run` exits 4 when a job failed, and says how to run it again.
+  const test::CommandResult ran = test::run_tryon({"batch", "run", run});
+  INFO(ran.output);
+  REQUIRE(ran.exit_code == 4);
+  REQUIRE_THAT(ran.output, Catch::Contains("2 jobs run by this runner (1 failed)"));
+  REQUIRE_THAT(ran.output, Catch::Contains("--retry-failed"));
   const test::CommandResult report = test::run_tryon({"batch", "report", run});
   REQUIRE(report.exit_code == 4);
-  const nlohmann::json j = test::read_json(dir / "run" / "report.json");
+  nlohmann::json j = test::read_json(dir / "run" / "report.json");
   REQUIRE(j["jobs"][0]["status"] == "failed");
   REQUIRE_THAT(j["jobs"][0]["error"].get<std::string>(), Catch::Contains("body.obj: changed since the plan"));
+  REQUIRE_THAT(j["jobs"][0]["error"].get<std::string>(), Catch::Contains("--retry-failed"));
   REQUIRE(j["jobs"][1]["status"] == "clean");
+  // A failed job is final: running again does not redo it, and still exits 4.
+  const test::CommandResult again = test::run_tryon({"batch", "run", run});
+  REQUIRE(again.exit_code == 4);
+  REQUIRE_THAT(again.output, Catch::Contains("0 jobs run by this runner (0 failed), 2 done before (1 failed)"));
+  // The cause fixed, --retry-failed runs it again, and only it.
+  test::write_text(dir / "body.obj", planned_body);
+  const test::CommandResult retried = test::run_tryon({"batch", "run", run, "--retry-failed"});
+  INFO(retried.output);
+  REQUIRE(retried.exit_code == 0);
+  REQUIRE_THAT(retried.output, Catch::Contains("1 jobs run by this runner (0 failed), 1 done before (0 failed)"));
+  REQUIRE(test::run_tryon({"batch", "report", run}).exit_code == 0);
+  j = test::read_json(dir / "run" / "report.json");
+  REQUIRE(j["jobs"][0]["status"] == "clean");
 }
 
 TEST_CASE("the example manifest plans on the embedded default", "[batch][cli]") {

@@ -1,10 +1,18 @@
 #include "batch/batch_test_support.h"
 
+#include "tryon/batch/manifest.h"
 #include "tryon/core/mesh.h"
 #include "tryon/io/mesh_io.h"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <sstream>
+
+extern char** environ;
 
 namespace tryon::test {
 
@@ -58,6 +66,55 @@ std::filesystem::path write_sphere_batch(const std::filesystem::path& dir, int b
 }
 )");
   return manifest;
+}
+
+namespace fs = std::filesystem;
+
+fs::path planned_spheres(const ScratchDir& dir, const std::string& name) {
+  const fs::path manifest = fs::exists(dir / "manifest.json") ? dir / "manifest.json" : write_sphere_batch(dir.path());
+  batch::write_plan(batch::plan_jobs(manifest), dir / name);
+  return dir / name;
+}
+
+batch::RunOptions cli_workers(int jobs) {
+  batch::RunOptions o;
+  o.jobs = jobs;
+  o.worker = TRYON_CLI_PATH;
+  o.worker_args = {"batch", "worker"};
+  return o;
+}
+
+int count_results(const fs::path& run) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(run / "results"))
+    n += e.path().extension() == ".json" && e.path().filename().string()[0] != '.';
+  return n;
+}
+
+pid_t spawn_tryon(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> all = {TRYON_CLI_PATH};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  pid_t pid = -1;
+  REQUIRE(::posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) == 0);
+  posix_spawn_file_actions_destroy(&actions);
+  return pid;
+}
+
+HeldJobLock::HeldJobLock(const fs::path& run, const std::string& id) {
+  fd_ = ::open((run / "locks" / (id + ".lock")).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  REQUIRE(fd_ >= 0);
+  REQUIRE(::flock(fd_, LOCK_EX) == 0);
+}
+HeldJobLock::~HeldJobLock() { release(); }
+void HeldJobLock::release() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
 }
 
 }  // namespace tryon::test

@@ -4,8 +4,13 @@
 // (plan, run, kill, resume, report) is what the tests spend time on.
 #include "support/test_support.h"
 
+#include "tryon/batch/runner.h"
+
+#include <sys/types.h>
+
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace tryon::test {
 
@@ -19,5 +24,32 @@ std::filesystem::path write_sphere_batch(const std::filesystem::path& dir, int b
 
 /// A stick-figure BVH with `frames` frames (y up, centimetres).
 std::string short_clip_bvh(int frames, double amplitude_deg);
+
+/// The sphere batch (written into `dir` if its manifest is not there yet)
+/// planned into dir/name; returns the run folder.
+std::filesystem::path planned_spheres(const ScratchDir& dir, const std::string& name);
+
+/// Run options whose workers are the tryon program (`tryon batch worker`).
+batch::RunOptions cli_workers(int jobs);
+
+/// Files results/<id>.json (temporaries not counted).
+int count_results(const std::filesystem::path& run);
+
+/// Starts the tryon program with `args`, its stderr appended to `log`; returns its pid.
+pid_t spawn_tryon(const std::vector<std::string>& args, const std::filesystem::path& log);
+
+/// Holds a job's lock (locks/<id>.lock, flock) while alive, as a running
+/// worker would: a worker that gets the job waits for it.
+class HeldJobLock {
+ public:
+  HeldJobLock(const std::filesystem::path& run, const std::string& id);
+  ~HeldJobLock();
+  HeldJobLock(const HeldJobLock&) = delete;
+  HeldJobLock& operator=(const HeldJobLock&) = delete;
+  void release();
+
+ private:
+  int fd_ = -1;
+};
 
 }  // namespace tryon::test

@@ -11,31 +11,38 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void write_result(const fs::path& run, const std::string& id, batch::JobStatus status) {
+// A result as an executor would give it for `spec`: consistent with the spec
+// (job id, spec checksum, selected frames, its garment) and with itself.
+batch::JobResult result_of(const batch::JobSpec& spec, batch::JobStatus status) {
   batch::JobResult r;
-  r.job_id = id;
+  r.job_id = spec.id;
+  r.job_spec_sha256 = batch::job_spec_sha256(spec);
   r.executor = "test";
   r.status = status;
+  r.motion_frames = spec.motion.frames();
   if (status == batch::JobStatus::Failed) r.error = "bad <mesh> & co";
   if (status == batch::JobStatus::Penetrating) {
     batch::FrameVerdict v;
-    v.frame = 2;
-    v.garment = "shell";
+    v.frame = spec.motion.frames().at(1);
+    v.garment = spec.garments.items.at(0).name;
     v.status = verify::FrameStatus::Penetrating;
     v.intersecting_pairs = 4;
     v.inside_vertices = 2;
     v.max_depth = 0.003;
     r.verdicts.push_back(v);
     batch::Violation w;
-    w.frame = 2;
-    w.garment = "shell";
+    w.frame = v.frame;
+    w.garment = v.garment;
     w.kind = "inside_vertex";
     w.element = 12;
     w.depth = 0.003;
     r.worst.push_back(w);
   }
-  const std::string text = batch::job_result_to_json(r);
-  write_file_atomically(batch::result_path(run, id), [&](std::ostream& o) { o << text; });
+  return r;
+}
+
+void write_result(const fs::path& run, const batch::JobSpec& spec, batch::JobStatus status) {
+  write_file_atomically(batch::result_path(run, spec.id), batch::job_result_to_json(result_of(spec, status)));
 }
 
 }  // namespace
@@ -48,9 +55,9 @@ TEST_CASE("the report's exit code is 0 all clean, 3 any violation, 4 any failed 
   batch::ReportSummary s = batch::write_batch_report(run);
   REQUIRE(s.missing == 16);
   REQUIRE(s.exit_code == 4);
-  for (const batch::JobSpec& j : plan.jobs) write_result(run, j.id, batch::JobStatus::Clean);
+  for (const batch::JobSpec& j : plan.jobs) write_result(run, j, batch::JobStatus::Clean);
   REQUIRE(batch::write_batch_report(run).exit_code == 0);
-  write_result(run, plan.jobs[5].id, batch::JobStatus::Penetrating);
+  write_result(run, plan.jobs[5], batch::JobStatus::Penetrating);
   s = batch::write_batch_report(run);
   REQUIRE(s.exit_code == 3);
   REQUIRE(s.penetrating == 1);
@@ -58,7 +65,7 @@ TEST_CASE("the report's exit code is 0 all clean, 3 any violation, 4 any failed 
   REQUIRE(j["worst_cases"].size() == 1);
   REQUIRE(j["worst_cases"][0]["job"] == plan.jobs[5].id);
   REQUIRE(j["jobs"][5]["status"] == "penetrating");
-  write_result(run, plan.jobs[6].id, batch::JobStatus::Failed);
+  write_result(run, plan.jobs[6], batch::JobStatus::Failed);
   s = batch::write_batch_report(run);
   REQUIRE(s.exit_code == 4);
   const std::string junit = read_file_to_string(run / "junit.xml");
@@ -85,7 +92,7 @@ TEST_CASE("the worst cases show the jobs' pictures, and say when one is missing 
   batch::write_plan(batch::plan_jobs(test::write_sphere_batch(dir.path())), run);
   const batch::Plan plan = batch::read_plan(run);
   for (std::size_t k = 0; k < plan.jobs.size(); ++k)
-    write_result(run, plan.jobs[k].id, k < 2 ? batch::JobStatus::Penetrating : batch::JobStatus::Clean);
+    write_result(run, plan.jobs[k], k < 2 ? batch::JobStatus::Penetrating : batch::JobStatus::Clean);
   // Jobs 0 and 1 drew pictures; job 1's file is not where its result says.
   for (int k = 0; k < 2; ++k) {
     batch::JobResult r = batch::job_result_from_json(read_file_to_string(batch::result_path(run, plan.jobs[k].id)), "r");

@@ -19,49 +19,8 @@
 #include <sstream>
 #include <thread>
 
-extern char** environ;
-
 using namespace tryon;
 namespace fs = std::filesystem;
-
-namespace {
-
-fs::path planned_spheres(const test::ScratchDir& dir, const std::string& name) {
-  const fs::path manifest = fs::exists(dir / "manifest.json") ? dir / "manifest.json" : test::write_sphere_batch(dir.path());
-  batch::write_plan(batch::plan_jobs(manifest), dir / name);
-  return dir / name;
-}
-
-batch::RunOptions cli_workers(int jobs) {
-  batch::RunOptions o;
-  o.jobs = jobs;
-  o.worker = TRYON_CLI_PATH;
-  o.worker_args = {"batch", "worker"};
-  return o;
-}
-
-int count_results(const fs::path& run) {
-  int n = 0;
-  for (const auto& e : fs::directory_iterator(run / "results")) n += e.path().extension() == ".json" && e.path().filename().string()[0] != '.';
-  return n;
-}
-
-pid_t spawn_tryon(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> all = {TRYON_CLI_PATH};
-  all.insert(all.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : all) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 2, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  pid_t pid = -1;
-  REQUIRE(::posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) == 0);
-  posix_spawn_file_actions_destroy(&actions);
-  return pid;
-}
-
-}  // namespace
 
 TEST_CASE("shards are K/N with 0 <= K < N", "[batch][runner]") {
   REQUIRE(batch::parse_shard("2/5").index == 2);
@@ -73,7 +32,7 @@ TEST_CASE("shards are K/N with 0 <= K < N", "[batch][runner]") {
 TEST_CASE("run_job records an executor's exception as a failed result and never runs a done job again",
           "[batch][runner]") {
   test::ScratchDir dir;
-  const fs::path run = planned_spheres(dir, "run");
+  const fs::path run = test::planned_spheres(dir, "run");
   const batch::Plan plan = batch::read_plan(run);
   const std::string id = plan.jobs[3].id;
   int calls = 0;
@@ -104,7 +63,7 @@ TEST_CASE("run_job records an executor's exception as a failed result and never 
 
 TEST_CASE("a crashing worker fails its job, a killed worker leaves it for the next run", "[batch][runner]") {
   test::ScratchDir dir;
-  const fs::path run = planned_spheres(dir, "run");
+  const fs::path run = test::planned_spheres(dir, "run");
   batch::RunOptions o;
   o.jobs = 2;
   o.shard = {0, 8};  // jobs 0 and 8
@@ -113,7 +72,7 @@ TEST_CASE("a crashing worker fails its job, a killed worker leaves it for the ne
   batch::RunSummary s = batch::run_batch(run, o);
   REQUIRE(s.selected == 2);
   REQUIRE(s.interrupted == 2);
-  REQUIRE(count_results(run) == 0);
+  REQUIRE(test::count_results(run) == 0);
   o.worker_args = {"-c", "read id; kill -SEGV $$", "sh"};
   s = batch::run_batch(run, o);
   REQUIRE(s.ran == 2);
@@ -133,10 +92,10 @@ TEST_CASE("killed with SIGKILL three times and resumed, a batch reports exactly 
           "[batch][runner][kill]") {
   test::ScratchDir dir;
   // Reference: sharded in two, one worker each, 2 TBB threads per job.
-  const fs::path ref = planned_spheres(dir, "reference");
+  const fs::path ref = test::planned_spheres(dir, "reference");
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < 2; ++k) {
-    batch::RunOptions o = cli_workers(1);
+    batch::RunOptions o = test::cli_workers(1);
     o.shard = {k, 2};
     o.threads_per_job = 2;
     const batch::RunSummary s = batch::run_batch(ref, o);
@@ -153,7 +112,7 @@ TEST_CASE("killed with SIGKILL three times and resumed, a batch reports exactly 
   // random moments: run k is killed a random 0-20 ms after the k-th of three
   // random progress marks (2 to 12 results on disk) is reached, so every kill falls
   // inside a run, usually inside jobs, however fast the machine is.
-  const fs::path run = planned_spheres(dir, "killed");
+  const fs::path run = test::planned_spheres(dir, "killed");
   std::mt19937_64 rng(20261213);
   std::vector<int> marks;
   while (marks.size() < 3) {
@@ -163,11 +122,11 @@ TEST_CASE("killed with SIGKILL three times and resumed, a batch reports exactly 
   std::sort(marks.begin(), marks.end());
   int killed_mid_run = 0;
   for (int kill = 0; kill < 3; ++kill) {
-    const pid_t pid = spawn_tryon({"batch", "run", run.string(), "--jobs", "2"}, dir / "killed.log");
+    const pid_t pid = test::spawn_tryon({"batch", "run", run.string(), "--jobs", "2"}, dir / "killed.log");
     int status = 0;
     bool exited = false;
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(60 + 10 * reference_s);
-    while (!exited && count_results(run) < marks[kill] && std::chrono::steady_clock::now() < deadline) {
+    while (!exited && test::count_results(run) < marks[kill] && std::chrono::steady_clock::now() < deadline) {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
       exited = ::waitpid(pid, &status, WNOHANG) == pid;
     }
@@ -179,14 +138,14 @@ TEST_CASE("killed with SIGKILL three times and resumed, a batch reports exactly 
       REQUIRE(WIFSIGNALED(status));
     }
   }
-  const int done_before_last = count_results(run);
+  const int done_before_last = test::count_results(run);
   CAPTURE(marks, done_before_last);
   REQUIRE(killed_mid_run == 3);
   REQUIRE(done_before_last < 16);
   const test::CommandResult last = test::run_tryon({"batch", "run", run.string(), "--jobs", "2"});
   INFO(last.output);
   REQUIRE(last.exit_code == 0);
-  REQUIRE(count_results(run) == 16);
+  REQUIRE(test::count_results(run) == 16);
 
   // None done twice: each job's completion is journalled at most once (a
   // kill between the result's rename and the journal line leaves none).

@@ -181,6 +181,50 @@ JobStatus status_of_verdicts(const std::vector<FrameVerdict>& verdicts) {
   return JobStatus::Clean;
 }
 
+JobStatus status_of_verdicts_and_intervals(const JobResult& r) {
+  JobStatus s = status_of_verdicts(r.verdicts);
+  // The motion between frames: a penetrating interval is a penetration.
+  if (r.intervals && r.intervals->penetrating > 0) s = JobStatus::Penetrating;
+  else if (r.intervals && r.intervals->undecided > 0 && s == JobStatus::Clean) s = JobStatus::Undecided;
+  return s;
+}
+
+std::string job_spec_sha256(const JobSpec& spec) { return sha256_hex(job_identity_text(spec)); }
+
+std::vector<std::string> result_inconsistencies(const JobSpec& spec, const JobResult& r) {
+  std::vector<std::string> out;
+  if (r.job_id != spec.id) out.push_back("it is the result of job " + r.job_id + ", not of " + spec.id);
+  if (r.job_spec_sha256 != job_spec_sha256(spec))
+    out.push_back("it was run from another job spec (job_spec_sha256 " +
+                  (r.job_spec_sha256.empty() ? std::string("missing") : r.job_spec_sha256) + ")");
+  if (r.status == JobStatus::Failed) {
+    if (r.error.empty()) out.push_back("it is failed without an error");
+    return out;
+  }
+  if (!r.error.empty()) out.push_back("it is " + std::string(to_string(r.status)) + " with an error");
+  const JobStatus implied = status_of_verdicts_and_intervals(r);
+  if (r.status != implied)
+    out.push_back(std::string("its status is ") + to_string(r.status) + " but its verdicts and intervals say " +
+                  to_string(implied));
+  if (r.motion_frames != spec.motion.frames())
+    out.push_back("its " + std::to_string(r.motion_frames.size()) + " frames are not the job's " +
+                  std::to_string(spec.motion.frames().size()) + " selected frames");
+  for (std::size_t k = 0; k < r.verdicts.size(); ++k) {
+    const FrameVerdict& v = r.verdicts[k];
+    const std::string which = "verdict " + std::to_string(k);
+    if (v.status == verify::FrameStatus::Clean && v.intersecting_pairs + v.inside_vertices + v.too_close_vertices > 0)
+      out.push_back(which + " is clean with violations");
+    if (v.frame != -1 && std::find(r.motion_frames.begin(), r.motion_frames.end(), v.frame) == r.motion_frames.end())
+      out.push_back(which + " is of frame " + std::to_string(v.frame) + ", not selected");
+    const auto& items = spec.garments.items;
+    if (std::none_of(items.begin(), items.end(), [&](const GarmentItem& g) { return g.name == v.garment; }))
+      out.push_back(which + " is of garment \"" + v.garment + "\", not in the job");
+  }
+  if (r.intervals && r.intervals->clean + r.intervals->penetrating + r.intervals->undecided != r.intervals->checked)
+    out.push_back("its interval counts do not add up to the intervals checked");
+  return out;
+}
+
 std::string job_spec_to_json(const JobSpec& spec) { return spec_json(spec, true).dump(2) + "\n"; }
 
 std::string job_identity_text(const JobSpec& spec) { return spec_json(spec, false).dump(); }
@@ -252,6 +296,7 @@ std::string job_result_to_json(const JobResult& res) {
   j["format"] = "tryon-batch-result";
   j["version"] = 1;
   j["job"] = res.job_id;
+  j["job_spec_sha256"] = res.job_spec_sha256;
   j["executor"] = res.executor;
   j["status"] = to_string(res.status);
   j["error"] = res.error;
@@ -287,7 +332,23 @@ std::string job_result_to_json(const JobResult& res) {
   j["pictures"] = pictures;
   j["raw"] = internal::raw_verdicts_to_json(res);
   j["intervals"] = internal::interval_counts_to_json(res);
+  j["checksum"] = sha256_hex(j.dump());
   return j.dump(2) + "\n";
+}
+
+std::string result_checksum_problem(const std::string& text, const std::string& name) {
+  ojson j;
+  try {
+    j = ojson::parse(text);
+  } catch (const ojson::exception&) {
+    return name + ": not valid JSON";
+  }
+  if (!j.is_object() || !j.contains("checksum") || !j.at("checksum").is_string())
+    return name + ": no checksum (written by an older tryon, or not by tryon)";
+  const std::string stored = j.at("checksum").get<std::string>();
+  j.erase("checksum");
+  if (sha256_hex(j.dump()) != stored) return name + ": its checksum does not match its content (changed after it was written)";
+  return "";
 }
 
 JobResult job_result_from_json(const std::string& text, const std::string& name) {
@@ -296,6 +357,8 @@ JobResult job_result_from_json(const std::string& text, const std::string& name)
   if (r.get<std::string>(j, "format", "") != "tryon-batch-result") r.fail("/format", "expected \"tryon-batch-result\"");
   JobResult res;
   res.job_id = r.get<std::string>(j, "job", "");
+  // Results written before checksums have no job_spec_sha256 (they do not check).
+  if (j.contains("job_spec_sha256")) res.job_spec_sha256 = r.get<std::string>(j, "job_spec_sha256", "");
   res.executor = r.get<std::string>(j, "executor", "");
   try {
     res.status = parse_job_status(r.get<std::string>(j, "status", ""));

@@ -801,14 +801,34 @@ std::string plan_to_json(const Plan& plan) {
   return j.dump(2) + "\n";
 }
 
-bool write_plan(const Plan& plan, const fs::path& run_dir_in) {
+namespace {
+
+// The same plan planned again: every jobs/<id>.json that is missing or not
+// what the plan writes (a disk error, a hand edit) is written again.
+void restore_job_specs(const Plan& plan, const fs::path& run_dir, std::vector<std::string>* restored) {
+  for (const JobSpec& s : plan.jobs) {
+    const fs::path path = run_dir / "jobs" / (s.id + ".json");
+    const std::string spec = job_spec_to_json(s);
+    std::error_code ec;
+    if (fs::is_regular_file(path, ec) && read_file_to_string(path) == spec) continue;
+    write_file_atomically(path, spec);
+    if (restored) restored->push_back(s.id);
+  }
+}
+
+}  // namespace
+
+bool write_plan(const Plan& plan, const fs::path& run_dir_in, std::vector<std::string>* restored_job_specs) {
   const fs::path run_dir = fs::absolute(run_dir_in);
   const std::string text = plan_to_json(plan);
   std::error_code ec;
   if (fs::exists(run_dir, ec)) {
     if (!fs::is_directory(run_dir, ec)) throw InvalidInput(run_dir.string() + ": exists and is not a folder");
     if (fs::exists(run_dir / "plan.json", ec)) {
-      if (read_file_to_string(run_dir / "plan.json") == text) return false;
+      if (read_file_to_string(run_dir / "plan.json") == text) {
+        restore_job_specs(plan, run_dir, restored_job_specs);
+        return false;
+      }
       throw InvalidInput(run_dir.string() + ": holds another plan (plan.json differs); plan into a new folder");
     }
     if (!fs::is_empty(run_dir, ec)) throw InvalidInput(run_dir.string() + ": exists, is not empty and is not a run folder");
@@ -854,8 +874,23 @@ Plan read_plan(const fs::path& run_dir) {
     for (const auto& e : j.at("jobs")) {
       const std::string id = e.at("id").get<std::string>();
       const fs::path spec = run_dir / "jobs" / (id + ".json");
-      plan.jobs.push_back(job_spec_from_json(read_file_to_string(spec), spec.string()));
-      if (plan.jobs.back().id != id) throw InvalidInput(spec.string() + ": holds job " + plan.jobs.back().id + ", expected " + id);
+      std::string problem;
+      try {
+        plan.jobs.push_back(job_spec_from_json(read_file_to_string(spec), spec.string()));
+        if (plan.jobs.back().id != id) problem = spec.string() + ": holds job " + plan.jobs.back().id + ", expected " + id;
+      } catch (const Error& x) {
+        problem = x.what();
+        plan.jobs.emplace_back();
+      }
+      if (!problem.empty()) {
+        JobSpec& stub = plan.jobs.back();
+        stub = JobSpec{};
+        stub.id = id;
+        stub.body.id = e.at("body").get<std::string>();
+        stub.garments.id = e.at("garment").get<std::string>();
+        stub.motion.id = e.at("motion").get<std::string>();
+      }
+      plan.job_problems.push_back(problem);
     }
   } catch (const nlohmann::json::exception& e) {
     throw InvalidInput(path.string() + ": " + e.what());

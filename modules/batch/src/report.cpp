@@ -4,7 +4,7 @@
 
 #include "tryon/batch/job.h"
 #include "tryon/batch/manifest.h"
-#include "tryon/batch/runner.h"
+#include "tryon/batch/stored_result.h"
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
@@ -28,11 +28,25 @@ namespace {
 
 struct Entry {
   const JobSpec* spec = nullptr;
+  /// The job's result if it stands (stored_result.h), else nothing.
   std::optional<JobResult> result;
   std::optional<nlohmann::json> timings;
   /// Of result->pictures: those on disk with the checksum the result holds.
   std::vector<bool> picture_present;
-  std::string status() const { return result ? to_string(result->status) : "missing"; }
+  std::string picture_problem;
+  /// Why the job has no result that stands although it ran, or cannot run:
+  /// an unusable spec or a result that does not check (the job counts as
+  /// failed), an unreadable result (counts as missing).
+  enum class Problem { None, UnusableSpec, ResultNotChecking, ResultUnreadable };
+  Problem problem_kind = Problem::None;
+  std::string problem;  ///< in words, empty for Problem::None
+  bool problem_is_failure() const { return problem_kind == Problem::UnusableSpec || problem_kind == Problem::ResultNotChecking; }
+  std::string status() const {
+    if (result) return to_string(result->status);
+    return problem_is_failure() ? "failed" : "missing";
+  }
+  /// The error a failed job shows.
+  std::string error() const { return result ? result->error : problem; }
 };
 
 // XML and HTML text and attribute values: the same five entities.
@@ -104,9 +118,18 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
   j["version"] = 1;
   j["name"] = plan.name;
   j["manifest_sha256"] = plan.manifest_sha256;
-  j["summary"] = {{"jobs", s.jobs},           {"clean", s.clean},   {"penetrating", s.penetrating},
-                  {"too_close", s.too_close}, {"undecided", s.undecided}, {"failed", s.failed},
-                  {"missing", s.missing},     {"exit_code", s.exit_code}};
+  j["summary"] = {{"jobs", s.jobs},
+                  {"clean", s.clean},
+                  {"penetrating", s.penetrating},
+                  {"too_close", s.too_close},
+                  {"undecided", s.undecided},
+                  {"failed", s.failed},
+                  {"missing", s.missing},
+                  {"results_unreadable", s.results_unreadable},
+                  {"results_not_checking", s.results_not_checking},
+                  {"unusable_job_specs", s.unusable_job_specs},
+                  {"pictures_missing_or_changed", s.pictures_missing_or_changed},
+                  {"exit_code", s.exit_code}};
   j["bodies"] = plan.bodies;
   j["garments"] = plan.garments;
   j["motions"] = plan.motions;
@@ -118,6 +141,7 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
     x["garment"] = e.spec->garments.id;
     x["motion"] = e.spec->motion.id;
     x["status"] = e.status();
+    x["problem"] = e.problem.empty() ? ojson(nullptr) : ojson(e.problem);
     if (e.result) {
       const JobResult& r = *e.result;
       x["executor"] = r.executor;
@@ -140,6 +164,7 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
         x["worst"] = nullptr;
       }
       x["picture"] = picture_of(e) ? ojson(picture_of(e)->file) : ojson(nullptr);
+      x["picture_problem"] = e.picture_problem.empty() ? ojson(nullptr) : ojson(e.picture_problem);
       x["raw"] = internal::raw_verdicts_to_json(r);
       x["intervals"] = internal::interval_counts_to_json(r);
     }
@@ -173,7 +198,11 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
     x << "    <testcase classname=\"tryon.batch." << xml_escape(e.spec->body.id + "." + e.spec->garments.id)
       << "\" name=\"" << xml_escape(e.spec->motion.id + " [" + e.spec->id + "]") << "\">";
     if (!e.result) {
-      x << "\n      <error message=\"no result\">job has no result: run `tryon batch run` again</error>\n    ";
+      const std::string msg = e.problem.empty() ? "job has no result: run `tryon batch run` again"
+                              : e.problem_is_failure() ? "failed: " + e.problem
+                                                     : "no result that can be read (" + e.problem + "): run `tryon batch run` again";
+      x << "\n      <error message=\"" << xml_escape(e.problem_is_failure() ? "failed" : "no result") << "\">"
+        << xml_escape(msg) << "</error>\n    ";
     } else {
       const JobResult& r = *e.result;
       std::string msg = to_string(r.status);
@@ -242,6 +271,12 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
   h << "<p>" << s.jobs << " jobs: " << s.clean << " clean, " << s.penetrating << " penetrating, " << s.too_close
     << " too close, " << s.undecided << " undecided, " << s.failed << " failed, " << s.missing
     << " without result. Exit code " << s.exit_code << ".</p>\n";
+  if (s.results_unreadable + s.results_not_checking + s.unusable_job_specs + s.pictures_missing_or_changed > 0)
+    h << "<p><b>Run folder problems:</b> " << s.results_unreadable << " results unreadable (counted without result), "
+      << s.results_not_checking << " results that do not check and " << s.unusable_job_specs
+      << " unusable job specs (counted failed), " << s.pictures_missing_or_changed
+      << " pictures missing or changed; `tryon batch run` runs those jobs again (an unusable job spec is written "
+         "again by `tryon batch plan` of the same manifest).</p>\n";
   bool any_rest_pose = false;
   for (const Entry& e : entries) any_rest_pose |= e.result && !e.result->is_animated && e.result->status != JobStatus::Failed;
   if (any_rest_pose)
@@ -288,12 +323,12 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
   h << "<h2>Failed jobs</h2>\n";
   bool any_failed = false;
   for (const Entry& e : entries)
-    if (e.result && e.result->status == JobStatus::Failed) {
+    if (e.status() == "failed") {
       if (!any_failed) h << "<table><tr><th>job</th><th>body</th><th>garment</th><th>motion</th><th>error</th></tr>\n";
       any_failed = true;
       h << "<tr><td>" << e.spec->id << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>"
         << xml_escape(e.spec->garments.id) << "</td><td>" << xml_escape(e.spec->motion.id) << "</td><td>"
-        << xml_escape(e.result->error) << "</td></tr>\n";
+        << xml_escape(e.error()) << "</td></tr>\n";
     }
   h << (any_failed ? "</table>\n" : "<p>None.</p>\n");
   h << "<h2>Clearance distribution</h2>\n<p>Per-job minimum garment-to-body distance (approximate).</p>\n";
@@ -351,42 +386,82 @@ std::string html_without_timings(const std::string& html) {
   return html.substr(0, b) + html.substr(e + end.size());
 }
 
+namespace {
+
+// The outputs of a report, removed before a new one is made, so that a
+// report that fails never leaves an older one in place.
+const char* const kReportFiles[] = {"report.json", "junit.xml", "timings.json", "report.html"};
+
+Entry read_entry(const fs::path& run_dir, const JobSpec& spec, const std::string& spec_problem) {
+  Entry e;
+  e.spec = &spec;
+  if (!spec_problem.empty()) {
+    e.problem = spec_problem;
+    e.problem_kind = Entry::Problem::UnusableSpec;
+    return e;
+  }
+  StoredResult stored = read_stored_result(run_dir, spec);
+  switch (stored.state) {
+    case StoredResult::State::Missing: break;
+    case StoredResult::State::Unreadable:
+      e.problem = stored.problem;
+      e.problem_kind = Entry::Problem::ResultUnreadable;
+      break;
+    case StoredResult::State::Inconsistent:
+      e.problem = "its result does not check: " + stored.problem;
+      e.problem_kind = Entry::Problem::ResultNotChecking;
+      break;
+    case StoredResult::State::Valid:
+      e.result = std::move(stored.result);
+      e.picture_present = std::move(stored.picture_present);
+      e.picture_problem = std::move(stored.picture_problem);
+      break;
+  }
+  std::error_code ec;
+  const fs::path tp = timings_path(run_dir, spec.id);
+  if (fs::exists(tp, ec)) {
+    try {
+      e.timings = nlohmann::json::parse(read_file_to_string(tp));
+    } catch (const std::exception&) {
+      // Timings are informative only.
+    }
+  }
+  return e;
+}
+
+void count(ReportSummary& s, const Entry& e) {
+  ++s.jobs;
+  s.pictures_missing_or_changed += !e.picture_problem.empty();
+  if (!e.result) {
+    s.unusable_job_specs += e.problem_kind == Entry::Problem::UnusableSpec;
+    s.results_not_checking += e.problem_kind == Entry::Problem::ResultNotChecking;
+    s.results_unreadable += e.problem_kind == Entry::Problem::ResultUnreadable;
+    (e.problem_is_failure() ? s.failed : s.missing)++;
+    return;
+  }
+  switch (e.result->status) {
+    case JobStatus::Clean: ++s.clean; break;
+    case JobStatus::Penetrating: ++s.penetrating; break;
+    case JobStatus::TooClose: ++s.too_close; break;
+    case JobStatus::Undecided: ++s.undecided; break;
+    case JobStatus::Failed: ++s.failed; break;
+  }
+}
+
+}  // namespace
+
 ReportSummary write_batch_report(const fs::path& run_dir) {
+  std::error_code ec;
+  if (fs::is_regular_file(run_dir / "plan.json", ec))
+    for (const char* name : kReportFiles) fs::remove(run_dir / name, ec);
   const Plan plan = read_plan(run_dir);
   std::vector<Entry> entries;
   ReportSummary s;
-  for (const JobSpec& spec : plan.jobs) {
-    Entry e;
-    e.spec = &spec;
-    std::error_code ec;
-    const fs::path rp = result_path(run_dir, spec.id);
-    if (fs::exists(rp, ec)) e.result = job_result_from_json(read_file_to_string(rp), rp.string());
-    if (e.result)
-      for (const JobPicture& p : e.result->pictures) {
-        const fs::path pp = run_dir / p.file;
-        e.picture_present.push_back(fs::is_regular_file(pp, ec) && file_sha256(pp) == p.sha256);
-      }
-    const fs::path tp = timings_path(run_dir, spec.id);
-    if (fs::exists(tp, ec)) {
-      try {
-        e.timings = nlohmann::json::parse(read_file_to_string(tp));
-      } catch (const nlohmann::json::exception&) {
-        // Timings are informative only.
-      }
-    }
-    ++s.jobs;
-    if (!e.result) ++s.missing;
-    else
-      switch (e.result->status) {
-        case JobStatus::Clean: ++s.clean; break;
-        case JobStatus::Penetrating: ++s.penetrating; break;
-        case JobStatus::TooClose: ++s.too_close; break;
-        case JobStatus::Undecided: ++s.undecided; break;
-        case JobStatus::Failed: ++s.failed; break;
-      }
-    entries.push_back(std::move(e));
+  for (std::size_t k = 0; k < plan.jobs.size(); ++k) {
+    entries.push_back(read_entry(run_dir, plan.jobs[k], plan.job_problems[k]));
+    count(s, entries.back());
   }
-  s.exit_code = s.failed + s.missing > 0            ? exit_code::kFailedJobs
+  s.exit_code = s.failed + s.missing + s.pictures_missing_or_changed > 0 ? exit_code::kFailedJobs
                 : s.penetrating + s.too_close > 0 ? exit_code::kViolation
                 : s.undecided > 0                 ? exit_code::kUndecided
                                                   : exit_code::kOk;

@@ -49,7 +49,8 @@ void sort_violations(std::vector<Violation>& worst) {
 std::string planned_file_content(const std::string& file, const std::string& sha256) {
   const std::string content = read_file_to_string(file);
   if (sha256_hex(content) != sha256)
-    throw InvalidInput(file + ": changed since the plan (checksum differs); plan the batch again");
+    throw InvalidInput(file + ": changed since the plan (checksum differs); restore the planned content and run "
+                              "`tryon batch run RUN_DIR --retry-failed`, or plan a new run folder for the new content");
   return content;
 }
 
@@ -98,11 +99,7 @@ void finish_job_result(JobResult& res) {
   }
   res.has_clearance = n > 0;
   if (n > 0) res.mean_clearance = mean_sum / n;
-  res.status = status_of_verdicts(res.verdicts);
-  // The motion between frames: a penetrating interval is a penetration.
-  if (res.intervals && res.intervals->penetrating > 0) res.status = JobStatus::Penetrating;
-  else if (res.intervals && res.intervals->undecided > 0 && res.status == JobStatus::Clean)
-    res.status = JobStatus::Undecided;
+  res.status = status_of_verdicts_and_intervals(res);
 }
 
 verify::VerifyOptions verify_options_of(const JobSpec& spec) {

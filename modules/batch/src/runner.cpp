@@ -15,8 +15,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <iostream>
 #include <map>
@@ -84,6 +87,60 @@ void remove_stale_temporaries(const fs::path& folder, const std::string& id) {
     if (e.path().filename().string().rfind(prefix, 0) == 0) fs::remove(e.path(), ec);
 }
 
+// The signal that asked run_batch to stop (RunOptions::stop_on_signals). A
+// signal handler can reach only static storage; StopSignals sets it to 0
+// when it installs the handler and run_batch reads it.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void note_stop_signal(int signal) { g_stop_signal = signal; }
+
+// SIGTERM, SIGINT and SIGHUP caught and blocked for the scope, so that they
+// arrive only inside ppoll (with wait_mask()), never between the check of
+// g_stop_signal and the wait: no signal is missed. Workers are started with
+// the mask as it was (spawn_mask()).
+class StopSignals {
+ public:
+  explicit StopSignals(bool on) : on_(on) {
+    ::sigprocmask(SIG_SETMASK, nullptr, &old_mask_);
+    if (!on_) return;
+    g_stop_signal = 0;
+    struct sigaction a {};
+    a.sa_handler = note_stop_signal;
+    sigemptyset(&a.sa_mask);
+    a.sa_flags = 0;  // no SA_RESTART: ppoll returns EINTR
+    for (std::size_t k = 0; k < kSignals.size(); ++k) ::sigaction(kSignals[k], &a, &old_actions_[k]);
+    sigset_t block;
+    sigemptyset(&block);
+    for (int sig : kSignals) sigaddset(&block, sig);
+    ::sigprocmask(SIG_BLOCK, &block, nullptr);
+  }
+  ~StopSignals() {
+    if (!on_) return;
+    ::sigprocmask(SIG_SETMASK, &old_mask_, nullptr);  // a pending one runs note_stop_signal, harmless
+    for (std::size_t k = 0; k < kSignals.size(); ++k) ::sigaction(kSignals[k], &old_actions_[k], nullptr);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+  const sigset_t* wait_mask() const { return on_ ? &old_mask_ : nullptr; }
+  const sigset_t& spawn_mask() const { return old_mask_; }
+  int stop_signal() const { return on_ ? static_cast<int>(g_stop_signal) : 0; }
+
+ private:
+  static constexpr std::array<int, 3> kSignals = {SIGTERM, SIGINT, SIGHUP};
+  bool on_;
+  sigset_t old_mask_{};
+  std::array<struct sigaction, 3> old_actions_{};
+};
+
+// "<host>-<pid>", letters, digits, '.', '-' and '_' only.
+std::string default_log_name() {
+  char host[256] = {0};
+  if (::gethostname(host, sizeof host - 1) != 0) host[0] = 0;
+  std::string name;
+  for (const char* c = host; *c; ++c)
+    name += std::isalnum(static_cast<unsigned char>(*c)) || *c == '.' || *c == '-' || *c == '_' ? *c : '_';
+  return (name.empty() ? std::string("host") : name) + "-" + std::to_string(::getpid());
+}
+
 void write_result(const fs::path& run_dir, const JobResult& r, const JobTimings& t) {
   // Pictures first: a result in place has its pictures in place.
   for (const JobPicture& p : r.pictures) {
@@ -98,9 +155,10 @@ void write_result(const fs::path& run_dir, const JobResult& r, const JobTimings&
   write_file_atomically(result_path(run_dir, r.job_id), [&](std::ostream& o) { o << text; });
 }
 
-JobResult failed_result(const std::string& id, const std::string& executor, const std::string& error) {
+JobResult failed_result(const JobSpec& spec, const std::string& executor, const std::string& error) {
   JobResult r;
-  r.job_id = id;
+  r.job_id = spec.id;
+  r.job_spec_sha256 = job_spec_sha256(spec);
   r.executor = executor;
   r.status = JobStatus::Failed;
   r.error = error;
@@ -110,8 +168,9 @@ JobResult failed_result(const std::string& id, const std::string& executor, cons
 bool is_interruption(int signal) { return signal == SIGKILL || signal == SIGTERM || signal == SIGINT || signal == SIGHUP; }
 
 // A worker process: job ids go in on its stdin, one per line; it answers
-// "done <id>" on fd 3 when the job's result is in place. Its stdout and
-// stderr go to logs/worker-<n>.log.
+// "done <id>" on fd 3 when the job's result is in place ("skipped <id>" when
+// its result already stood). Its stdout and stderr go to
+// logs/<runner's log name>-worker-<n>.log.
 struct Worker {
   pid_t pid = -1;
   int to_worker = -1;    // our end of its stdin
@@ -119,6 +178,7 @@ struct Worker {
   std::string current;   // job in progress, empty when idle
   Clock::time_point start;
   std::string buffer;    // partial line read from it
+  std::size_t index = 0;  // its log: logs/<log name>-worker-<index>.log
 };
 
 void close_fd(int& fd) {
@@ -126,7 +186,12 @@ void close_fd(int& fd) {
   fd = -1;
 }
 
-Worker spawn_worker(const RunOptions& o, const fs::path& run_dir, int threads, int index) {
+fs::path worker_log(const fs::path& run_dir, const std::string& log_name, int index) {
+  return run_dir / "logs" / (log_name + "-worker-" + std::to_string(index) + ".log");
+}
+
+Worker spawn_worker(const RunOptions& o, const fs::path& run_dir, int threads, const fs::path& log,
+                    const sigset_t& mask) {
   std::vector<std::string> args;
   args.push_back(o.worker.string());
   args.insert(args.end(), o.worker_args.begin(), o.worker_args.end());
@@ -137,11 +202,12 @@ Worker spawn_worker(const RunOptions& o, const fs::path& run_dir, int threads, i
   std::vector<std::string> env;
   for (char** e = environ; *e; ++e) {
     const std::string s = *e;
-    if (s.rfind("TRYON_BATCH_PARENT_PID=", 0) == 0 || s.rfind("TRYON_BATCH_THREADS=", 0) == 0) continue;
+    if (s.rfind("TRYON_BATCH_", 0) == 0) continue;
     env.push_back(s);
   }
   env.push_back("TRYON_BATCH_PARENT_PID=" + std::to_string(::getpid()));
   env.push_back("TRYON_BATCH_THREADS=" + std::to_string(threads));
+  if (o.retry_failed) env.push_back("TRYON_BATCH_RETRY_FAILED=1");
   std::vector<char*> envp;
   for (std::string& e : env) envp.push_back(e.data());
   envp.push_back(nullptr);
@@ -152,7 +218,6 @@ Worker spawn_worker(const RunOptions& o, const fs::path& run_dir, int threads, i
     ::close(in[0]), ::close(in[1]);
     throw IoError(std::string("pipe failed: ") + std::strerror(errno));
   }
-  const fs::path log = run_dir / "logs" / ("worker-" + std::to_string(index) + ".log");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, in[0], 0);
@@ -167,7 +232,9 @@ Worker spawn_worker(const RunOptions& o, const fs::path& run_dir, int threads, i
   sigemptyset(&defaults);
   sigaddset(&defaults, SIGPIPE);
   posix_spawnattr_setsigdefault(&attr, &defaults);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF);
+  // The runner blocks its stop signals (StopSignals); the worker must not.
+  posix_spawnattr_setsigmask(&attr, &mask);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
   Worker w;
   const int rc = ::posix_spawn(&w.pid, argv[0], &actions, &attr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
@@ -209,8 +276,10 @@ struct IgnoreSigpipe {
 
 }  // namespace
 
-fs::path result_path(const fs::path& run_dir, const std::string& id) { return run_dir / "results" / (id + ".json"); }
-fs::path timings_path(const fs::path& run_dir, const std::string& id) { return run_dir / "timings" / (id + ".json"); }
+int exit_code_of(const RunSummary& s) {
+  const bool incomplete = s.failed + s.already_failed + s.interrupted + s.unusable_specs > 0 || s.stop_signal != 0;
+  return incomplete ? 4 : 0;
+}
 
 Shard parse_shard(const std::string& text) {
   const auto slash = text.find('/');
@@ -238,11 +307,15 @@ void die_with_parent(long expected_parent) {
 }
 
 bool run_job(const fs::path& run_dir, const std::string& id, const JobExecutor& executor,
-             const std::string& executor_name, int threads) {
+             const std::string& executor_name, int threads, bool retry_failed) {
   const fs::path spec_path = run_dir / "jobs" / (id + ".json");
   if (!file_exists(spec_path)) throw InvalidInput(run_dir.string() + ": no job " + id + " (no " + spec_path.string() + ")");
+  // An unusable spec writes no result: once it is restored (`tryon batch
+  // plan` again), the job runs.
+  const JobSpec spec = job_spec_from_json(read_file_to_string(spec_path), spec_path.string());
+  if (spec.id != id) throw InvalidInput(spec_path.string() + ": holds job " + spec.id + ", expected " + id);
   const auto lock = lock_job(run_dir, id, true);
-  if (file_exists(result_path(run_dir, id))) return false;
+  if (reason_to_run(read_stored_result(run_dir, spec), retry_failed).empty()) return false;
   remove_stale_temporaries(run_dir / "results", id);
   remove_stale_temporaries(run_dir / "timings", id);
   if (file_exists(run_dir / "pictures")) remove_stale_temporaries(run_dir / "pictures", id);
@@ -253,15 +326,15 @@ bool run_job(const fs::path& run_dir, const std::string& id, const JobExecutor& 
   const auto t0 = Clock::now();
   JobResult result;
   try {
-    const JobSpec spec = job_spec_from_json(read_file_to_string(spec_path), spec_path.string());
     result = executor(spec, timings);
     if (result.job_id.empty()) result.job_id = id;
     if (result.executor.empty()) result.executor = executor_name;
     TRYON_ASSERT(result.job_id == id, "the executor returned the result of another job");
+    result.job_spec_sha256 = job_spec_sha256(spec);
   } catch (const std::exception& e) {
     // Deterministic inputs give deterministic messages: the failure is part
     // of the result like a verdict.
-    result = failed_result(id, executor_name, e.what());
+    result = failed_result(spec, executor_name, e.what());
   }
   timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   write_result(run_dir, result, timings);
@@ -270,7 +343,7 @@ bool run_job(const fs::path& run_dir, const std::string& id, const JobExecutor& 
 }
 
 void serve_jobs(const fs::path& run_dir, const JobExecutor& executor, const std::string& executor_name, int threads,
-                int in_fd, int out_fd) {
+                int in_fd, int out_fd, bool retry_failed) {
   std::string buffer;
   char chunk[4096];
   while (true) {
@@ -280,8 +353,8 @@ void serve_jobs(const fs::path& run_dir, const JobExecutor& executor, const std:
       buffer.erase(0, nl + 1);
       if (id.empty()) continue;
       std::cerr << "job " << id << std::endl;
-      run_job(run_dir, id, executor, executor_name, threads);
-      if (!send_line(out_fd, "done " + id)) return;  // the runner is gone
+      const bool ran = run_job(run_dir, id, executor, executor_name, threads, retry_failed);
+      if (!send_line(out_fd, (ran ? "done " : "skipped ") + id)) return;  // the runner is gone
       continue;
     }
     const ssize_t n = ::read(in_fd, chunk, sizeof chunk);
@@ -299,26 +372,44 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
   const int hardware = std::max(1u, std::thread::hardware_concurrency());
   const int threads = o.threads_per_job > 0 ? o.threads_per_job : std::max(1, hardware / o.jobs);
   RunSummary summary;
+  summary.log_name = o.log_name.empty() ? default_log_name() : o.log_name;
+  auto log = [&](const std::string& s) {
+    if (o.log) o.log(s);
+  };
   std::vector<const JobSpec*> todo;
   for (std::size_t k = 0; k < plan.jobs.size(); ++k) {
     if (static_cast<int>(k % static_cast<std::size_t>(o.shard.count)) != o.shard.index) continue;
     ++summary.selected;
-    if (file_exists(result_path(run_dir, plan.jobs[k].id))) ++summary.already_done;
-    else todo.push_back(&plan.jobs[k]);
+    const JobSpec& spec = plan.jobs[k];
+    if (!plan.job_problems[k].empty()) {
+      ++summary.unusable_specs;
+      log("job " + spec.id + " (" + spec.body.id + ", " + spec.garments.id + ", " + spec.motion.id +
+          ") cannot run: " + plan.job_problems[k] + "; `tryon batch plan` of the same manifest into this folder writes it again");
+      continue;
+    }
+    const StoredResult stored = read_stored_result(run_dir, spec);
+    const std::string why = reason_to_run(stored, o.retry_failed);
+    if (why.empty()) {
+      ++summary.already_done;
+      summary.already_failed += stored.result->status == JobStatus::Failed;
+      continue;
+    }
+    if (stored.state != StoredResult::State::Missing) log("job " + spec.id + " runs again: " + why);
+    todo.push_back(&spec);
   }
-  auto log = [&](const std::string& s) {
-    if (o.log) o.log(s);
-  };
+  summary.to_run = static_cast<int>(todo.size());
   log("shard " + std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count) + ": " +
       std::to_string(summary.selected) + " jobs, " + std::to_string(summary.already_done) + " done before, " +
       std::to_string(todo.size()) + " to run, " + std::to_string(o.jobs) + " at a time, " + std::to_string(threads) +
-      " threads each");
+      " threads each; worker logs logs/" + summary.log_name + "-worker-*.log");
   std::map<std::string, const JobSpec*> by_id;
   for (const JobSpec* s : todo) by_id[s->id] = s;
   const IgnoreSigpipe ignore_sigpipe;
+  const StopSignals stop(o.stop_on_signals);
   std::vector<Worker> workers;
+  std::vector<fs::path> logs;  // per worker started, by index
   std::size_t next = 0;
-  int finished = 0, spawned = 0;
+  int finished = 0;
   auto describe = [&](const std::string& id) {
     const JobSpec& s = *by_id.at(id);
     ++finished;
@@ -326,16 +417,24 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
            s.garments.id + ", " + s.motion.id + ")";
   };
   auto completed = [&](const std::string& id, double seconds) {
-    const JobResult r = job_result_from_json(read_file_to_string(result_path(run_dir, id)), id);
+    const StoredResult stored = read_stored_result(run_dir, *by_id.at(id));
     ++summary.ran;
-    summary.failed += r.status == JobStatus::Failed;
     char buf[32];
     std::snprintf(buf, sizeof buf, " (%.1f s)", seconds);
+    if (stored.state != StoredResult::State::Valid) {
+      ++summary.failed;
+      return log(describe(id) + ": its result does not stand: " + stored.problem);
+    }
+    const JobResult& r = *stored.result;
+    summary.failed += r.status == JobStatus::Failed;
     log(describe(id) + ": " + to_string(r.status) + buf + (r.error.empty() ? "" : ": " + r.error));
   };
   // A worker died with `id` in progress.
-  auto died = [&](const std::string& id, int status, double seconds, pid_t pid) {
-    if (file_exists(result_path(run_dir, id))) return completed(id, seconds);
+  auto stands = [&](const std::string& id) {
+    return read_stored_result(run_dir, *by_id.at(id)).state == StoredResult::State::Valid;
+  };
+  auto died = [&](const std::string& id, int status, double seconds, pid_t pid, const fs::path& worker_log) {
+    if (stands(id)) return completed(id, seconds);
     if (WIFSIGNALED(status) && is_interruption(WTERMSIG(status))) {
       ++summary.interrupted;
       log(describe(id) + ": interrupted by signal " + std::to_string(WTERMSIG(status)) + ", left for the next run");
@@ -346,24 +445,51 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
                                       strsignal(WTERMSIG(status)) + ")"
                                 : "worker exited with status " + std::to_string(WEXITSTATUS(status)) + " and no result";
     // Recorded unless another process holds the job (it records it then).
-    if (const auto lock = lock_job(run_dir, id, false); lock && !file_exists(result_path(run_dir, id))) {
+    if (const auto lock = lock_job(run_dir, id, false); lock && !stands(id)) {
       JobTimings t;
       t.threads = threads;
       t.total_ms = seconds * 1000;
-      write_result(run_dir, failed_result(id, "", why + " (see logs/worker-*.log)"), t);
+      write_result(run_dir, failed_result(*by_id.at(id), "", why + " (see " + fs::relative(worker_log, run_dir).string() + ")"), t);
       append_journal(run_dir, "done " + id + " failed (runner) pid " + std::to_string(pid));
       ++summary.ran;
       ++summary.failed;
     }
     log(describe(id) + ": failed: " + why);
   };
+  // Reaps worker k (its output is at end of file, or it was stopped).
+  auto reap = [&](std::size_t k) {
+    Worker& w = workers[k];
+    int status = 0;
+    while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (!w.current.empty())
+      died(w.current, status, std::chrono::duration<double>(Clock::now() - w.start).count(), w.pid, logs[w.index]);
+    close_fd(w.to_worker);
+    close_fd(w.from_worker);
+    workers.erase(workers.begin() + static_cast<std::ptrdiff_t>(k));
+  };
   while (true) {
+    if (stop.stop_signal() != 0) {
+      // Stopped from outside: the jobs in progress are left for the next run.
+      summary.stop_signal = stop.stop_signal();
+      for (Worker& w : workers) {
+        if (!w.current.empty()) ::kill(w.pid, SIGTERM);
+        close_fd(w.to_worker);  // an idle worker exits at end of input
+      }
+      while (!workers.empty()) reap(workers.size() - 1);
+      log("stopped by signal " + std::to_string(summary.stop_signal) + " (" + strsignal(summary.stop_signal) + "): " +
+          std::to_string(todo.size() - next) + " jobs not started");
+      break;
+    }
     // Start workers while there are fewer than --jobs and more jobs not
     // started than idle workers.
     std::size_t busy = 0;
     for (const Worker& w : workers) busy += !w.current.empty();
-    while (workers.size() < static_cast<std::size_t>(o.jobs) && workers.size() - busy < todo.size() - next)
-      workers.push_back(spawn_worker(o, run_dir, threads, spawned++));
+    while (workers.size() < static_cast<std::size_t>(o.jobs) && workers.size() - busy < todo.size() - next) {
+      logs.push_back(worker_log(run_dir, summary.log_name, static_cast<int>(logs.size())));
+      workers.push_back(spawn_worker(o, run_dir, threads, logs.back(), stop.spawn_mask()));
+      workers.back().index = logs.size() - 1;
+    }
     for (Worker& w : workers) {
       if (!w.current.empty() || w.to_worker < 0) continue;
       if (next < todo.size()) {
@@ -377,7 +503,7 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
     if (workers.empty()) break;
     std::vector<pollfd> fds;
     for (const Worker& w : workers) fds.push_back({w.from_worker, POLLIN, 0});
-    if (::poll(fds.data(), fds.size(), -1) < 0) {
+    if (::ppoll(fds.data(), fds.size(), nullptr, stop.wait_mask()) < 0) {
       if (errno == EINTR) continue;
       throw IoError(std::string("poll failed: ") + std::strerror(errno));
     }
@@ -395,19 +521,16 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
           if (line == "done " + w.current) {
             completed(w.current, std::chrono::duration<double>(Clock::now() - w.start).count());
             w.current.clear();
+          } else if (line == "skipped " + w.current) {
+            // Another runner on this folder did it between our look and the worker's lock.
+            ++summary.done_elsewhere;
+            log(describe(w.current) + ": done by another runner meanwhile");
+            w.current.clear();
           }
         }
         continue;
       }
-      // EOF: the worker exited (or died).
-      int status = 0;
-      while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
-      }
-      if (!w.current.empty())
-        died(w.current, status, std::chrono::duration<double>(Clock::now() - w.start).count(), w.pid);
-      close_fd(w.to_worker);
-      close_fd(w.from_worker);
-      workers.erase(workers.begin() + static_cast<std::ptrdiff_t>(k));
+      reap(k);  // end of file: the worker exited (or died)
     }
   }
   return summary;

@@ -127,6 +127,9 @@ struct JobPicture {
 
 struct JobResult {
   std::string job_id;
+  /// job_spec_sha256 of the spec it was run from (set by the engine): a
+  /// result copied over another job's, or left from another spec, is caught.
+  std::string job_spec_sha256;
   std::string executor;  ///< which executor produced it ("rest-pose", "animate", ...)
   JobStatus status = JobStatus::Failed;
   std::string error;     ///< why Failed, empty otherwise
@@ -179,6 +182,22 @@ using JobExecutor = std::function<JobResult(const JobSpec&, JobTimings&)>;
 /// The job status implied by its verdicts (worst first: Penetrating, TooClose,
 /// Undecided, Clean); Clean for no verdict.
 JobStatus status_of_verdicts(const std::vector<FrameVerdict>& verdicts);
+/// The status a finished (not Failed) result must have: that of its
+/// verdicts, made Penetrating by a penetrating interval, and Undecided by an
+/// undecided interval when the verdicts are Clean (unchecked intervals leave it).
+JobStatus status_of_verdicts_and_intervals(const JobResult& result);
+
+/// SHA-256 (hex) of the job's identity text (job_identity_text): what the
+/// job id abbreviates, in full.
+std::string job_spec_sha256(const JobSpec& spec);
+
+/// What in `result` contradicts `spec` or itself, one sentence each (empty:
+/// nothing): another job's id or spec checksum, a status other than its
+/// verdicts and intervals imply, a Clean verdict with violations, verdicts
+/// of frames or garments the job does not have, selected frames other than
+/// the spec's, interval counts that do not add up, an error on a finished
+/// job or none on a failed one.
+std::vector<std::string> result_inconsistencies(const JobSpec& spec, const JobResult& result);
 
 // JSON forms (docs/batch.md). Text is 2-space indented with a final newline,
 // keys in a fixed order, so equal values give equal bytes.
@@ -188,8 +207,16 @@ JobSpec job_spec_from_json(const std::string& text, const std::string& name);
 /// The canonical text hashed into JobSpec::id (the spec without id, paths or groups
 /// order changes mattering only through checksums).
 std::string job_identity_text(const JobSpec& spec);
+/// The result's JSON ends with "checksum": the SHA-256 of the compact dump of
+/// everything before it (canonical: fixed key order), so a result changed
+/// after it was written (by hand, or a status edited) is recognised.
 std::string job_result_to_json(const JobResult& result);
+/// Parses a result (its checksum is not looked at; result_checksum_problem).
 JobResult job_result_from_json(const std::string& text, const std::string& name);
+/// Why the checksum of a result's JSON text does not hold, in words naming
+/// `name` ("" when it holds). Text that is not JSON, or has no checksum,
+/// does not hold.
+std::string result_checksum_problem(const std::string& text, const std::string& name);
 std::string job_timings_to_json(const std::string& job_id, const JobTimings& timings);
 
 }  // namespace tryon::batch

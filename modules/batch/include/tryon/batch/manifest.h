@@ -36,6 +36,11 @@ struct Plan {
   /// Row/column labels of the report matrix, in manifest order (expanded ids).
   std::vector<std::string> bodies, garments, motions;
   std::vector<JobSpec> jobs;
+  /// read_plan only, per job in the order of `jobs`: why its jobs/<id>.json
+  /// cannot be used (missing, not a job spec, another job's), or empty. Such
+  /// a job holds only its id and its body, garment set and motion ids (from
+  /// plan.json); it fails alone (docs/batch.md, "Integrity").
+  std::vector<std::string> job_problems;
 };
 
 /// Longest manifest accepted (16 MiB: a manifest lists files and parameters;
@@ -54,10 +59,13 @@ Plan plan_jobs_from_text(const std::string& text, const std::string& name, const
 /// Creates the run folder: plan.json, jobs/<id>.json and the empty results/,
 /// timings/, logs/ and locks/ folders. The folder is built beside `run_dir`
 /// and renamed into place, so it exists complete or not at all. An existing
-/// run folder with the same plan is left as it is (returns false); one with
+/// run folder with the same plan is left as it is (returns false), except
+/// that its job specs that are missing or differ from the plan's are written
+/// again (their ids appended to `restored_job_specs` when given); one with
 /// another plan, or any other non-empty folder, is an InvalidInput.
 /// Returns true when the folder was created.
-bool write_plan(const Plan& plan, const std::filesystem::path& run_dir);
+bool write_plan(const Plan& plan, const std::filesystem::path& run_dir,
+                std::vector<std::string>* restored_job_specs = nullptr);
 
 /// plan.json's text for `plan` (what write_plan writes).
 std::string plan_to_json(const Plan& plan);
