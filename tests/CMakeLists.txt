@@ -75,6 +75,7 @@ add_executable(tryon_tests
   batch/manifest_test.cpp
   batch/runner_test.cpp
   batch/integrity_test.cpp
+  batch/template_cache_test.cpp
   batch/report_test.cpp
   batch/slurm_test.cpp
   batch/rest_pose_job_test.cpp

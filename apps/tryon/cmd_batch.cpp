@@ -24,8 +24,9 @@ namespace fs = std::filesystem;
 // The executor of each job: the one its manifest's "pipeline"/"executor"
 // names, the animate pipeline by default (batch/animate_job.h).
 const batch::JobExecutor& job_executor() {
-  static const batch::JobExecutor executor = [](const batch::JobSpec& spec, batch::JobTimings& timings) {
-    return batch::executor_of(spec)(spec, timings);
+  static const batch::JobExecutor executor = [](const batch::JobSpec& spec, batch::JobTimings& timings,
+                                                 const batch::JobContext& context) {
+    return batch::executor_of(spec)(spec, timings, context);
   };
   return executor;
 }
@@ -155,7 +156,7 @@ Subcommand register_batch(CLI::App& app, const GlobalOptions& global) {
   run->add_flag("--retry-failed", o->retry_failed, "Also run the jobs whose result is failed (once the cause is fixed)");
 
   CLI::App* one = cmd->add_subcommand("run-job", "Run one job of a run folder in this process (debugging; "
-                                                "does nothing if it has a result)");
+                                                "does nothing if its result stands)");
   one->add_option("run_dir", o->run_dir, "Run folder")->required();
   one->add_option("job", o->job_id, "Job id")->required();
   one->add_option("--threads", o->threads, "TBB threads (0: all)")->check(number_in(0, 1024))->capture_default_str();

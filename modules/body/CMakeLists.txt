@@ -6,6 +6,7 @@ tryon_module(NAME body
     src/measure.cpp
     src/mannequin.cpp
     src/garment.cpp
+    src/template_cache.cpp
     src/population.cpp
   PUBLIC_DEPS tryon::core
   PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)

@@ -44,7 +44,7 @@ TEST_CASE("tryon refit fits a garment and writes the report", "[refit][cli]") {
 TEST_CASE("tryon refit refuses a body of another topology and writes nothing", "[refit][cli]") {
   test::ScratchDir dir;
   const body::Mannequin t = body::generate_mannequin(body::default_body_parameters());
-  const body::Mannequin small = body::generate_mannequin(body::default_body_parameters(), {2000, 0});
+  const body::Mannequin small = body::generate_mannequin(body::default_body_parameters(), {2000, 0, {}});
   const body::Garment g = body::generate_garment(t, body::GarmentType::Shirt);
   io::write_mesh(dir / "t.obj", t.mesh);
   io::write_mesh(dir / "b.obj", small.mesh);

@@ -21,7 +21,7 @@ TEST_CASE("the animate executor runs the pipeline over the planned frames of a j
   REQUIRE(plan.jobs.size() == 1);
   const batch::JobSpec& spec = plan.jobs[0];
   batch::JobTimings timings;
-  const batch::JobResult r = batch::executor_of(spec)(spec, timings);
+  const batch::JobResult r = batch::executor_of(spec)(spec, timings, {});
   REQUIRE(r.executor == "animate");
   REQUIRE(r.is_animated);
   REQUIRE(r.motion_frames == std::vector<int>{0, 8, 16});
@@ -95,5 +95,5 @@ TEST_CASE("the executor is chosen by the manifest and checked at plan time", "[b
                     Catch::Contains("/motion/fsp is not a known key"));
   const batch::Plan p = batch::plan_jobs_from_text(base + R"({"executor": "rest-pose"}})", "m.json", dir.path());
   batch::JobTimings t;
-  CHECK(batch::executor_of(p.jobs[0])(p.jobs[0], t).executor == "rest-pose");
+  CHECK(batch::executor_of(p.jobs[0])(p.jobs[0], t, {}).executor == "rest-pose");
 }

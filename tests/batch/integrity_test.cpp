@@ -151,6 +151,14 @@ TEST_CASE("a result edited by hand or copied over another job's is a failed job 
     const nlohmann::json j = test::read_json(run / "report.json");
     REQUIRE_THAT(j["jobs"][clean]["problem"].get<std::string>(), Catch::Contains("verdict 0 is clean with violations"));
   }
+  SECTION("a result without the verdicts of its garment") {
+    batch::JobResult r = batch::read_stored_result(run, plan.jobs[clean]).result.value();
+    r.verdicts.clear();  // no verdict: "clean" by the verdicts alone
+    test::write_text(batch::result_path(run, plan.jobs[clean].id), batch::job_result_to_json(r));
+    REQUIRE(batch::write_batch_report(run).failed == 1);
+    const nlohmann::json j = test::read_json(run / "report.json");
+    REQUIRE_THAT(j["jobs"][clean]["problem"].get<std::string>(), Catch::Contains("has no verdict for garment"));
+  }
   SECTION("a clean job's result copied over another job's") {
     fs::copy_file(batch::result_path(run, plan.jobs[clean].id), batch::result_path(run, plan.jobs[other].id),
                   fs::copy_options::overwrite_existing);
@@ -172,21 +180,31 @@ TEST_CASE("a missing or corrupt job spec fails that job only, and planning again
   batch::Plan plan = batch::read_plan(run);
   fs::remove(run / "jobs" / (plan.jobs[2].id + ".json"));
   test::write_text(run / "jobs" / (plan.jobs[9].id + ".json"), "{\"format\": \"tryon-batch-job\", \"id\": 4");
+  // Edited by hand, keeping its id: the verifier told to allow contact.
+  nlohmann::json edited = test::read_json(run / "jobs" / (plan.jobs[5].id + ".json"));
+  edited["pipeline"]["verify"]["allow_contact"] = true;
+  test::write_text(run / "jobs" / (plan.jobs[5].id + ".json"), edited.dump(2));
+  // A member of the wrong type (not a syntax error).
+  nlohmann::json typed = test::read_json(run / "jobs" / (plan.jobs[6].id + ".json"));
+  typed["garments"]["items"] = nlohmann::json::object();
+  test::write_text(run / "jobs" / (plan.jobs[6].id + ".json"), typed.dump(2));
   plan = batch::read_plan(run);  // does not throw
   REQUIRE(plan.jobs.size() == 16);
   REQUIRE_THAT(plan.job_problems[2], Catch::Contains(plan.jobs[2].id + ".json"));
   REQUIRE_FALSE(plan.job_problems[9].empty());
   REQUIRE(plan.jobs[9].body.id == "b2");  // from plan.json
+  REQUIRE_THAT(plan.job_problems[5], Catch::Contains("its content is not that of job " + plan.jobs[5].id));
+  REQUIRE_FALSE(plan.job_problems[6].empty());
   REQUIRE(plan.job_problems[3].empty());
 
   const batch::RunSummary s = batch::run_batch(run, test::cli_workers(2));
-  REQUIRE(s.unusable_specs == 2);
-  REQUIRE(s.ran == 14);
+  REQUIRE(s.unusable_specs == 4);
+  REQUIRE(s.ran == 12);
   REQUIRE(s.failed == 0);
   REQUIRE(batch::exit_code_of(s) == 4);
   const batch::ReportSummary r = batch::write_batch_report(run);
-  REQUIRE(r.failed == 2);
-  REQUIRE(r.unusable_job_specs == 2);
+  REQUIRE(r.failed == 4);
+  REQUIRE(r.unusable_job_specs == 4);
   REQUIRE(r.exit_code == 4);
   const nlohmann::json j = test::read_json(run / "report.json");
   REQUIRE(j["jobs"][2]["status"] == "failed");
@@ -197,9 +215,9 @@ TEST_CASE("a missing or corrupt job spec fails that job only, and planning again
 
   std::vector<std::string> restored;
   REQUIRE_FALSE(batch::write_plan(batch::plan_jobs(dir / "manifest.json"), run, &restored));
-  REQUIRE(restored == std::vector<std::string>{plan.jobs[2].id, plan.jobs[9].id});
+  REQUIRE(restored == std::vector<std::string>{plan.jobs[2].id, plan.jobs[5].id, plan.jobs[6].id, plan.jobs[9].id});
   const batch::RunSummary after = batch::run_batch(run, test::cli_workers(2));
-  REQUIRE(after.ran == 2);
+  REQUIRE(after.ran == 4);
   REQUIRE(batch::exit_code_of(after) == 0);
   REQUIRE(batch::write_batch_report(run).exit_code == 3);
 }
@@ -229,6 +247,19 @@ TEST_CASE("a picture deleted or changed is flagged by the report and drawn again
     REQUIRE(read_file_to_string(picture) == png);
     REQUIRE(batch::write_batch_report(run).exit_code == 3);
   }
+}
+
+TEST_CASE("a plan.json that lost a job is refused, not reported one job short", "[batch][integrity]") {
+  test::ScratchDir dir;
+  const fs::path run = test::planned_spheres(dir, "run");
+  nlohmann::json plan = test::read_json(run / "plan.json");
+  plan["jobs"].erase(3);
+  test::write_text(run / "plan.json", plan.dump(2));
+  REQUIRE_THROWS_WITH(batch::read_plan(run), Catch::Contains("lists 15 jobs (15 distinct), not one per body x garment set x motion (16)"));
+  plan = test::read_json(run / "plan.json");
+  plan["jobs"].push_back(plan["jobs"][0]);  // 16 again, one twice
+  test::write_text(run / "plan.json", plan.dump(2));
+  REQUIRE_THROWS_WITH(batch::read_plan(run), Catch::Contains("(15 distinct)"));
 }
 
 TEST_CASE("a report that fails leaves no older report in place", "[batch][integrity]") {
@@ -285,6 +316,29 @@ TEST_CASE("SIGTERM or SIGINT stops tryon batch run with its summary and exit 4, 
   const test::CommandResult rerun = test::run_tryon({"batch", "run", run.string(), "--jobs", "2"});
   INFO(rerun.output);
   REQUIRE(rerun.exit_code == 0);
+  REQUIRE(test::count_results(run) == 16);
+}
+
+TEST_CASE("a stop signal ignored by the caller (nohup) stays ignored by the runner and its workers",
+          "[batch][integrity][kill]") {
+  test::ScratchDir dir;
+  const fs::path run = test::planned_spheres(dir, "run");
+  const batch::Plan plan = batch::read_plan(run);
+  test::HeldJobLock lock(run, plan.jobs[0].id);
+  // posix_spawn passes an ignored signal on, as nohup does.
+  struct sigaction ignore {}, old {};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  REQUIRE(::sigaction(SIGHUP, &ignore, &old) == 0);
+  const pid_t pid = test::spawn_tryon({"batch", "run", run.string(), "--jobs", "1"}, dir / "run.log");
+  REQUIRE(::sigaction(SIGHUP, &old, nullptr) == 0);
+  REQUIRE(eventually([&] { return file_or_empty(dir / "run.log").find("worker logs") != std::string::npos; }));
+  REQUIRE(::kill(pid, SIGHUP) == 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, WNOHANG) == 0);  // still running
+  lock.release();
+  REQUIRE(wait_exit_code(pid) == 0);
   REQUIRE(test::count_results(run) == 16);
 }
 

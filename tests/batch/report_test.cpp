@@ -21,6 +21,14 @@ batch::JobResult result_of(const batch::JobSpec& spec, batch::JobStatus status) 
   r.status = status;
   r.motion_frames = spec.motion.frames();
   if (status == batch::JobStatus::Failed) r.error = "bad <mesh> & co";
+  // The rest pose of every garment, clean.
+  for (const batch::GarmentItem& g : spec.garments.items)
+    if (status != batch::JobStatus::Failed) {
+      batch::FrameVerdict rest;
+      rest.garment = g.name;
+      rest.status = verify::FrameStatus::Clean;
+      r.verdicts.push_back(rest);
+    }
   if (status == batch::JobStatus::Penetrating) {
     batch::FrameVerdict v;
     v.frame = spec.motion.frames().at(1);

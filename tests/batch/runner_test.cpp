@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <map>
 #include <random>
@@ -36,7 +37,8 @@ TEST_CASE("run_job records an executor's exception as a failed result and never 
   const batch::Plan plan = batch::read_plan(run);
   const std::string id = plan.jobs[3].id;
   int calls = 0;
-  const batch::JobExecutor throwing = [&](const batch::JobSpec& s, batch::JobTimings&) -> batch::JobResult {
+  const batch::JobExecutor throwing = [&](const batch::JobSpec& s, batch::JobTimings&,
+                                           const batch::JobContext&) -> batch::JobResult {
     ++calls;
     throw InvalidInput(s.body.file + ": bad mesh");
   };
@@ -49,7 +51,7 @@ TEST_CASE("run_job records an executor's exception as a failed result and never 
   REQUIRE_FALSE(batch::run_job(run, id, throwing, "throwing"));
   REQUIRE(calls == 1);
   // An executor answering for another job is an error of the executor, recorded as such.
-  const batch::JobExecutor wrong = [](const batch::JobSpec&, batch::JobTimings&) {
+  const batch::JobExecutor wrong = [](const batch::JobSpec&, batch::JobTimings&, const batch::JobContext&) {
     batch::JobResult x;
     x.job_id = "someone-else";
     return x;
@@ -59,6 +61,35 @@ TEST_CASE("run_job records an executor's exception as a failed result and never 
       batch::job_result_from_json(read_file_to_string(batch::result_path(run, plan.jobs[4].id)), "w");
   REQUIRE(w.status == batch::JobStatus::Failed);
   REQUIRE_THROWS_AS(batch::run_job(run, "nosuchjob", throwing, "x"), InvalidInput);
+  // A result that would not read back (NaN is written as null) or does not
+  // check is stored as a failure saying why, never as it is.
+  const batch::JobExecutor not_finite = [](const batch::JobSpec& s, batch::JobTimings&, const batch::JobContext&) {
+    batch::JobResult x;
+    x.job_id = s.id;
+    x.status = batch::JobStatus::Clean;
+    x.motion_frames = s.motion.frames();
+    batch::FrameVerdict v;
+    v.garment = s.garments.items.at(0).name;
+    v.status = verify::FrameStatus::Clean;
+    x.verdicts.push_back(v);
+    x.fit.emplace_back("shirt.min_ease", std::nan(""));
+    return x;
+  };
+  REQUIRE(batch::run_job(run, plan.jobs[5].id, not_finite, "nan"));
+  const batch::StoredResult n = batch::read_stored_result(run, plan.jobs[5]);
+  REQUIRE(n.state == batch::StoredResult::State::Valid);
+  REQUIRE(n.result->status == batch::JobStatus::Failed);
+  REQUIRE_THAT(n.result->error, Catch::Contains("its result cannot be stored as it is"));
+  const batch::JobExecutor lying = [&](const batch::JobSpec& s, batch::JobTimings& t, const batch::JobContext& c) {
+    batch::JobResult x = not_finite(s, t, c);
+    x.fit.clear();
+    x.verdicts[0].inside_vertices = 2;  // a clean verdict with a violation
+    return x;
+  };
+  REQUIRE(batch::run_job(run, plan.jobs[6].id, lying, "lying"));
+  const batch::StoredResult l = batch::read_stored_result(run, plan.jobs[6]);
+  REQUIRE(l.result->status == batch::JobStatus::Failed);
+  REQUIRE_THAT(l.result->error, Catch::Contains("verdict 0 is clean with violations"));
 }
 
 TEST_CASE("a crashing worker fails its job, a killed worker leaves it for the next run", "[batch][runner]") {

@@ -15,12 +15,14 @@ TEST_CASE("the sbatch script is a job array whose task i runs shard i of N", "[b
   o.partition = "debug";
   o.max_parallel = 3;
   o.cpus_per_task = 2;
-  const std::string s = batch::slurm_array_script("/opt/tryon", "/runs/r 1", 16, o);
+  const std::string s = batch::slurm_array_script("/opt/tryon", "/runs/it's", 16, o);
   REQUIRE_THAT(s, Catch::StartsWith("#!/bin/bash\n"));
   REQUIRE_THAT(s, Catch::Contains("#SBATCH --array=0-15%3\n"));
   REQUIRE_THAT(s, Catch::Contains("#SBATCH --partition=debug\n"));
   REQUIRE_THAT(s, Catch::Contains("#SBATCH --cpus-per-task=2\n"));
-  REQUIRE_THAT(s, Catch::Contains("exec '/opt/tryon' batch run '/runs/r 1' --shard \"${SLURM_ARRAY_TASK_ID}/16\" --jobs 1 --threads 2\n"));
+  REQUIRE_THAT(s, Catch::Contains("exec '/opt/tryon' batch run '/runs/it'\\''s' --shard \"${SLURM_ARRAY_TASK_ID}/16\" --jobs 1 --threads 2\n"));
+  // The #SBATCH --output line cannot quote a space.
+  REQUIRE_THROWS_WITH(batch::slurm_array_script("/opt/tryon", "/runs/r 1", 16, o), Catch::Contains("no spaces"));
   o.shards = 4;
   o.max_parallel = 0;
   o.partition.clear();

@@ -105,7 +105,7 @@ pipeline::PipelineConfig config_of(const JobSpec& spec) {
 
 }  // namespace
 
-JobResult run_animate_job(const JobSpec& spec, JobTimings& timings) {
+JobResult run_animate_job(const JobSpec& spec, JobTimings& timings, const JobContext& context) {
   JobResult res;
   res.job_id = spec.id;
   res.executor = "animate";
@@ -127,7 +127,8 @@ JobResult run_animate_job(const JobSpec& spec, JobTimings& timings) {
       return requests;
     };
   const TemporaryFolder out;
-  options.cache_dir = out.path() / "cache";
+  options.cache_dir = context.cache_dir.empty() ? out.path() / "cache" : context.cache_dir;
+  if (!context.cache_dir.empty()) options.template_cache = context.cache_dir / "templates";
   const pipeline::AnimationResult a = pipeline::run_animation(config, out.path(), {}, options);
   res.is_animated = true;
   res.motion_file_frames = a.report.at("motion").at("source_frames");

@@ -119,6 +119,10 @@ body::BodyParameters parameters_from_json(const Reader& r, const json& j, const 
   return p;
 }
 
+// A result's checksum: SHA-256 of the compact dump of its members before
+// "checksum", in their order (the writer's and the reader's one canonical form).
+std::string checksum_of_members(const ojson& result_without_checksum) { return sha256_hex(result_without_checksum.dump()); }
+
 ojson verdict_to_json(const FrameVerdict& v) {
   ojson j;
   j["frame"] = v.frame;
@@ -191,6 +195,8 @@ JobStatus status_of_verdicts_and_intervals(const JobResult& r) {
 
 std::string job_spec_sha256(const JobSpec& spec) { return sha256_hex(job_identity_text(spec)); }
 
+std::string job_id_of(const JobSpec& spec) { return job_spec_sha256(spec).substr(0, 16); }
+
 std::vector<std::string> result_inconsistencies(const JobSpec& spec, const JobResult& r) {
   std::vector<std::string> out;
   if (r.job_id != spec.id) out.push_back("it is the result of job " + r.job_id + ", not of " + spec.id);
@@ -220,6 +226,9 @@ std::vector<std::string> result_inconsistencies(const JobSpec& spec, const JobRe
     if (std::none_of(items.begin(), items.end(), [&](const GarmentItem& g) { return g.name == v.garment; }))
       out.push_back(which + " is of garment \"" + v.garment + "\", not in the job");
   }
+  for (const GarmentItem& g : spec.garments.items)
+    if (std::none_of(r.verdicts.begin(), r.verdicts.end(), [&](const FrameVerdict& v) { return v.garment == g.name; }))
+      out.push_back("it has no verdict for garment \"" + g.name + "\"");
   if (r.intervals && r.intervals->clean + r.intervals->penetrating + r.intervals->undecided != r.intervals->checked)
     out.push_back("its interval counts do not add up to the intervals checked");
   return out;
@@ -332,7 +341,7 @@ std::string job_result_to_json(const JobResult& res) {
   j["pictures"] = pictures;
   j["raw"] = internal::raw_verdicts_to_json(res);
   j["intervals"] = internal::interval_counts_to_json(res);
-  j["checksum"] = sha256_hex(j.dump());
+  j["checksum"] = checksum_of_members(j);
   return j.dump(2) + "\n";
 }
 
@@ -347,7 +356,7 @@ std::string result_checksum_problem(const std::string& text, const std::string& 
     return name + ": no checksum (written by an older tryon, or not by tryon)";
   const std::string stored = j.at("checksum").get<std::string>();
   j.erase("checksum");
-  if (sha256_hex(j.dump()) != stored) return name + ": its checksum does not match its content (changed after it was written)";
+  if (checksum_of_members(j) != stored) return name + ": its checksum does not match its content (changed after it was written)";
   return "";
 }
 

@@ -752,7 +752,7 @@ Plan plan_jobs_from_text(const std::string& text, const std::string& name, const
             s.garments = g;
             s.motion = m;
             s.pipeline_json = pipeline;
-            s.id = sha256_hex(job_identity_text(s)).substr(0, 16);
+            s.id = job_id_of(s);
             plan.jobs.push_back(std::move(s));
           }
       std::map<std::string, const JobSpec*> ids;
@@ -871,31 +871,61 @@ Plan read_plan(const fs::path& run_dir) {
     plan.bodies = j.at("bodies").get<std::vector<std::string>>();
     plan.garments = j.at("garments").get<std::vector<std::string>>();
     plan.motions = j.at("motions").get<std::vector<std::string>>();
+    std::set<std::string> triples;
     for (const auto& e : j.at("jobs")) {
-      const std::string id = e.at("id").get<std::string>();
-      const fs::path spec = run_dir / "jobs" / (id + ".json");
+      JobSpec listed;
+      listed.id = e.at("id").get<std::string>();
+      listed.body.id = e.at("body").get<std::string>();
+      listed.garments.id = e.at("garment").get<std::string>();
+      listed.motion.id = e.at("motion").get<std::string>();
+      triples.insert(listed.body.id + "|" + listed.garments.id + "|" + listed.motion.id);
       std::string problem;
       try {
-        plan.jobs.push_back(job_spec_from_json(read_file_to_string(spec), spec.string()));
-        if (plan.jobs.back().id != id) problem = spec.string() + ": holds job " + plan.jobs.back().id + ", expected " + id;
-      } catch (const Error& x) {
+        const JobSpec spec = read_job_spec(run_dir, listed.id);
+        if (spec.body.id != listed.body.id || spec.garments.id != listed.garments.id || spec.motion.id != listed.motion.id)
+          problem = (run_dir / "jobs" / (listed.id + ".json")).string() + ": its body, garment set or motion is not plan.json's";
+        else
+          plan.jobs.push_back(spec);
+      } catch (const std::exception& x) {  // ours, and nlohmann's for a member of the wrong type
         problem = x.what();
-        plan.jobs.emplace_back();
       }
-      if (!problem.empty()) {
-        JobSpec& stub = plan.jobs.back();
-        stub = JobSpec{};
-        stub.id = id;
-        stub.body.id = e.at("body").get<std::string>();
-        stub.garments.id = e.at("garment").get<std::string>();
-        stub.motion.id = e.at("motion").get<std::string>();
-      }
+      // A job whose spec cannot be used keeps what plan.json says of it.
+      if (!problem.empty()) plan.jobs.push_back(listed);
       plan.job_problems.push_back(problem);
+    }
+    // Every (body, garment set, motion) once: a job taken out of plan.json
+    // would silently be one fewer job in the report.
+    const std::size_t expected = plan.bodies.size() * plan.garments.size() * plan.motions.size();
+    if (plan.jobs.size() != expected || triples.size() != expected)
+      throw InvalidInput(path.string() + ": lists " + std::to_string(plan.jobs.size()) + " jobs (" +
+                         std::to_string(triples.size()) + " distinct), not one per body x garment set x motion (" +
+                         std::to_string(expected) + ")");
+    for (const JobSpec& s : plan.jobs) {
+      const auto known = [](const std::vector<std::string>& ids, const std::string& id) {
+        return std::find(ids.begin(), ids.end(), id) != ids.end();
+      };
+      if (!known(plan.bodies, s.body.id) || !known(plan.garments, s.garments.id) || !known(plan.motions, s.motion.id))
+        throw InvalidInput(path.string() + ": job " + s.id + " names a body, garment set or motion the plan does not list");
     }
   } catch (const nlohmann::json::exception& e) {
     throw InvalidInput(path.string() + ": " + e.what());
   }
   return plan;
+}
+
+JobSpec read_job_spec(const fs::path& run_dir, const std::string& id) {
+  const fs::path path = run_dir / "jobs" / (id + ".json");
+  JobSpec spec;
+  try {
+    spec = job_spec_from_json(read_file_to_string(path), path.string());
+  } catch (const nlohmann::json::exception& e) {
+    throw InvalidInput(path.string() + ": " + e.what());
+  }
+  if (spec.id != id) throw InvalidInput(path.string() + ": holds job " + spec.id + ", expected " + id);
+  if (job_id_of(spec) != id)
+    throw InvalidInput(path.string() + ": its content is not that of job " + id + " (changed after the plan: its "
+                       "content stands for job " + job_id_of(spec) + ")");
+  return spec;
 }
 
 }  // namespace tryon::batch

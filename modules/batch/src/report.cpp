@@ -419,7 +419,7 @@ Entry read_entry(const fs::path& run_dir, const JobSpec& spec, const std::string
   }
   std::error_code ec;
   const fs::path tp = timings_path(run_dir, spec.id);
-  if (fs::exists(tp, ec)) {
+  if (e.result && fs::exists(tp, ec)) {  // the timings of a result that stands
     try {
       e.timings = nlohmann::json::parse(read_file_to_string(tp));
     } catch (const std::exception&) {
@@ -480,10 +480,11 @@ ReportSummary write_batch_report(const fs::path& run_dir) {
   t["sum_of_jobs_ms"] = sum;
   t["jobs"] = jobs;
   const std::string timings = t.dump(2) + "\n";
-  write_file_atomically(run_dir / "report.json", [&](std::ostream& o) { o << json; });
+  // report.json last: present, it comes with the others of its report.
   write_file_atomically(run_dir / "junit.xml", [&](std::ostream& o) { o << junit; });
   write_file_atomically(run_dir / "timings.json", [&](std::ostream& o) { o << timings; });
   write_file_atomically(run_dir / "report.html", [&](std::ostream& o) { o << html; });
+  write_file_atomically(run_dir / "report.json", [&](std::ostream& o) { o << json; });
   return s;
 }
 

@@ -115,11 +115,12 @@ verify::VerifyOptions verify_options_of(const JobSpec& spec) {
   return o;
 }
 
-JobResult run_rest_pose_job(const JobSpec& spec, JobTimings& timings) {
+JobResult run_rest_pose_job(const JobSpec& spec, JobTimings& timings, const JobContext& context) {
   JobResult res;
   res.job_id = spec.id;
   res.executor = "rest-pose";
   const verify::VerifyOptions vo = verify_options_of(spec);
+  const std::filesystem::path template_cache = context.cache_dir.empty() ? context.cache_dir : context.cache_dir / "templates";
 
   // Body.
   auto t0 = Clock::now();
@@ -133,6 +134,7 @@ JobResult run_rest_pose_job(const JobSpec& spec, JobTimings& timings) {
     body::MannequinOptions mo;
     mo.target_faces = spec.body.faces;
     mo.seed = spec.body.seed;
+    mo.template_cache = template_cache;
     mannequin = body::generate_mannequin(spec.body.parameters, mo);
     body_mesh = mannequin->mesh;
   }
@@ -153,6 +155,7 @@ JobResult run_rest_pose_job(const JobSpec& spec, JobTimings& timings) {
       body::GarmentOptions go;
       go.ease = it.ease;
       go.target_faces = it.faces;
+      go.template_cache = template_cache;
       const body::Garment g = body::generate_garment(*mannequin, it.type, go);
       res.fit.emplace_back(it.name + ".min_ease", g.min_ease);
       res.fit.emplace_back(it.name + ".mean_ease", g.mean_ease);

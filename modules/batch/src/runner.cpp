@@ -95,40 +95,51 @@ extern "C" void note_stop_signal(int signal) { g_stop_signal = signal; }
 
 // SIGTERM, SIGINT and SIGHUP caught and blocked for the scope, so that they
 // arrive only inside ppoll (with wait_mask()), never between the check of
-// g_stop_signal and the wait: no signal is missed. Workers are started with
-// the mask as it was (spawn_mask()).
+// g_stop_signal and the wait: no signal is missed. A signal ignored on entry
+// (nohup, a background job of a script) stays ignored, for the runner and
+// its workers. Workers start with the mask as it was on entry
+// (spawn_mask()). The mask is the calling thread's: run_batch is for a
+// single-threaded caller (the CLI).
 class StopSignals {
  public:
   explicit StopSignals(bool on) : on_(on) {
     ::sigprocmask(SIG_SETMASK, nullptr, &old_mask_);
-    if (!on_) return;
+    wait_mask_ = old_mask_;
+    if (!on) return;
     g_stop_signal = 0;
     struct sigaction a {};
     a.sa_handler = note_stop_signal;
     sigemptyset(&a.sa_mask);
     a.sa_flags = 0;  // no SA_RESTART: ppoll returns EINTR
-    for (std::size_t k = 0; k < kSignals.size(); ++k) ::sigaction(kSignals[k], &a, &old_actions_[k]);
     sigset_t block;
     sigemptyset(&block);
-    for (int sig : kSignals) sigaddset(&block, sig);
+    for (std::size_t k = 0; k < kSignals.size(); ++k) {
+      ::sigaction(kSignals[k], nullptr, &old_actions_[k]);
+      if (old_actions_[k].sa_handler == SIG_IGN) continue;
+      ::sigaction(kSignals[k], &a, nullptr);
+      installed_[k] = true;
+      sigaddset(&block, kSignals[k]);
+      sigdelset(&wait_mask_, kSignals[k]);  // delivered while waiting, even if blocked on entry
+    }
     ::sigprocmask(SIG_BLOCK, &block, nullptr);
   }
   ~StopSignals() {
-    if (!on_) return;
     ::sigprocmask(SIG_SETMASK, &old_mask_, nullptr);  // a pending one runs note_stop_signal, harmless
-    for (std::size_t k = 0; k < kSignals.size(); ++k) ::sigaction(kSignals[k], &old_actions_[k], nullptr);
+    for (std::size_t k = 0; k < kSignals.size(); ++k)
+      if (installed_[k]) ::sigaction(kSignals[k], &old_actions_[k], nullptr);
   }
   StopSignals(const StopSignals&) = delete;
   StopSignals& operator=(const StopSignals&) = delete;
-  const sigset_t* wait_mask() const { return on_ ? &old_mask_ : nullptr; }
+  const sigset_t* wait_mask() const { return &wait_mask_; }
   const sigset_t& spawn_mask() const { return old_mask_; }
   int stop_signal() const { return on_ ? static_cast<int>(g_stop_signal) : 0; }
 
  private:
   static constexpr std::array<int, 3> kSignals = {SIGTERM, SIGINT, SIGHUP};
   bool on_;
-  sigset_t old_mask_{};
+  sigset_t old_mask_{}, wait_mask_{};
   std::array<struct sigaction, 3> old_actions_{};
+  std::array<bool, 3> installed_{};
 };
 
 // "<host>-<pid>", letters, digits, '.', '-' and '_' only.
@@ -307,14 +318,17 @@ void die_with_parent(long expected_parent) {
 }
 
 bool run_job(const fs::path& run_dir, const std::string& id, const JobExecutor& executor,
-             const std::string& executor_name, int threads, bool retry_failed) {
+             const std::string& executor_name, int threads, bool retry_failed,
+             const std::optional<std::string>& result_seen) {
   const fs::path spec_path = run_dir / "jobs" / (id + ".json");
   if (!file_exists(spec_path)) throw InvalidInput(run_dir.string() + ": no job " + id + " (no " + spec_path.string() + ")");
   // An unusable spec writes no result: once it is restored (`tryon batch
   // plan` again), the job runs.
-  const JobSpec spec = job_spec_from_json(read_file_to_string(spec_path), spec_path.string());
-  if (spec.id != id) throw InvalidInput(spec_path.string() + ": holds job " + spec.id + ", expected " + id);
+  const JobSpec spec = read_job_spec(run_dir, id);
   const auto lock = lock_job(run_dir, id, true);
+  // Another process wrote a result since the runner looked: it is done (even
+  // a failed one, which two runners with --retry-failed would otherwise both redo).
+  if (result_seen && result_file_identity(run_dir, id) != *result_seen) return false;
   if (reason_to_run(read_stored_result(run_dir, spec), retry_failed).empty()) return false;
   remove_stale_temporaries(run_dir / "results", id);
   remove_stale_temporaries(run_dir / "timings", id);
@@ -326,7 +340,9 @@ bool run_job(const fs::path& run_dir, const std::string& id, const JobExecutor& 
   const auto t0 = Clock::now();
   JobResult result;
   try {
-    result = executor(spec, timings);
+    JobContext context;
+    context.cache_dir = run_dir / "cache";
+    result = executor(spec, timings, context);
     if (result.job_id.empty()) result.job_id = id;
     if (result.executor.empty()) result.executor = executor_name;
     TRYON_ASSERT(result.job_id == id, "the executor returned the result of another job");
@@ -334,7 +350,17 @@ bool run_job(const fs::path& run_dir, const std::string& id, const JobExecutor& 
   } catch (const std::exception& e) {
     // Deterministic inputs give deterministic messages: the failure is part
     // of the result like a verdict.
-    result = failed_result(spec, executor_name, e.what());
+    result = failed_result(spec, executor_name, *e.what() ? e.what() : "the executor failed without a message");
+  }
+  // A result that would not read back (a non-finite number is written as
+  // null) would be run again forever: the job fails, saying why.
+  try {
+    const std::string text = job_result_to_json(result);
+    std::vector<std::string> problems = result_inconsistencies(spec, job_result_from_json(text, "the result"));
+    if (const std::string c = result_checksum_problem(text, "the result"); !c.empty()) problems.push_back(c);
+    if (!problems.empty()) throw InvalidInput("it does not check: " + problems.front());
+  } catch (const std::exception& e) {
+    result = failed_result(spec, executor_name, std::string("its result cannot be stored as it is: ") + e.what());
   }
   timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   write_result(run_dir, result, timings);
@@ -349,11 +375,16 @@ void serve_jobs(const fs::path& run_dir, const JobExecutor& executor, const std:
   while (true) {
     const auto nl = buffer.find('\n');
     if (nl != std::string::npos) {
-      const std::string id = buffer.substr(0, nl);
+      // "<id> <identity of the result file the runner saw>".
+      const std::string line = buffer.substr(0, nl);
       buffer.erase(0, nl + 1);
+      const auto space = line.find(' ');
+      const std::string id = line.substr(0, space);
       if (id.empty()) continue;
+      std::optional<std::string> seen;
+      if (space != std::string::npos) seen = line.substr(space + 1);
       std::cerr << "job " << id << std::endl;
-      const bool ran = run_job(run_dir, id, executor, executor_name, threads, retry_failed);
+      const bool ran = run_job(run_dir, id, executor, executor_name, threads, retry_failed, seen);
       if (!send_line(out_fd, (ran ? "done " : "skipped ") + id)) return;  // the runner is gone
       continue;
     }
@@ -365,6 +396,8 @@ void serve_jobs(const fs::path& run_dir, const JobExecutor& executor, const std:
 }
 
 RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
+  // From the start: a signal while the results are read is a clean stop too.
+  const StopSignals stop(o.stop_on_signals);
   const fs::path run_dir = fs::absolute(run_dir_in);
   if (o.jobs < 1) throw InvalidInput("--jobs " + std::to_string(o.jobs) + ": must be >= 1");
   if (o.worker.empty()) throw InvalidInput("run_batch: no worker program");
@@ -377,7 +410,8 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
     if (o.log) o.log(s);
   };
   std::vector<const JobSpec*> todo;
-  for (std::size_t k = 0; k < plan.jobs.size(); ++k) {
+  std::map<std::string, std::string> seen;  // job id -> result_file_identity when selected
+  for (std::size_t k = 0; k < plan.jobs.size() && stop.stop_signal() == 0; ++k) {
     if (static_cast<int>(k % static_cast<std::size_t>(o.shard.count)) != o.shard.index) continue;
     ++summary.selected;
     const JobSpec& spec = plan.jobs[k];
@@ -396,6 +430,7 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
     }
     if (stored.state != StoredResult::State::Missing) log("job " + spec.id + " runs again: " + why);
     todo.push_back(&spec);
+    seen[spec.id] = result_file_identity(run_dir, spec.id);
   }
   summary.to_run = static_cast<int>(todo.size());
   log("shard " + std::to_string(o.shard.index) + "/" + std::to_string(o.shard.count) + ": " +
@@ -405,7 +440,6 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
   std::map<std::string, const JobSpec*> by_id;
   for (const JobSpec* s : todo) by_id[s->id] = s;
   const IgnoreSigpipe ignore_sigpipe;
-  const StopSignals stop(o.stop_on_signals);
   std::vector<Worker> workers;
   std::vector<fs::path> logs;  // per worker started, by index
   std::size_t next = 0;
@@ -430,11 +464,11 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
     log(describe(id) + ": " + to_string(r.status) + buf + (r.error.empty() ? "" : ": " + r.error));
   };
   // A worker died with `id` in progress.
-  auto stands = [&](const std::string& id) {
-    return read_stored_result(run_dir, *by_id.at(id)).state == StoredResult::State::Valid;
-  };
+  // Whether the job's result file is another than the one seen when the job
+  // was selected: a worker wrote it.
+  auto replaced = [&](const std::string& id) { return result_file_identity(run_dir, id) != seen.at(id); };
   auto died = [&](const std::string& id, int status, double seconds, pid_t pid, const fs::path& worker_log) {
-    if (stands(id)) return completed(id, seconds);
+    if (replaced(id)) return completed(id, seconds);
     if (WIFSIGNALED(status) && is_interruption(WTERMSIG(status))) {
       ++summary.interrupted;
       log(describe(id) + ": interrupted by signal " + std::to_string(WTERMSIG(status)) + ", left for the next run");
@@ -445,15 +479,19 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
                                       strsignal(WTERMSIG(status)) + ")"
                                 : "worker exited with status " + std::to_string(WEXITSTATUS(status)) + " and no result";
     // Recorded unless another process holds the job (it records it then).
-    if (const auto lock = lock_job(run_dir, id, false); lock && !stands(id)) {
-      JobTimings t;
-      t.threads = threads;
-      t.total_ms = seconds * 1000;
-      write_result(run_dir, failed_result(*by_id.at(id), "", why + " (see " + fs::relative(worker_log, run_dir).string() + ")"), t);
-      append_journal(run_dir, "done " + id + " failed (runner) pid " + std::to_string(pid));
-      ++summary.ran;
-      ++summary.failed;
+    const auto lock = lock_job(run_dir, id, false);
+    if (!lock) {  // another runner's worker has the job now
+      ++summary.done_elsewhere;
+      return log(describe(id) + ": " + why + "; another runner has the job now");
     }
+    if (replaced(id)) return completed(id, seconds);
+    JobTimings t;
+    t.threads = threads;
+    t.total_ms = seconds * 1000;
+    write_result(run_dir, failed_result(*by_id.at(id), "", why + " (see " + fs::relative(worker_log, run_dir).string() + ")"), t);
+    append_journal(run_dir, "done " + id + " failed (runner) pid " + std::to_string(pid));
+    ++summary.ran;
+    ++summary.failed;
     log(describe(id) + ": failed: " + why);
   };
   // Reaps worker k (its output is at end of file, or it was stopped).
@@ -495,7 +533,7 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
       if (next < todo.size()) {
         w.current = todo[next++]->id;
         w.start = Clock::now();
-        if (!send_line(w.to_worker, w.current)) close_fd(w.to_worker);  // died: seen at EOF below
+        if (!send_line(w.to_worker, w.current + " " + seen.at(w.current))) close_fd(w.to_worker);  // died: seen at EOF below
       } else {
         close_fd(w.to_worker);  // nothing left: the worker exits
       }
@@ -524,7 +562,10 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
           } else if (line == "skipped " + w.current) {
             // Another runner on this folder did it between our look and the worker's lock.
             ++summary.done_elsewhere;
-            log(describe(w.current) + ": done by another runner meanwhile");
+            const StoredResult other = read_stored_result(run_dir, *by_id.at(w.current));
+            const bool failed = other.result && other.result->status == JobStatus::Failed;
+            summary.already_failed += failed;  // a failed job of the shard, whoever ran it
+            log(describe(w.current) + ": done by another runner meanwhile" + (failed ? " (failed)" : ""));
             w.current.clear();
           }
         }

@@ -70,10 +70,6 @@ bool is_slurm_time_limit(const std::string& t) {
   return true;
 }
 
-namespace {
-
-}  // namespace
-
 std::string slurm_array_script(const fs::path& tryon, const fs::path& run_dir, int job_count, const SlurmOptions& o) {
   if (job_count < 1) throw InvalidInput(run_dir.string() + ": the plan has no job");
   if (o.max_parallel < 0) throw InvalidInput("--max-parallel must be >= 0");
@@ -89,6 +85,11 @@ std::string slurm_array_script(const fs::path& tryon, const fs::path& run_dir, i
                        "hours:minutes:seconds, days-hours, days-hours:minutes, days-hours:minutes:seconds, "
                        "or UNLIMITED; e.g. 02:00:00)");
   if (!is_name(o.job_name)) throw InvalidInput("--job-name " + o.job_name + ": letters, digits, '-', '_', '.'");
+  // sbatch reads "#SBATCH --output=PATH" without a shell: no quoting there.
+  const std::string dir = run_dir.string();
+  if (std::any_of(dir.begin(), dir.end(), [](char c) { return std::isspace(static_cast<unsigned char>(c)) || std::iscntrl(static_cast<unsigned char>(c)); }))
+    throw InvalidInput(dir + ": a run folder for Slurm must have no spaces or control characters in its path "
+                       "(sbatch's #SBATCH --output line cannot quote them)");
   // Slurm's default MaxArraySize is 1001 (indices 0..1000).
   const int shards = std::min(o.shards > 0 ? o.shards : job_count, std::min(job_count, 1000));
   std::ostringstream s;

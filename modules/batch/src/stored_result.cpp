@@ -4,6 +4,8 @@
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 
+#include <sys/stat.h>
+
 namespace tryon::batch {
 
 namespace fs = std::filesystem;
@@ -19,7 +21,12 @@ void check_pictures(const fs::path& run_dir, StoredResult& s) {
     const fs::path path = run_dir / p.file;
     std::error_code ec;
     const bool present = fs::is_regular_file(path, ec);
-    const bool same = present && file_sha256(path) == p.sha256;
+    bool same = false;
+    try {
+      same = present && file_sha256(path) == p.sha256;
+    } catch (const Error&) {
+      // Unreadable: as good as changed.
+    }
     s.picture_present.push_back(same);
     if (!same && s.picture_problem.empty())
       s.picture_problem = p.file + (present ? " differs from the picture its result was written with" : " is missing");
@@ -27,6 +34,12 @@ void check_pictures(const fs::path& run_dir, StoredResult& s) {
 }
 
 }  // namespace
+
+std::string result_file_identity(const fs::path& run_dir, const std::string& id) {
+  struct stat st {};
+  if (::stat(result_path(run_dir, id).c_str(), &st) != 0) return "-";
+  return std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
+}
 
 StoredResult read_stored_result(const fs::path& run_dir, const JobSpec& spec) {
   StoredResult s;

@@ -6,6 +6,7 @@
 #include "body_map.h"
 
 #include <array>
+#include <filesystem>
 #include <memory>
 
 namespace tryon::body::internal {
@@ -18,8 +19,10 @@ struct BodyTemplate {
   std::array<TriangleMesh, 3> level_strips;
 };
 
-/// Built on first use per face count, then shared. Thread-safe.
-std::shared_ptr<const BodyTemplate> body_template(int target_faces);
+/// Built on first use per face count, then shared in this process (and, with
+/// a `cache_folder`, read from or kept there for other processes:
+/// template_cache.h). Thread-safe.
+std::shared_ptr<const BodyTemplate> body_template(int target_faces, const std::filesystem::path& cache_folder = {});
 
 /// The map for these parameters, calibrated so that the mapped template
 /// measures as requested. @pre check_body_parameters(p) passed

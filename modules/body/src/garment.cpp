@@ -6,6 +6,7 @@
 #include "body_map.h"
 #include "interp.h"
 #include "surface_mesher.h"
+#include "template_cache.h"
 #include "template_field.h"
 
 #include <cmath>
@@ -81,6 +82,15 @@ std::shared_ptr<const TriangleMesh> cut_piece(Piece piece, double ease) {
   return out;
 }
 
+// The template of a piece around its mesh: the ease multiplier per vertex.
+std::shared_ptr<const GarmentTemplate> template_from_mesh(Piece piece, TriangleMesh mesh) {
+  auto t = std::make_shared<GarmentTemplate>();
+  t->mesh = std::move(mesh);
+  t->ease_factor.resize(t->mesh.num_vertices());
+  for (int v = 0; v < t->mesh.num_vertices(); ++v) t->ease_factor[v] = ease_factor(piece, t->mesh.V.row(v).transpose());
+  return t;
+}
+
 std::shared_ptr<const GarmentTemplate> piece_template(Piece piece, double ease, int faces) {
   static std::mutex mutex;
   static std::map<std::tuple<int, long, int>, std::shared_ptr<const GarmentTemplate>> cache;
@@ -92,16 +102,64 @@ std::shared_ptr<const GarmentTemplate> piece_template(Piece piece, double ease, 
   }
   const auto cut = cut_piece(piece, ease);
   const double level = template_ease(ease);
-  auto t = std::make_shared<GarmentTemplate>();
-  t->mesh = internal::remesh_to_face_count(*cut, faces, [level](TriangleMesh& m, const std::vector<bool>& boundary) {
-    for (int v = 0; v < m.num_vertices(); ++v)
-      if (!boundary[v]) m.V.row(v) = internal::project_to_level(m.V.row(v).transpose(), level).transpose();
-  });
-  t->ease_factor.resize(t->mesh.num_vertices());
-  for (int v = 0; v < t->mesh.num_vertices(); ++v) t->ease_factor[v] = ease_factor(piece, t->mesh.V.row(v).transpose());
+  const auto t = template_from_mesh(
+      piece, internal::remesh_to_face_count(*cut, faces, [level](TriangleMesh& m, const std::vector<bool>& boundary) {
+        for (int v = 0; v < m.num_vertices(); ++v)
+          if (!boundary[v]) m.V.row(v) = internal::project_to_level(m.V.row(v).transpose(), level).transpose();
+      }));
   std::lock_guard<std::mutex> lock(mutex);
   cache.emplace(key, t);
   return t;
+}
+
+using PieceTemplates = std::vector<std::pair<Piece, std::shared_ptr<const GarmentTemplate>>>;
+
+// The pieces of a garment type and their face counts (a suit's faces split
+// in proportion to its pieces' areas).
+std::vector<std::pair<Piece, int>> pieces_of(GarmentType type, double ease, int faces) {
+  if (type == GarmentType::Shirt) return {{Piece::Shirt, faces}};
+  if (type == GarmentType::Trousers) return {{Piece::Trousers, faces}};
+  const double as = internal::surface_area(*cut_piece(Piece::Shirt, ease));
+  const double at = internal::surface_area(*cut_piece(Piece::Trousers, ease));
+  const int fs = static_cast<int>(std::lround(faces * as / (as + at)));
+  return {{Piece::Shirt, fs}, {Piece::Trousers, faces - fs}};
+}
+
+std::vector<Piece> piece_kinds(GarmentType type) {
+  if (type == GarmentType::Shirt) return {Piece::Shirt};
+  if (type == GarmentType::Trousers) return {Piece::Trousers};
+  return {Piece::Shirt, Piece::Trousers};
+}
+
+// The templates of a garment's pieces, built in this process or read from
+// the shared cache folder (template_cache.h).
+PieceTemplates garment_templates(GarmentType type, double ease, int faces, const std::filesystem::path& cache_folder) {
+  const std::string name = "garment-v" + std::to_string(internal::kTemplateGeneratorVersion) + "-" + to_string(type) +
+                           "-e" + std::to_string(std::lround(ease * 1e5)) + "-f" + std::to_string(faces) + ".tpl";
+  // Kept in this process too, so a worker reads the file once.
+  static std::mutex mutex;
+  static std::map<std::string, PieceTemplates> cache;
+  const std::string key = (cache_folder / name).string();
+  std::lock_guard<std::mutex> lock(mutex);
+  if (const auto it = cache.find(key); it != cache.end()) return it->second;
+  PieceTemplates built;
+  std::vector<TriangleMesh> meshes = internal::cached_template_meshes(cache_folder, name, [&] {
+    std::vector<TriangleMesh> out;
+    for (const auto& [piece, piece_faces] : pieces_of(type, ease, faces)) {
+      built.emplace_back(piece, piece_template(piece, ease, piece_faces));
+      out.push_back(built.back().second->mesh);
+    }
+    return out;
+  });
+  if (built.empty()) {  // read from the folder
+    const std::vector<Piece> kinds = piece_kinds(type);
+    if (meshes.size() != kinds.size())
+      throw InvalidInput(key + ": expected " + std::to_string(kinds.size()) + " template meshes");
+    for (std::size_t k = 0; k < kinds.size(); ++k)
+      built.emplace_back(kinds[k], template_from_mesh(kinds[k], std::move(meshes[k])));
+  }
+  cache.emplace(key, built);
+  return built;
 }
 
 }  // namespace
@@ -137,16 +195,7 @@ Garment generate_garment(const Mannequin& body, GarmentType type, const GarmentO
   const int faces = options.target_faces == 0 ? default_garment_faces(type) : options.target_faces;
   if (!body.map) throw InvalidInput("generate_garment: the body is not a generate_mannequin result (no map)");
 
-  std::vector<std::pair<Piece, int>> pieces;
-  if (type == GarmentType::Shirt) pieces = {{Piece::Shirt, faces}};
-  if (type == GarmentType::Trousers) pieces = {{Piece::Trousers, faces}};
-  if (type == GarmentType::Suit) {
-    // Split the faces in proportion to the pieces' areas.
-    const double as = internal::surface_area(*cut_piece(Piece::Shirt, options.ease));
-    const double at = internal::surface_area(*cut_piece(Piece::Trousers, options.ease));
-    const int fs = static_cast<int>(std::lround(faces * as / (as + at)));
-    pieces = {{Piece::Shirt, fs}, {Piece::Trousers, faces - fs}};
-  }
+  const PieceTemplates pieces = garment_templates(type, options.ease, faces, options.template_cache);
 
   cgal::FaceTree tree;
   cgal::build_face_tree(tree, body.mesh);
@@ -156,8 +205,7 @@ Garment generate_garment(const Mannequin& body, GarmentType type, const GarmentO
   out.type = type;
   double ease_sum = 0;
   out.min_ease = std::numeric_limits<double>::infinity();
-  for (const auto& [piece, piece_faces] : pieces) {
-    const auto t = piece_template(piece, options.ease, piece_faces);
+  for (const auto& [piece, t] : pieces) {
     const int v0 = out.mesh.num_vertices(), f0 = out.mesh.num_faces();
     out.mesh.V.conservativeResize(v0 + t->mesh.num_vertices(), 3);
     out.mesh.F.conservativeResize(f0 + t->mesh.num_faces(), 3);

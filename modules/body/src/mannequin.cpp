@@ -7,6 +7,7 @@
 #include "body_template.h"
 #include "interp.h"
 #include "surface_mesher.h"
+#include "template_cache.h"
 #include "template_field.h"
 
 #include <Eigen/Dense>
@@ -67,8 +68,8 @@ Eigen::Vector2d solve_two(const Eigen::Matrix2d& m, const Eigen::Vector2d& rhs) 
   return m.fullPivLu().solve(rhs);
 }
 
-std::shared_ptr<internal::BodyTemplate> build_template(int target_faces) {
-  auto tmpl = std::make_shared<internal::BodyTemplate>();
+// The template surface at this face count (seconds: marching tetrahedra, then remeshing).
+TriangleMesh build_template_mesh(int target_faces) {
   // Grid fine enough for the thinnest features (wrists, mitten thickness,
   // the gap between the thighs) whatever the final resolution.
   const double area_estimate = 1.7;
@@ -76,10 +77,16 @@ std::shared_ptr<internal::BodyTemplate> build_template(int target_faces) {
   const double h = std::min(0.010, std::max(0.004, 0.6 * edge));
   const TriangleMesh raw =
       internal::marching_tetrahedra(internal::template_field, internal::template_box(2.5 * h), h);
-  tmpl->mesh = internal::remesh_to_face_count(raw, target_faces, [](TriangleMesh& m, const std::vector<bool>&) {
+  return internal::remesh_to_face_count(raw, target_faces, [](TriangleMesh& m, const std::vector<bool>&) {
     for (int v = 0; v < m.num_vertices(); ++v)
       m.V.row(v) = internal::project_to_level(m.V.row(v).transpose(), 0.0).transpose();
   });
+}
+
+// The template around its surface: extent and the strips of the girth levels.
+std::shared_ptr<internal::BodyTemplate> template_from_mesh(TriangleMesh mesh) {
+  auto tmpl = std::make_shared<internal::BodyTemplate>();
+  tmpl->mesh = std::move(mesh);
   tmpl->floor0 = tmpl->mesh.V.col(1).minCoeff();
   tmpl->top0 = tmpl->mesh.V.col(1).maxCoeff();
   for (int l = 0; l < 3; ++l) {
@@ -117,13 +124,18 @@ double chain_length(const internal::BodyMap& map, const char* a, const char* b, 
 
 namespace internal {
 
-std::shared_ptr<const BodyTemplate> body_template(int target_faces) {
+std::shared_ptr<const BodyTemplate> body_template(int target_faces, const std::filesystem::path& cache_folder) {
   static std::mutex mutex;
   static std::map<int, std::shared_ptr<const BodyTemplate>> cache;
   std::lock_guard<std::mutex> lock(mutex);
   auto it = cache.find(target_faces);
   if (it != cache.end()) return it->second;
-  auto tmpl = build_template(target_faces);
+  const std::string name =
+      "body-v" + std::to_string(kTemplateGeneratorVersion) + "-f" + std::to_string(target_faces) + ".tpl";
+  std::vector<TriangleMesh> meshes =
+      cached_template_meshes(cache_folder, name, [&] { return std::vector<TriangleMesh>{build_template_mesh(target_faces)}; });
+  if (meshes.size() != 1) throw InvalidInput((cache_folder / name).string() + ": expected one template mesh");
+  auto tmpl = template_from_mesh(std::move(meshes.front()));
   cache.emplace(target_faces, tmpl);
   return tmpl;
 }
@@ -256,7 +268,7 @@ Mannequin generate_mannequin(const BodyParameters& parameters, const MannequinOp
   if (options.target_faces < 1000 || options.target_faces > 600000)
     throw InvalidInput("faces = " + std::to_string(options.target_faces) +
                        " is outside the accepted range [1000, 600000]");
-  const auto tmpl = internal::body_template(options.target_faces);
+  const auto tmpl = internal::body_template(options.target_faces, options.template_cache);
   auto map = std::make_shared<internal::BodyMap>(internal::calibrate_body_map(*tmpl, parameters, options.seed));
 
   Mannequin out;

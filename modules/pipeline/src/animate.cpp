@@ -83,7 +83,7 @@ void check_frame_range(const PipelineConfig& c, int num_frames, const std::strin
                        std::to_string(num_frames - 1) + " of " + source + " (-1 means the last frame)");
 }
 
-Inputs prepare_inputs(const PipelineConfig& c) {
+Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& template_cache) {
   Inputs in;
   // The motion and the files that shape it first: a bad or short motion is
   // found before the bodies are made (seconds to minutes).
@@ -105,6 +105,7 @@ Inputs prepare_inputs(const PipelineConfig& c) {
     body::MannequinOptions mo;
     mo.target_faces = c.body.faces;
     mo.seed = c.body.seed;
+    mo.template_cache = template_cache;
     template_mannequin = body::generate_mannequin(c.body.mannequin, mo);
     in.template_body = template_mannequin->mesh;
     if (c.reshape) {
@@ -139,6 +140,7 @@ Inputs prepare_inputs(const PipelineConfig& c) {
       body::GarmentOptions go;
       go.ease = g.ease;
       go.target_faces = g.faces;
+      go.template_cache = template_cache;
       in.garments.push_back(body::generate_garment(*template_mannequin, body::parse_garment_type(g.generate), go).mesh);
       name = g.generate;
     } else {
@@ -828,7 +830,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   // Inputs, reshape.
   report_progress(progress, "inputs", 0, 0);
   auto t = Clock::now();
-  Inputs in = prepare_inputs(c);
+  Inputs in = prepare_inputs(c, options.template_cache);
   timings["inputs_ms"] = ms_since(t);
   // Every input is read and checked: from here on the folder fills up.
   std::filesystem::create_directories(out_dir);

@@ -17,7 +17,7 @@ namespace tryon::batch {
 /// @pre spec came from a plan (files exist with the planned checksums).
 /// Deterministic: equal specs give equal results. Throws for bad input (the
 /// engine records a failed job).
-JobResult run_animate_job(const JobSpec& spec, JobTimings& timings);
+JobResult run_animate_job(const JobSpec& spec, JobTimings& timings, const JobContext& context = {});
 
 /// The executor a job's "pipeline"/"executor" names: "animate" (the default)
 /// or "rest-pose" (rest_pose_job.h: only the rest pose, no motion applied).

@@ -12,6 +12,7 @@
 #include "tryon/verify/frame_verifier.h"
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -175,9 +176,18 @@ struct JobTimings {
   void add(const std::string& stage, double ms) { stages_ms.emplace_back(stage, ms); }
 };
 
+/// What the engine gives an executor beside the spec.
+struct JobContext {
+  /// RUN_DIR/cache: what jobs share, built once per run whatever the worker
+  /// or Slurm task (the generated templates in templates/, checksummed and
+  /// locked while built; rigs keyed by the body's fingerprint); results do
+  /// not depend on whether something came from it. Empty: none.
+  std::filesystem::path cache_dir;
+};
+
 /// Runs one job. Throwing is allowed (the engine records the job as Failed
 /// with the message); the result's job_id and status are the executor's to set.
-using JobExecutor = std::function<JobResult(const JobSpec&, JobTimings&)>;
+using JobExecutor = std::function<JobResult(const JobSpec&, JobTimings&, const JobContext&)>;
 
 /// The job status implied by its verdicts (worst first: Penetrating, TooClose,
 /// Undecided, Clean); Clean for no verdict.
@@ -190,13 +200,15 @@ JobStatus status_of_verdicts_and_intervals(const JobResult& result);
 /// SHA-256 (hex) of the job's identity text (job_identity_text): what the
 /// job id abbreviates, in full.
 std::string job_spec_sha256(const JobSpec& spec);
+/// The id the spec's content stands for: the first 16 hex digits of job_spec_sha256.
+std::string job_id_of(const JobSpec& spec);
 
 /// What in `result` contradicts `spec` or itself, one sentence each (empty:
 /// nothing): another job's id or spec checksum, a status other than its
 /// verdicts and intervals imply, a Clean verdict with violations, verdicts
-/// of frames or garments the job does not have, selected frames other than
-/// the spec's, interval counts that do not add up, an error on a finished
-/// job or none on a failed one.
+/// of frames or garments the job does not have, a garment of the job without
+/// a verdict, selected frames other than the spec's, interval counts that do
+/// not add up, an error on a finished job or none on a failed one.
 std::vector<std::string> result_inconsistencies(const JobSpec& spec, const JobResult& result);
 
 // JSON forms (docs/batch.md). Text is 2-space indented with a final newline,

@@ -70,8 +70,15 @@ bool write_plan(const Plan& plan, const std::filesystem::path& run_dir,
 /// plan.json's text for `plan` (what write_plan writes).
 std::string plan_to_json(const Plan& plan);
 
-/// Reads a run folder's plan (jobs from jobs/<id>.json). Throws InvalidInput
-/// / IoError naming the file.
+/// Reads a run folder's plan (jobs from jobs/<id>.json with read_job_spec; a
+/// job whose spec cannot be used is kept with its problem in job_problems).
+/// Throws InvalidInput / IoError naming the file for a plan.json that does
+/// not read or does not list one job per body x garment set x motion.
 Plan read_plan(const std::filesystem::path& run_dir);
+
+/// jobs/<id>.json of a run folder, checked: a job spec, of job `id`, whose
+/// content is the one `id` stands for (job_id_of: a hand edit that keeps the
+/// id is caught). Throws InvalidInput naming the file otherwise.
+JobSpec read_job_spec(const std::filesystem::path& run_dir, const std::string& id);
 
 }  // namespace tryon::batch

@@ -15,7 +15,7 @@ namespace tryon::batch {
 /// @pre spec came from a plan (files exist with the planned checksums; a
 /// changed or missing file throws InvalidInput/IoError, which the engine
 /// records as a failed job). Deterministic: equal specs give equal results.
-JobResult run_rest_pose_job(const JobSpec& spec, JobTimings& timings);
+JobResult run_rest_pose_job(const JobSpec& spec, JobTimings& timings, const JobContext& context = {});
 
 /// The content of a planned input file; InvalidInput if it changed since the
 /// plan (the job id stands for the planned content), IoError if unreadable.

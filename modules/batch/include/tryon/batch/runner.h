@@ -26,6 +26,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -93,13 +94,19 @@ RunSummary run_batch(const std::filesystem::path& run_dir, const RunOptions& opt
 /// The worker side: runs job `id` of `run_dir` in this process with
 /// `executor` (see the file comment). `threads` > 0 limits TBB. Returns false
 /// if its result already stood (nothing done; `retry_failed`: a Failed one
-/// does not stand). Throws InvalidInput, writing no result, when the job's
-/// spec cannot be read (restore it with `tryon batch plan` again).
+/// does not stand), or, with `result_seen` (the result_file_identity the
+/// runner saw when it chose the job), if the result file is another one now
+/// (another runner wrote it meanwhile). Throws InvalidInput, writing no
+/// result, when the job's spec cannot be used (read_job_spec; restore it
+/// with `tryon batch plan` again). An executor's result that does not check
+/// or would not read back (result_inconsistencies, a non-finite number) is
+/// stored as a Failed result saying why, never as it is.
 bool run_job(const std::filesystem::path& run_dir, const std::string& id, const JobExecutor& executor,
-             const std::string& executor_name, int threads = 0, bool retry_failed = false);
+             const std::string& executor_name, int threads = 0, bool retry_failed = false,
+             const std::optional<std::string>& result_seen = std::nullopt);
 
-/// A worker's loop: reads job ids (one per line) from `in_fd` until end of
-/// file, runs each with run_job and writes "done <id>" to `out_fd` once its
+/// A worker's loop: reads lines "<job id> <result_file_identity seen>" from
+/// `in_fd` until end of file, runs each with run_job and writes "done <id>" to `out_fd` once its
 /// result is in place, or "skipped <id>" when its result already stood.
 /// Returns when the input ends or the runner is gone.
 void serve_jobs(const std::filesystem::path& run_dir, const JobExecutor& executor, const std::string& executor_name,

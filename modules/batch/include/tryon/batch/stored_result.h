@@ -42,6 +42,11 @@ struct StoredResult {
 /// Throws only for a folder that cannot be read (IoError).
 StoredResult read_stored_result(const std::filesystem::path& run_dir, const JobSpec& spec);
 
+/// The identity of results/<id>.json as a file ("<device>:<inode>", "-"
+/// when there is none): every write replaces it by a new file (an atomic
+/// rename), so a changed identity means a new result was written.
+std::string result_file_identity(const std::filesystem::path& run_dir, const std::string& id);
+
 /// Why `batch run` must run the job, in words ("" when its result stands):
 /// no result, an unreadable or inconsistent one, a picture missing or
 /// changed, or (with `retry_failed`) a Failed result.

@@ -14,6 +14,7 @@
 #include "tryon/body/mannequin.h"
 #include "tryon/core/mesh.h"
 
+#include <filesystem>
 #include <string>
 
 namespace tryon::body {
@@ -34,6 +35,9 @@ struct GarmentOptions {
   double ease = 0.015;
   /// Number of triangles (within 2%); 0 for default_garment_faces. [1000, 200000].
   int target_faces = 0;
+  /// A folder shared by processes where the garment template of each
+  /// (type, ease, faces) is kept once built, as MannequinOptions::template_cache.
+  std::filesystem::path template_cache;
 };
 
 struct Garment {

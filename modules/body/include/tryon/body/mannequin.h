@@ -21,6 +21,7 @@
 
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -65,6 +66,12 @@ struct MannequinOptions {
   /// Secondary shape (head size, neck, thigh and calf girth within +-5%, not
   /// affecting the seven parameters); 0 gives the neutral mannequin.
   std::uint64_t seed = 0;
+  /// A folder shared by processes (e.g. a batch run's cache) where the
+  /// template surface of each face count is kept once built, checksummed,
+  /// and read by the next process instead of built again (seconds); the
+  /// mannequin is the same bit for bit either way. Empty: built in this
+  /// process (and kept in its memory) only.
+  std::filesystem::path template_cache;
 };
 
 struct Joint {

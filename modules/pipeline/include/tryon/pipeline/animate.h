@@ -121,6 +121,10 @@ struct AnimateOptions {
   /// Folder for the rig cache (skeleton and weights keyed by the body's
   /// fingerprint); empty: <out>/cache.
   std::filesystem::path cache_dir;
+  /// Folder where the generated mannequin and garment templates are kept
+  /// between processes (body::MannequinOptions::template_cache; the batch
+  /// engine's RUN_DIR/cache/templates); empty: built in this process.
+  std::filesystem::path template_cache;
   /// Where the embedded demo's motion is looked for (01_03.bvh).
   std::filesystem::path demo_bvh = "/usr/share/assimp/models/BVH/01_03.bvh";
   /// Close-up pictures of chosen violations (the batch report's worst
