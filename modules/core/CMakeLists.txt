@@ -4,6 +4,7 @@ tryon_module(NAME core
     src/mesh.cpp
     src/geometry.cpp
     src/atomic_file.cpp
+    src/file_lock.cpp
     src/checksum.cpp
     src/binary_file.cpp
     src/json_file.cpp

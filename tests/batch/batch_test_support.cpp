@@ -1,12 +1,12 @@
 #include "batch/batch_test_support.h"
 
 #include "tryon/batch/manifest.h"
+#include "tryon/core/file_lock.h"
 #include "tryon/core/mesh.h"
 #include "tryon/io/mesh_io.h"
 
 #include <fcntl.h>
 #include <spawn.h>
-#include <sys/file.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -106,15 +106,8 @@ pid_t spawn_tryon(const std::vector<std::string>& args, const fs::path& log) {
   return pid;
 }
 
-HeldJobLock::HeldJobLock(const fs::path& run, const std::string& id) {
-  fd_ = ::open((run / "locks" / (id + ".lock")).c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  REQUIRE(fd_ >= 0);
-  REQUIRE(::flock(fd_, LOCK_EX) == 0);
-}
-HeldJobLock::~HeldJobLock() { release(); }
-void HeldJobLock::release() {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-}
+HeldJobLock::HeldJobLock(const fs::path& run, const std::string& id)
+    : lock_(std::make_unique<FileLock>(run / "locks" / (id + ".lock"))) {}
+void HeldJobLock::release() { lock_.reset(); }
 
 }  // namespace tryon::test

@@ -5,10 +5,12 @@
 #include "support/test_support.h"
 
 #include "tryon/batch/runner.h"
+#include "tryon/core/file_lock.h"
 
 #include <sys/types.h>
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,13 +45,10 @@ pid_t spawn_tryon(const std::vector<std::string>& args, const std::filesystem::p
 class HeldJobLock {
  public:
   HeldJobLock(const std::filesystem::path& run, const std::string& id);
-  ~HeldJobLock();
-  HeldJobLock(const HeldJobLock&) = delete;
-  HeldJobLock& operator=(const HeldJobLock&) = delete;
   void release();
 
  private:
-  int fd_ = -1;
+  std::unique_ptr<FileLock> lock_;
 };
 
 }  // namespace tryon::test

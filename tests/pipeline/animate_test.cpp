@@ -184,6 +184,9 @@ TEST_CASE("Demo: rerunning with the written configuration gives the same bytes",
   REQUIRE(cached.exit_code == 0);
   json c = test::read_json(again / "report.json");
   CHECK(c.at("timings").at("rig_from_cache") == true);
+  // So do the refits (one per garment), and the report is still the same.
+  REQUIRE(c.at("fit").size() > 0);
+  CHECK(c.at("timings").at("refits_from_cache") == c.at("fit").size());
   c.erase("timings");
   CHECK(c == a);
 }

@@ -3,6 +3,7 @@
 #include "tryon/batch/manifest.h"
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/file_lock.h"
 
 #include <tbb/global_control.h>
 
@@ -10,7 +11,6 @@
 #include <signal.h>
 #include <spawn.h>
 #include <poll.h>
-#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -37,29 +37,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// A file descriptor closed on scope exit (closing releases its flock).
-struct Fd {
-  int fd = -1;
-  explicit Fd(int f) : fd(f) {}
-  ~Fd() {
-    if (fd >= 0) ::close(fd);
-  }
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-};
-
-// The job's lock, exclusive; `wait` blocks until it is free, otherwise
-// returns nullopt when it is held.
-std::optional<std::unique_ptr<Fd>> lock_job(const fs::path& run_dir, const std::string& id, bool wait) {
+// The job's lock (locks/<id>.lock); `wait` blocks until it is free,
+// otherwise returns null when it is held.
+std::unique_ptr<FileLock> lock_job(const fs::path& run_dir, const std::string& id, bool wait) {
   const fs::path path = run_dir / "locks" / (id + ".lock");
-  auto fd = std::make_unique<Fd>(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644));
-  if (fd->fd < 0) throw IoError("cannot open " + path.string() + ": " + std::strerror(errno));
-  while (::flock(fd->fd, LOCK_EX | (wait ? 0 : LOCK_NB)) != 0) {
-    if (errno == EINTR) continue;
-    if (errno == EWOULDBLOCK) return std::nullopt;
-    throw IoError("cannot lock " + path.string() + ": " + std::strerror(errno));
-  }
-  return fd;
+  if (wait) return std::make_unique<FileLock>(path);
+  return FileLock::try_lock(path);
 }
 
 bool file_exists(const fs::path& p) {

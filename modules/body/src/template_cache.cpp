@@ -2,13 +2,7 @@
 
 #include "tryon/core/binary_file.h"
 #include "tryon/core/errors.h"
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstring>
+#include "tryon/core/file_lock.h"
 
 namespace tryon::body::internal {
 
@@ -58,25 +52,6 @@ std::vector<TriangleMesh> read_meshes(const fs::path& path) {
   in.expect_end();
   return meshes;
 }
-
-// The folder's lock for `name`, held while the object lives.
-class FileLock {
- public:
-  explicit FileLock(const fs::path& path) : fd_(::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644)) {
-    if (fd_ < 0) throw IoError("cannot open " + path.string() + ": " + std::strerror(errno));
-    while (::flock(fd_, LOCK_EX) != 0)
-      if (errno != EINTR) {
-        ::close(fd_);
-        throw IoError("cannot lock " + path.string() + ": " + std::strerror(errno));
-      }
-  }
-  ~FileLock() { ::close(fd_); }
-  FileLock(const FileLock&) = delete;
-  FileLock& operator=(const FileLock&) = delete;
-
- private:
-  int fd_;
-};
 
 }  // namespace
 

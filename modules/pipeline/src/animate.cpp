@@ -1,6 +1,7 @@
 #include "tryon/pipeline/animate.h"
 
 #include "interval_proof.h"
+#include "refit_cache.h"
 
 #include "tryon/pipeline/violation_picture.h"
 
@@ -846,51 +847,33 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   report["parameters"] =
       reported_body_parameters(c, in.template_body, c.refit.template_body.empty() ? nullptr : &in.body);
 
-  // Refit.
+  // Refit (cached with the rig: a batch refits each body and garment once).
+  const std::filesystem::path cache = options.cache_dir.empty() ? out_dir / "cache" : options.cache_dir;
   std::vector<TriangleMesh> garments = in.garments;
   report["fit"] = json::array();
+  int refits_from_cache = 0;
   if (c.refit.enabled) {
     t = Clock::now();
     refit::RefitOptions ro;
     ro.min_clearance = c.refit.min_clearance;
     for (std::size_t g = 0; g < garments.size(); ++g) {
       report_progress(progress, "refit", static_cast<int>(g), static_cast<int>(garments.size()));
-      const refit::RefitResult r = refit::refit_garment(in.template_body, in.body, in.garments[g], ro);
-      garments[g] = r.garment;
+      internal::GarmentRefit r = internal::refit_with_cache(in.template_body, in.body, in.garments[g], ro, cache);
+      garments[g] = std::move(r.garment);
       if (options.warn)
         for (const std::string& why : r.worse_than_input)
           options.warn("refit of garment " + in.garment_names[g] + " is worse than its input: " + why);
-      double abs_change_median = 0;
-      for (const refit::EaseRegionStats& s : r.ease_regions)
-        if (s.name == "all") abs_change_median = s.abs_change_median;
-      report["fit"].push_back({{"garment", in.garment_names[g]},
-                               {"clean", r.is_clean},
-                               {"status", verify::to_string(r.verdict.status)},
-                               {"stop_reason", r.stop_reason},
-                               {"body_self_intersecting_pairs", r.body_self_intersections},
-                               {"self_intersections_before", r.self_intersections_before},
-                               {"self_intersections_after", r.self_intersections_after},
-                               {"worse_than_input", !r.worse_than_input.empty()},
-                               {"worse_reasons", r.worse_than_input},
-                               {"openings_grown_to_clear_skin", r.openings_grown_to_clear_skin},
-                               {"iterations", r.iterations},
-                               {"inside_template", r.inside_template},
-                               {"inside_after_global", r.inside_after_global},
-                               {"inside_after", r.inside_after},
-                               {"moved_case_one", r.moved_case_one},
-                               {"moved_case_two", r.moved_case_two},
-                               {"moved_by_smoothing", r.moved_by_smoothing},
-                               {"ease_abs_change_median_m", abs_change_median},
-                               {"min_clearance_m", r.verdict.clearance.is_computed ? json(r.verdict.clearance.min)
-                                                                                   : json(nullptr)}});
+      r.fit["garment"] = in.garment_names[g];
+      report["fit"].push_back(std::move(r.fit));
+      refits_from_cache += r.from_cache;
     }
     report_progress(progress, "refit", static_cast<int>(garments.size()), static_cast<int>(garments.size()));
     timings["refit_ms"] = ms_since(t);
+    timings["refits_from_cache"] = refits_from_cache;  // how the run went, not what it found
   }
 
   // Rig.
   report_progress(progress, "rig", 0, 0);
-  const std::filesystem::path cache = options.cache_dir.empty() ? out_dir / "cache" : options.cache_dir;
   const Rig rig = rig_body(in.body, c, cache, timings);
   report["rig"] = rig.info;
   timings["rig_from_cache"] = rig.from_cache;  // how the run went, not what it found

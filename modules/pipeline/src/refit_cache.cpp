@@ -1,0 +1,138 @@
+#include "refit_cache.h"
+
+#include "tryon/core/binary_file.h"
+#include "tryon/core/checksum.h"
+#include "tryon/core/errors.h"
+#include "tryon/core/file_lock.h"
+
+#include <type_traits>
+
+namespace tryon::pipeline::internal {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr char kMagic[8] = {'t', 'r', 'y', 'o', 'n', 'r', 'f', 't'};
+constexpr std::uint32_t kFormat = 1;
+
+// The bytes a refit depends on, appended to `key`.
+template <class T>
+void add(std::string& key, const T& value) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  key.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+
+void add_mesh(std::string& key, const TriangleMesh& m) {
+  add(key, m.num_vertices());
+  add(key, m.num_faces());
+  key.append(reinterpret_cast<const char*>(m.V.data()), sizeof(double) * static_cast<std::size_t>(m.V.size()));
+  key.append(reinterpret_cast<const char*>(m.F.data()), sizeof(int) * static_cast<std::size_t>(m.F.size()));
+  add(key, m.group_names.size());
+  for (const std::string& g : m.group_names) key += g + '\0';
+  for (int g : m.face_group) add(key, g);
+}
+
+void add_options(std::string& key, const refit::RefitOptions& o) {
+  for (const double v : {o.min_clearance, o.target_margin, o.case_two_radius, o.spread_tangential, o.spread_normal,
+                         o.smoothing_lambda, o.time_budget_s, o.opening_tolerance, o.binding.min_distance,
+                         o.binding.max_distance})
+    add(key, v);
+  for (const int v : {o.max_iterations, o.rays, o.smoothing_rings, o.smoothing_steps, o.max_self_intersection_rounds,
+                      o.global_repair_attempts, o.binding.max_triangles})
+    add(key, v);
+  for (const bool v : {o.scale_offsets_with_area, o.check_self_intersections}) add(key, v);
+  add(key, static_cast<int>(o.binding.spatial.backend));
+  add(key, o.binding.spatial.grid_stride);
+}
+
+std::string cache_key(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,
+                      const refit::RefitOptions& o) {
+  std::string key = "tryon refit cache " + std::to_string(kRefitCacheVersion) + '\0';
+  add_mesh(key, template_body);
+  add_mesh(key, body);
+  add_mesh(key, garment);
+  add_options(key, o);
+  return sha256_hex(key);
+}
+
+GarmentRefit computed(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,
+                      const refit::RefitOptions& options) {
+  const refit::RefitResult r = refit::refit_garment(template_body, body, garment, options);
+  return {r.garment, fit_entry(r), r.worse_than_input, false};
+}
+
+void write_refit(const fs::path& path, const GarmentRefit& g) {
+  BinaryFileWriter out(kMagic, kFormat);
+  out.put_string(g.fit.dump());
+  out.put(static_cast<std::int32_t>(g.garment.num_vertices()));
+  for (int v = 0; v < g.garment.num_vertices(); ++v)
+    for (int c = 0; c < 3; ++c) out.put(g.garment.V(v, c));
+  out.write(path);
+}
+
+// The refit kept at `path` of `garment` (whose faces and groups it keeps).
+GarmentRefit read_refit(const fs::path& path, const TriangleMesh& garment) {
+  BinaryFileReader in(path, kMagic, kFormat, "refit cache");
+  GarmentRefit g;
+  g.fit = json::parse(in.get_string("fit report"));
+  g.worse_than_input = g.fit.at("worse_reasons").get<std::vector<std::string>>();
+  if (in.get<std::int32_t>("vertex count") != garment.num_vertices())
+    throw InvalidInput(in.name() + ": another vertex count than the garment's");
+  g.garment = garment;
+  for (int v = 0; v < garment.num_vertices(); ++v)
+    for (int c = 0; c < 3; ++c) g.garment.V(v, c) = in.get<double>("positions");
+  in.expect_end();
+  g.from_cache = true;
+  return g;
+}
+
+}  // namespace
+
+json fit_entry(const refit::RefitResult& r) {
+  double abs_change_median = 0;
+  for (const refit::EaseRegionStats& s : r.ease_regions)
+    if (s.name == "all") abs_change_median = s.abs_change_median;
+  return {{"clean", r.is_clean},
+          {"status", verify::to_string(r.verdict.status)},
+          {"stop_reason", r.stop_reason},
+          {"body_self_intersecting_pairs", r.body_self_intersections},
+          {"self_intersections_before", r.self_intersections_before},
+          {"self_intersections_after", r.self_intersections_after},
+          {"worse_than_input", !r.worse_than_input.empty()},
+          {"worse_reasons", r.worse_than_input},
+          {"openings_grown_to_clear_skin", r.openings_grown_to_clear_skin},
+          {"iterations", r.iterations},
+          {"inside_template", r.inside_template},
+          {"inside_after_global", r.inside_after_global},
+          {"inside_after", r.inside_after},
+          {"moved_case_one", r.moved_case_one},
+          {"moved_case_two", r.moved_case_two},
+          {"moved_by_smoothing", r.moved_by_smoothing},
+          {"ease_abs_change_median_m", abs_change_median},
+          {"min_clearance_m", r.verdict.clearance.is_computed ? json(r.verdict.clearance.min) : json(nullptr)}};
+}
+
+GarmentRefit refit_with_cache(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,
+                              const refit::RefitOptions& options, const fs::path& cache_dir) {
+  if (cache_dir.empty() || options.time_budget_s > 0) return computed(template_body, body, garment, options);
+  std::error_code ec;
+  fs::create_directories(cache_dir, ec);
+  if (ec) throw IoError("cannot create the cache folder " + cache_dir.string() + ": " + ec.message());
+  const std::string key = cache_key(template_body, body, garment, options);
+  const fs::path path = cache_dir / ("refit-" + key + ".bin");
+  const FileLock lock(cache_dir / ("refit-" + key + ".lock"));
+  if (fs::exists(path, ec)) {
+    try {
+      return read_refit(path, garment);
+    } catch (const std::exception&) {
+      // Unsound (a crash of an older writer, a disk error): computed again below.
+    }
+  }
+  GarmentRefit g = computed(template_body, body, garment, options);
+  write_refit(path, g);
+  return g;
+}
+
+}  // namespace tryon::pipeline::internal
