@@ -11,6 +11,7 @@
 #
 #   batch_slurm_bench.sh TRYON [MANIFEST]
 set -euo pipefail
+shopt -s inherit_errexit  # a failing step inside $(...) stops the script too
 
 TRYON=$(readlink -f "$1")
 HERE=$(dirname "$(readlink -f "$0")")
@@ -27,7 +28,7 @@ local_run() {  # local_run JOBS: seconds
   local dir="$T/local-$1" t0 t1
   "$TRYON" -q batch plan "$MANIFEST" -o "$dir"
   t0=$(now)
-  "$TRYON" -q batch run "$dir" --jobs "$1" 2>/dev/null
+  "$TRYON" -q batch run "$dir" --jobs "$1" 2>"$dir.log" || fail "local --jobs $1: batch run failed ($dir.log)"
   t1=$(now)
   "$TRYON" -q batch report "$dir" || true
   elapsed "$t0" "$t1"

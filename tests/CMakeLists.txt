@@ -6,6 +6,7 @@ add_executable(tryon_tests
   core/mesh_test.cpp
   core/geometry_test.cpp
   core/atomic_file_test.cpp
+  core/shared_cache_test.cpp
   core/binary_file_test.cpp
   core/json_file_test.cpp
   core/checksum_test.cpp

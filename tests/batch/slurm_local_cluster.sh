@@ -11,6 +11,7 @@
 TIMEOUT=${TIMEOUT:-${TRYON_SLURM_TIMEOUT:-180}}  # seconds for each wait
 
 START_MS=$(($(date +%s%N) / 1000000))
+NAME=${NAME:-slurm}
 say() { echo "${NAME}: [$(($(date +%s%N) / 1000000 - START_MS)) ms] $*" >&2; }
 fail() { say "FAIL: $*"; exit 1; }
 skip() {
@@ -39,7 +40,7 @@ stop_pidfile() {  # stop_pidfile FILE: TERM, then KILL after 10 s
   done
   kill -9 "$pid" 2>/dev/null || true
 }
-HOLDER=""
+HOLDER=${HOLDER:-}
 cleanup() {
   local rc=$?
   set +e  # stop everything even if one step fails

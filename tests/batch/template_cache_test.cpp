@@ -17,12 +17,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Two generated bodies in one generated shirt, small meshes, rest pose only.
+// Two generated bodies in a generated shirt and a generated suit (two
+// pieces in one template file), small meshes, rest pose only.
 fs::path write_generated_batch(const test::ScratchDir& dir) {
   test::write_text(dir / "w.bvh", test::short_clip_bvh(3, 10));
   test::write_text(dir / "m.json", R"({"name": "generated",
     "bodies": [{"id": "default", "faces": 4000}, {"id": "tall", "parameters": {"height": 1.8}, "faces": 4000}],
-    "garments": [{"id": "shirt", "type": "shirt", "faces": 2000}],
+    "garments": [{"id": "shirt", "type": "shirt", "faces": 2000}, {"id": "suit", "type": "suit", "faces": 3000}],
     "motions": [{"id": "w", "file": "w.bvh"}], "pipeline": {"executor": "rest-pose"}})");
   return dir / "m.json";
 }
@@ -42,11 +43,20 @@ TEST_CASE("a run's workers share its template cache, and a template read back gi
   const batch::Plan plan = batch::plan_jobs(manifest);
   for (const char* name : {"built", "read", "repaired"}) batch::write_plan(plan, dir / name);
 
-  REQUIRE(batch::run_batch(dir / "built", test::cli_workers(2)).ran == 2);
+  REQUIRE(batch::run_batch(dir / "built", test::cli_workers(2)).ran == 4);
   const fs::path templates = dir / "built" / "cache" / "templates";
-  const fs::path body = templates / "body-v1-f4000.tpl", shirt = templates / "garment-v1-shirt-e1500-f2000.tpl";
+  const fs::path body = templates / "body-v1-f4000.tpl";
+  fs::path shirt;  // garment-v1-shirt-e<the ease's bits>-f2000.tpl
+  for (const auto& e : fs::directory_iterator(templates))
+    if (e.path().filename().string().rfind("garment-v1-shirt-e", 0) == 0 && e.path().extension() == ".tpl") shirt = e.path();
+  CAPTURE(shirt);
+  REQUIRE_THAT(shirt.filename().string(), Catch::EndsWith("-f2000.tpl"));
   REQUIRE(fs::is_regular_file(body));
   REQUIRE(fs::is_regular_file(shirt));
+  int suits = 0;
+  for (const auto& e : fs::directory_iterator(templates))
+    suits += e.path().filename().string().rfind("garment-v1-suit-e", 0) == 0 && e.path().extension() == ".tpl";
+  REQUIRE(suits == 1);
   const auto built = results_of(dir / "built");
   for (const auto& [id, text] : built) REQUIRE_THAT(text, Catch::Contains("\"status\": \"clean\""));
 
@@ -55,7 +65,7 @@ TEST_CASE("a run's workers share its template cache, and a template read back gi
   fs::create_directories(dir / "read" / "cache");
   fs::copy(templates, dir / "read" / "cache" / "templates");
   const auto written = fs::last_write_time(dir / "read" / "cache" / "templates" / shirt.filename());
-  REQUIRE(batch::run_batch(dir / "read", test::cli_workers(1)).ran == 2);
+  REQUIRE(batch::run_batch(dir / "read", test::cli_workers(1)).ran == 4);
   REQUIRE(fs::last_write_time(dir / "read" / "cache" / "templates" / shirt.filename()) == written);
   REQUIRE(results_of(dir / "read") == built);
 
@@ -65,7 +75,7 @@ TEST_CASE("a run's workers share its template cache, and a template read back gi
   const fs::path damaged = dir / "repaired" / "cache" / "templates" / shirt.filename();
   const std::string good = read_file_to_string(shirt);
   test::write_text(damaged, good.substr(0, good.size() / 2));
-  REQUIRE(batch::run_batch(dir / "repaired", test::cli_workers(1)).ran == 2);
+  REQUIRE(batch::run_batch(dir / "repaired", test::cli_workers(1)).ran == 4);
   REQUIRE(read_file_to_string(damaged) == good);
   REQUIRE(results_of(dir / "repaired") == built);
 
@@ -82,7 +92,7 @@ TEST_CASE("a run's workers share its template cache, and a template read back gi
   fs::create_directories(dir / "swapped" / "cache" / "templates");
   fs::copy_file(other / "run" / "cache" / "templates" / "body-v1-f5000.tpl",
                 dir / "swapped" / "cache" / "templates" / "body-v1-f4000.tpl");
-  REQUIRE(batch::run_batch(dir / "swapped", test::cli_workers(1)).ran == 2);
+  REQUIRE(batch::run_batch(dir / "swapped", test::cli_workers(1)).ran == 4);
   const batch::JobSpec first = batch::read_plan(dir / "swapped").jobs[0];
   const nlohmann::json swapped = nlohmann::json::parse(read_file_to_string(batch::result_path(dir / "swapped", first.id)));
   const nlohmann::json original = nlohmann::json::parse(built.at(first.id));

@@ -128,7 +128,7 @@ JobResult run_animate_job(const JobSpec& spec, JobTimings& timings, const JobCon
     };
   const TemporaryFolder out;
   options.cache_dir = context.cache_dir.empty() ? out.path() / "cache" : context.cache_dir;
-  if (!context.cache_dir.empty()) options.template_cache = context.cache_dir / "templates";
+  options.template_cache = context.template_cache();
   const pipeline::AnimationResult a = pipeline::run_animation(config, out.path(), {}, options);
   res.is_animated = true;
   res.motion_file_frames = a.report.at("motion").at("source_frames");

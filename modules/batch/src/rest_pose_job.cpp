@@ -120,7 +120,7 @@ JobResult run_rest_pose_job(const JobSpec& spec, JobTimings& timings, const JobC
   res.job_id = spec.id;
   res.executor = "rest-pose";
   const verify::VerifyOptions vo = verify_options_of(spec);
-  const std::filesystem::path template_cache = context.cache_dir.empty() ? context.cache_dir : context.cache_dir / "templates";
+  const std::filesystem::path template_cache = context.template_cache();
 
   // Body.
   auto t0 = Clock::now();

@@ -1,6 +1,7 @@
 #include "tryon/body/garment.h"
 
 #include "tryon/core/cgal_adapter.h"
+#include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 
 #include "body_map.h"
@@ -10,6 +11,8 @@
 #include "template_field.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -43,11 +46,19 @@ double ease_factor(Piece piece, const Vector3d& p) {
 
 double template_ease(double ease) { return 1.25 * ease; }
 
+// An ease as a cache key: its exact bits (two eases that differ at all give
+// different templates, so none may share one).
+std::uint64_t ease_key(double ease) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &ease, sizeof bits);
+  return bits;
+}
+
 // The cut (not yet remeshed) offset surface of one piece, cached per ease.
 std::shared_ptr<const TriangleMesh> cut_piece(Piece piece, double ease) {
   static std::mutex mutex;
-  static std::map<std::pair<int, long>, std::shared_ptr<const TriangleMesh>> cache;
-  const auto key = std::make_pair(static_cast<int>(piece), std::lround(ease * 1e5));
+  static std::map<std::pair<int, std::uint64_t>, std::shared_ptr<const TriangleMesh>> cache;
+  const auto key = std::make_pair(static_cast<int>(piece), ease_key(ease));
   std::lock_guard<std::mutex> lock(mutex);
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
@@ -93,8 +104,8 @@ std::shared_ptr<const GarmentTemplate> template_from_mesh(Piece piece, TriangleM
 
 std::shared_ptr<const GarmentTemplate> piece_template(Piece piece, double ease, int faces) {
   static std::mutex mutex;
-  static std::map<std::tuple<int, long, int>, std::shared_ptr<const GarmentTemplate>> cache;
-  const auto key = std::make_tuple(static_cast<int>(piece), std::lround(ease * 1e5), faces);
+  static std::map<std::tuple<int, std::uint64_t, int>, std::shared_ptr<const GarmentTemplate>> cache;
+  const auto key = std::make_tuple(static_cast<int>(piece), ease_key(ease), faces);
   {
     std::lock_guard<std::mutex> lock(mutex);
     auto it = cache.find(key);
@@ -135,7 +146,7 @@ std::vector<Piece> piece_kinds(GarmentType type) {
 // the shared cache folder (template_cache.h).
 PieceTemplates garment_templates(GarmentType type, double ease, int faces, const std::filesystem::path& cache_folder) {
   const std::string name = "garment-v" + std::to_string(internal::kTemplateGeneratorVersion) + "-" + to_string(type) +
-                           "-e" + std::to_string(std::lround(ease * 1e5)) + "-f" + std::to_string(faces) + ".tpl";
+                           "-e" + to_hex(ease_key(ease)) + "-f" + std::to_string(faces) + ".tpl";
   // Kept in this process too, so a worker reads the file once.
   static std::mutex mutex;
   static std::map<std::string, PieceTemplates> cache;
@@ -143,7 +154,8 @@ PieceTemplates garment_templates(GarmentType type, double ease, int faces, const
   std::lock_guard<std::mutex> lock(mutex);
   if (const auto it = cache.find(key); it != cache.end()) return it->second;
   PieceTemplates built;
-  std::vector<TriangleMesh> meshes = internal::cached_template_meshes(cache_folder, name, [&] {
+  const std::vector<Piece> kinds = piece_kinds(type);
+  std::vector<TriangleMesh> meshes = internal::cached_template_meshes(cache_folder, name, kinds.size(), [&] {
     std::vector<TriangleMesh> out;
     for (const auto& [piece, piece_faces] : pieces_of(type, ease, faces)) {
       built.emplace_back(piece, piece_template(piece, ease, piece_faces));
@@ -152,9 +164,6 @@ PieceTemplates garment_templates(GarmentType type, double ease, int faces, const
     return out;
   });
   if (built.empty()) {  // read from the folder
-    const std::vector<Piece> kinds = piece_kinds(type);
-    if (meshes.size() != kinds.size())
-      throw InvalidInput(key + ": expected " + std::to_string(kinds.size()) + " template meshes");
     for (std::size_t k = 0; k < kinds.size(); ++k)
       built.emplace_back(kinds[k], template_from_mesh(kinds[k], std::move(meshes[k])));
   }

@@ -132,9 +132,8 @@ std::shared_ptr<const BodyTemplate> body_template(int target_faces, const std::f
   if (it != cache.end()) return it->second;
   const std::string name =
       "body-v" + std::to_string(kTemplateGeneratorVersion) + "-f" + std::to_string(target_faces) + ".tpl";
-  std::vector<TriangleMesh> meshes =
-      cached_template_meshes(cache_folder, name, [&] { return std::vector<TriangleMesh>{build_template_mesh(target_faces)}; });
-  if (meshes.size() != 1) throw InvalidInput((cache_folder / name).string() + ": expected one template mesh");
+  std::vector<TriangleMesh> meshes = cached_template_meshes(
+      cache_folder, name, 1, [&] { return std::vector<TriangleMesh>{build_template_mesh(target_faces)}; });
   auto tmpl = template_from_mesh(std::move(meshes.front()));
   cache.emplace(target_faces, tmpl);
   return tmpl;

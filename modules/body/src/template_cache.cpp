@@ -2,7 +2,7 @@
 
 #include "tryon/core/binary_file.h"
 #include "tryon/core/errors.h"
-#include "tryon/core/file_lock.h"
+#include "tryon/core/shared_cache.h"
 
 namespace tryon::body::internal {
 
@@ -56,23 +56,17 @@ std::vector<TriangleMesh> read_meshes(const fs::path& path) {
 }  // namespace
 
 std::vector<TriangleMesh> cached_template_meshes(const fs::path& folder, const std::string& name,
+                                                 std::size_t expected_meshes,
                                                  const std::function<std::vector<TriangleMesh>()>& build) {
-  if (folder.empty()) return build();
-  std::error_code ec;
-  fs::create_directories(folder, ec);
-  if (ec) throw IoError("cannot create the template cache " + folder.string() + ": " + ec.message());
-  const fs::path path = folder / name;
-  const FileLock lock(folder / (name + ".lock"));
-  if (fs::exists(path, ec)) {
-    try {
-      return read_meshes(path);
-    } catch (const Error&) {
-      // Unsound (a crash of an older writer, a disk error): built again below.
-    }
-  }
-  std::vector<TriangleMesh> meshes = build();
-  write_meshes(path, meshes);
-  return meshes;
+  using Meshes = std::vector<TriangleMesh>;
+  return cached_in_file<Meshes>(
+      folder.empty() ? fs::path() : folder / name,
+      [&](const fs::path& path) {
+        Meshes m = read_meshes(path);
+        if (m.size() != expected_meshes) throw InvalidInput(path.string() + ": another number of template meshes");
+        return m;
+      },
+      build, write_meshes);
 }
 
 }  // namespace tryon::body::internal

@@ -16,17 +16,19 @@ namespace tryon::body::internal {
 /// changes what it makes, so that no folder serves a template of an older one.
 constexpr int kTemplateGeneratorVersion = 1;
 
-/// The meshes `build()` makes, kept as `folder/name` (core/binary_file.h
-/// layout: magic, version, raw little-endian doubles and indices, checksum).
-/// The file is read when it is there and sound; otherwise `build()` runs
-/// under an exclusive lock of `folder/name.lock` (flock: a process that
-/// needs the same file meanwhile waits, then reads it) and the file is
-/// written atomically. A file that does not read (another version, a
-/// checksum mismatch, indices out of range) is built again and replaced.
-/// Positions round-trip bit for bit, so a template read back gives the same
-/// results as one just built. An empty `folder`: build() alone.
-/// Throws IoError when the folder cannot be created or locked.
+/// The `expected_meshes` meshes `build()` makes, kept as `folder/name`
+/// (core/shared_cache.h; core/binary_file.h layout: magic, version, raw
+/// little-endian doubles and indices, checksum). The file is read when it is
+/// there and sound; otherwise `build()` runs under an exclusive lock of
+/// `folder/name.lock` (flock: a process that needs the same file meanwhile
+/// waits, then reads it) and the file is written atomically. A file that
+/// does not read (another version, a checksum mismatch, indices out of
+/// range, another number of meshes) is built again and replaced; a folder
+/// that cannot be used means build() alone. Positions round-trip bit for
+/// bit, so a template read back gives the same results as one just built.
+/// An empty `folder`: build() alone.
 std::vector<TriangleMesh> cached_template_meshes(const std::filesystem::path& folder, const std::string& name,
+                                                 std::size_t expected_meshes,
                                                  const std::function<std::vector<TriangleMesh>()>& build);
 
 }  // namespace tryon::body::internal

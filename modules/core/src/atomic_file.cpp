@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 namespace tryon {
@@ -16,13 +17,15 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Unique within the process (counter) and across processes (pid).
+// Unique within the process (counter) and across processes (pid), also
+// across machines sharing a folder (a Slurm run folder) or pid namespaces
+// with the same pids: a random part.
 fs::path temporary_beside(const fs::path& path) {
   static std::atomic<unsigned> counter{0};
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
   std::ostringstream name;
-  name << "." << path.stem().string() << ".tmp-" << ::getpid() << "-" << counter++
-       << path.extension().string();
+  name << "." << path.stem().string() << ".tmp-" << ::getpid() << "-" << counter++ << "-" << std::hex
+       << std::random_device{}() << path.extension().string();
   return folder / name.str();
 }
 

@@ -34,7 +34,12 @@ FileLock::FileLock(const std::filesystem::path& path) : fd_(open_and_lock(path, 
 std::unique_ptr<FileLock> FileLock::try_lock(const std::filesystem::path& path) {
   const int fd = open_and_lock(path, false);
   if (fd < 0) return nullptr;
-  return std::unique_ptr<FileLock>(new FileLock(fd));
+  try {
+    return std::unique_ptr<FileLock>(new FileLock(fd));
+  } catch (...) {
+    ::close(fd);
+    throw;
+  }
 }
 
 FileLock::~FileLock() {

@@ -13,6 +13,7 @@
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
+#include "tryon/core/shared_cache.h"
 #include "tryon/core/timing.h"
 #include "tryon/io/mesh_io.h"
 #include "tryon/motion/bvh.h"
@@ -182,7 +183,6 @@ struct Rig {
 };
 
 Rig rig_body(const TriangleMesh& body, const PipelineConfig& c, const std::filesystem::path& cache_dir, json& timings) {
-  Rig r;
   const rig::BodyFingerprint fp = rig::body_fingerprint(body);
   // The key covers everything the rig depends on: the body and the skeleton source.
   std::uint64_t key = fnv1a64_bytes(&fp.topology, sizeof fp.topology);
@@ -190,38 +190,46 @@ Rig rig_body(const TriangleMesh& body, const PipelineConfig& c, const std::files
   if (!c.rig.skeleton.empty()) key = fnv1a64(read_file_to_string(c.rig.skeleton), key);
   const std::filesystem::path dir = cache_dir / ("rig-" + to_hex(key));
   const auto t0 = Clock::now();
-  // rig.json is written last: a folder with it is complete.
-  if (std::filesystem::exists(dir / "rig.json")) {
-    r.skeleton = motion::read_skeleton(dir / "skeleton.json");
-    r.weights = rig::load_skin_weights(dir / "weights.bin");
-    rig::check_body_matches(r.weights, body, "the rig cache " + dir.string());
-    r.info = read_json_file(dir / "rig.json");
-    r.from_cache = true;
-    timings["rig_ms"] = ms_since(t0);
-  } else {
-    if (c.rig.skeleton.empty()) {
-      const rig::EmbedResult e = rig::embed_skeleton(body);
-      r.skeleton = e.skeleton;
-      r.info["embedding_penalty"] = e.penalty;
-      r.info["embedding_messages"] = e.messages;
-    } else {
-      r.skeleton = motion::read_skeleton(c.rig.skeleton);
-    }
-    timings["embed_ms"] = ms_since(t0);
-    const auto t1 = Clock::now();
-    rig::BoneHeatReport hr;
-    r.weights = rig::bone_heat_weights(body, r.skeleton, {}, &hr);
-    timings["weights_ms"] = ms_since(t1);
-    std::filesystem::create_directories(dir);
-    motion::write_skeleton(dir / "skeleton.json", r.skeleton);
-    rig::save_skin_weights(dir / "weights.bin", r.weights);
-    r.info["skeleton"] = c.rig.skeleton.empty() ? "embedded" : c.rig.skeleton;
-    r.info["joints"] = r.skeleton.num_joints();
-    r.info["fallback_vertices"] = r.weights.fallback_vertices.size();
-    r.info["influences"] = r.weights.num_influences();
-    write_file_atomically(dir / "rig.json", r.info.dump(2) + "\n");
-    timings["rig_ms"] = ms_since(t0);
-  }
+  // rig.json is written last: a folder with it is complete. Built under a
+  // lock (core/shared_cache.h): the workers of a batch rig each body once.
+  Rig r = cached_in_file<Rig>(
+      dir / "rig.json",
+      [&](const std::filesystem::path& info) {
+        Rig cached;
+        cached.skeleton = motion::read_skeleton(dir / "skeleton.json");
+        cached.weights = rig::load_skin_weights(dir / "weights.bin");
+        rig::check_body_matches(cached.weights, body, "the rig cache " + dir.string());
+        cached.info = read_json_file(info);
+        cached.from_cache = true;
+        return cached;
+      },
+      [&] {
+        Rig made;
+        if (c.rig.skeleton.empty()) {
+          const rig::EmbedResult e = rig::embed_skeleton(body);
+          made.skeleton = e.skeleton;
+          made.info["embedding_penalty"] = e.penalty;
+          made.info["embedding_messages"] = e.messages;
+        } else {
+          made.skeleton = motion::read_skeleton(c.rig.skeleton);
+        }
+        timings["embed_ms"] = ms_since(t0);
+        const auto t1 = Clock::now();
+        rig::BoneHeatReport hr;
+        made.weights = rig::bone_heat_weights(body, made.skeleton, {}, &hr);
+        timings["weights_ms"] = ms_since(t1);
+        made.info["skeleton"] = c.rig.skeleton.empty() ? "embedded" : c.rig.skeleton;
+        made.info["joints"] = made.skeleton.num_joints();
+        made.info["fallback_vertices"] = made.weights.fallback_vertices.size();
+        made.info["influences"] = made.weights.num_influences();
+        return made;
+      },
+      [&](const std::filesystem::path& info, const Rig& made) {
+        motion::write_skeleton(dir / "skeleton.json", made.skeleton);
+        rig::save_skin_weights(dir / "weights.bin", made.weights);
+        write_file_atomically(info, made.info.dump(2) + "\n");
+      });
+  timings["rig_ms"] = ms_since(t0);
   return r;
 }
 

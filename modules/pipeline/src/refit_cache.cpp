@@ -3,7 +3,7 @@
 #include "tryon/core/binary_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
-#include "tryon/core/file_lock.h"
+#include "tryon/core/shared_cache.h"
 
 #include <type_traits>
 
@@ -33,6 +33,12 @@ void add_mesh(std::string& key, const TriangleMesh& m) {
   for (const std::string& g : m.group_names) key += g + '\0';
   for (int g : m.face_group) add(key, g);
 }
+
+// The size of RefitOptions (x86-64, gcc and clang) when the options below were listed.
+constexpr std::size_t kRefitOptionsSize = 152;
+// Every option below is part of the key; an option added to RefitOptions
+// must be added here (this assertion fails until its size is updated).
+static_assert(sizeof(refit::RefitOptions) == kRefitOptionsSize, "a refit option is missing from the refit cache key");
 
 void add_options(std::string& key, const refit::RefitOptions& o) {
   for (const double v : {o.min_clearance, o.target_margin, o.case_two_radius, o.spread_tangential, o.spread_normal,
@@ -81,6 +87,7 @@ GarmentRefit read_refit(const fs::path& path, const TriangleMesh& garment) {
   if (in.get<std::int32_t>("vertex count") != garment.num_vertices())
     throw InvalidInput(in.name() + ": another vertex count than the garment's");
   g.garment = garment;
+  g.garment.N.resize(0, 3);  // as refit_garment returns it: normals recomputed by whoever needs them
   for (int v = 0; v < garment.num_vertices(); ++v)
     for (int c = 0; c < 3; ++c) g.garment.V(v, c) = in.get<double>("positions");
   in.expect_end();
@@ -116,23 +123,11 @@ json fit_entry(const refit::RefitResult& r) {
 
 GarmentRefit refit_with_cache(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,
                               const refit::RefitOptions& options, const fs::path& cache_dir) {
-  if (cache_dir.empty() || options.time_budget_s > 0) return computed(template_body, body, garment, options);
-  std::error_code ec;
-  fs::create_directories(cache_dir, ec);
-  if (ec) throw IoError("cannot create the cache folder " + cache_dir.string() + ": " + ec.message());
-  const std::string key = cache_key(template_body, body, garment, options);
-  const fs::path path = cache_dir / ("refit-" + key + ".bin");
-  const FileLock lock(cache_dir / ("refit-" + key + ".lock"));
-  if (fs::exists(path, ec)) {
-    try {
-      return read_refit(path, garment);
-    } catch (const std::exception&) {
-      // Unsound (a crash of an older writer, a disk error): computed again below.
-    }
-  }
-  GarmentRefit g = computed(template_body, body, garment, options);
-  write_refit(path, g);
-  return g;
+  const bool keep = !cache_dir.empty() && options.time_budget_s <= 0;
+  const fs::path path = keep ? cache_dir / ("refit-" + cache_key(template_body, body, garment, options) + ".bin") : fs::path();
+  return cached_in_file<GarmentRefit>(
+      path, [&](const fs::path& p) { return read_refit(p, garment); },
+      [&] { return computed(template_body, body, garment, options); }, write_refit);
 }
 
 }  // namespace tryon::pipeline::internal

@@ -179,10 +179,14 @@ struct JobTimings {
 /// What the engine gives an executor beside the spec.
 struct JobContext {
   /// RUN_DIR/cache: what jobs share, built once per run whatever the worker
-  /// or Slurm task (the generated templates in templates/, checksummed and
-  /// locked while built; rigs keyed by the body's fingerprint); results do
-  /// not depend on whether something came from it. Empty: none.
+  /// or Slurm task (core/shared_cache.h: the generated templates in
+  /// templates/, the rigs and the refits), each checksummed and built under
+  /// a lock; results do not depend on whether something came from it.
+  /// Empty: none.
   std::filesystem::path cache_dir;
+  /// cache_dir/templates (empty with cache_dir): where the generated
+  /// mannequin and garment templates are kept.
+  std::filesystem::path template_cache() const { return cache_dir.empty() ? cache_dir : cache_dir / "templates"; }
 };
 
 /// Runs one job. Throwing is allowed (the engine records the job as Failed
