@@ -4,7 +4,7 @@ tryon_module(NAME pipeline
     src/pipeline_config.cpp
     src/animate.cpp
     src/interval_proof.cpp
-    src/refit_cache.cpp
+    src/cached_stages.cpp
     src/violation_picture.cpp
   PUBLIC_DEPS tryon::core tryon::body tryon::motion tryon::render tryon::verify nlohmann_json::nlohmann_json
   PRIVATE_DEPS tryon::io tryon::validate tryon::verify tryon::bind tryon::rig tryon::refit tryon::contact tryon::render tryon::report tryon::reshape TBB::tbb)

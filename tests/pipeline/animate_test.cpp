@@ -184,9 +184,10 @@ TEST_CASE("Demo: rerunning with the written configuration gives the same bytes",
   REQUIRE(cached.exit_code == 0);
   json c = test::read_json(again / "report.json");
   CHECK(c.at("timings").at("rig_from_cache") == true);
-  // So do the refits (one per garment), and the report is still the same.
+  // So do the refits and the bindings (one per garment), and the report is still the same.
   REQUIRE(c.at("fit").size() > 0);
   CHECK(c.at("timings").at("refits_from_cache") == c.at("fit").size());
+  CHECK(c.at("timings").at("bindings_from_cache") == c.at("bind").size());
   c.erase("timings");
   CHECK(c == a);
 }

@@ -1,7 +1,7 @@
 #include "tryon/pipeline/animate.h"
 
 #include "interval_proof.h"
-#include "refit_cache.h"
+#include "cached_stages.h"
 
 #include "tryon/pipeline/violation_picture.h"
 
@@ -894,14 +894,17 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   bo.max_triangles = c.bind.max_triangles;
   bo.max_distance = c.bind.max_distance;
   report["bind"] = json::array();
+  int bindings_from_cache = 0;
   for (std::size_t g = 0; g < garments.size(); ++g) {
-    bind::BindReport br;
-    bindings.push_back(bind::bind_garment_to_body(in.body, garments[g], bo, &br));
+    internal::GarmentBind b = internal::bind_with_cache(in.body, garments[g], bo, cache);
+    bindings.push_back(std::move(b.binding));
     report["bind"].push_back({{"garment", in.garment_names[g]},
-                              {"terms", br.terms},
-                              {"fell_back_to_nearest", br.fell_back_to_nearest}});
+                              {"terms", b.terms},
+                              {"fell_back_to_nearest", b.fell_back_to_nearest}});
+    bindings_from_cache += b.from_cache;
   }
   timings["bind_ms"] = ms_since(t);
+  timings["bindings_from_cache"] = bindings_from_cache;  // how the run went, not what it found
 
   // Motion.
   report_progress(progress, "motion", 0, 0);

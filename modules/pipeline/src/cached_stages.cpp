@@ -1,6 +1,9 @@
-#include "refit_cache.h"
+#include "cached_stages.h"
 
+#include "tryon/bind/binding_io.h"
+#include "tryon/core/atomic_file.h"
 #include "tryon/core/binary_file.h"
+#include "tryon/core/json_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/shared_cache.h"
@@ -119,6 +122,49 @@ json fit_entry(const refit::RefitResult& r) {
           {"moved_by_smoothing", r.moved_by_smoothing},
           {"ease_abs_change_median_m", abs_change_median},
           {"min_clearance_m", r.verdict.clearance.is_computed ? json(r.verdict.clearance.min) : json(nullptr)}};
+}
+
+GarmentBind bind_with_cache(const TriangleMesh& body, const TriangleMesh& garment, const bind::BindOptions& options,
+                            const fs::path& cache_dir) {
+  fs::path path;
+  if (!cache_dir.empty()) {
+    std::string key = "tryon bind cache " + std::to_string(kBindCacheVersion) + '\0';
+    add_mesh(key, body);
+    add_mesh(key, garment);
+    add(key, options.max_triangles);
+    add(key, options.min_distance);
+    add(key, options.max_distance);
+    add(key, static_cast<int>(options.spatial.backend));
+    add(key, options.spatial.grid_stride);
+    path = cache_dir / ("bind-" + sha256_hex(key) + ".json");
+  }
+  const auto bin = [](const fs::path& json_path) { return fs::path(json_path).replace_extension(".bin"); };
+  return cached_in_file<GarmentBind>(
+      path,
+      [&](const fs::path& p) {
+        GarmentBind g;
+        const json counts = read_json_file(p);
+        g.terms = counts.at("terms").get<int>();
+        g.fell_back_to_nearest = counts.at("fell_back_to_nearest").get<int>();
+        g.binding = bind::load_binding(bin(p));
+        bind::check_body_matches(g.binding, body, "the binding cache " + p.string());
+        if (g.binding.num_garment_vertices() != garment.num_vertices())
+          throw InvalidInput(p.string() + ": another garment vertex count");
+        g.from_cache = true;
+        return g;
+      },
+      [&] {
+        GarmentBind g;
+        bind::BindReport report;
+        g.binding = bind::bind_garment_to_body(body, garment, options, &report);
+        g.terms = report.terms;
+        g.fell_back_to_nearest = report.fell_back_to_nearest;
+        return g;
+      },
+      [&](const fs::path& p, const GarmentBind& g) {
+        bind::save_binding(bin(p), g.binding);
+        write_file_atomically(p, json{{"terms", g.terms}, {"fell_back_to_nearest", g.fell_back_to_nearest}}.dump() + "\n");
+      });
 }
 
 GarmentRefit refit_with_cache(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,

@@ -1,7 +1,9 @@
 #pragma once
-// The pipeline's refit of a garment, kept in its cache folder: a batch runs
-// one refit per (body, garment) however many motions use it, and a rerun of
-// `tryon animate` into the same folder reads it back (docs/pipeline.md).
+// The pipeline's refit and binding of a garment, kept in its cache folder: a
+// batch runs one refit and one binding per (body, garment) however many
+// motions use them, and a rerun of `tryon animate` into the same folder
+// reads them back (docs/pipeline.md).
+#include "tryon/bind/garment_binding.h"
 #include "tryon/core/mesh.h"
 #include "tryon/refit/refit_garment.h"
 
@@ -39,5 +41,23 @@ GarmentRefit refit_with_cache(const TriangleMesh& template_body, const TriangleM
 
 /// Part of every refit cache key.
 constexpr int kRefitCacheVersion = 1;
+
+struct GarmentBind {
+  bind::GarmentBinding binding;
+  int terms = 0, fell_back_to_nearest = 0;  ///< bind::BindReport's, for the report
+  bool from_cache = false;
+};
+
+/// bind::bind_garment_to_body, or its result read back from `cache_dir`:
+/// bind-<key>.bin (bind/binding_io.h, checksummed) and bind-<key>.json (the
+/// report's counts, written last: the entry's file), keyed by the SHA-256 of
+/// the body and the garment (positions, faces), every option and a version
+/// (kBindCacheVersion). Computed under a lock, as refit_with_cache. An empty
+/// `cache_dir`: computed.
+GarmentBind bind_with_cache(const TriangleMesh& body, const TriangleMesh& garment, const bind::BindOptions& options,
+                            const std::filesystem::path& cache_dir);
+
+/// Part of every binding cache key.
+constexpr int kBindCacheVersion = 1;
 
 }  // namespace tryon::pipeline::internal
