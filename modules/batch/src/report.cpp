@@ -28,25 +28,30 @@ namespace {
 
 struct Entry {
   const JobSpec* spec = nullptr;
-  /// The job's result if it stands (stored_result.h), else nothing.
-  std::optional<JobResult> result;
+  /// Why the job's jobs/<id>.json cannot be used (the job counts as failed);
+  /// empty otherwise.
+  std::string spec_problem;
+  /// What the run folder holds for the job (not read when its spec cannot be used).
+  StoredResult stored;
   std::optional<nlohmann::json> timings;
-  /// Of result->pictures: those on disk with the checksum the result holds.
-  std::vector<bool> picture_present;
-  std::string picture_problem;
-  /// Why the job has no result that stands although it ran, or cannot run:
-  /// an unusable spec or a result that does not check (the job counts as
-  /// failed), an unreadable result (counts as missing).
-  enum class Problem { None, UnusableSpec, ResultNotChecking, ResultUnreadable };
-  Problem problem_kind = Problem::None;
-  std::string problem;  ///< in words, empty for Problem::None
-  bool problem_is_failure() const { return problem_kind == Problem::UnusableSpec || problem_kind == Problem::ResultNotChecking; }
+  /// The job's result if it stands, else null.
+  const JobResult* result() const { return stored.state == StoredResult::State::Valid ? &*stored.result : nullptr; }
+  /// A job without a result that stands counts as failed (an unusable spec,
+  /// a result that does not check) or as missing (none, unreadable).
+  bool problem_is_failure() const { return !spec_problem.empty() || stored.state == StoredResult::State::Inconsistent; }
+  /// Why the job has no result that stands although it ran, or cannot run;
+  /// empty otherwise.
+  std::string problem() const {
+    if (!spec_problem.empty()) return spec_problem;
+    if (stored.state == StoredResult::State::Inconsistent) return "its result does not check: " + stored.problem;
+    return stored.problem;  // why it is unreadable; empty when missing or standing
+  }
   std::string status() const {
-    if (result) return to_string(result->status);
+    if (result()) return to_string(result()->status);
     return problem_is_failure() ? "failed" : "missing";
   }
   /// The error a failed job shows.
-  std::string error() const { return result ? result->error : problem; }
+  std::string error() const { return result() ? result()->error : problem(); }
 };
 
 // XML and HTML text and attribute values: the same five entities.
@@ -74,8 +79,8 @@ const std::vector<double> kClearanceEdgesMm = {0, 2, 5, 10, 15, 20, 30, 50};
 std::vector<int> clearance_histogram(const std::vector<Entry>& entries) {
   std::vector<int> counts(kClearanceEdgesMm.size(), 0);  // last bin: >= last edge
   for (const Entry& e : entries) {
-    if (!e.result || !e.result->has_clearance) continue;
-    const double mm = e.result->min_clearance * 1000;
+    if (!e.result() || !e.result()->has_clearance) continue;
+    const double mm = e.result()->min_clearance * 1000;
     std::size_t b = 0;
     while (b + 1 < kClearanceEdgesMm.size() && mm >= kClearanceEdgesMm[b + 1]) ++b;
     ++counts[b];
@@ -97,7 +102,7 @@ struct WorstCase {
 std::vector<WorstCase> worst_cases(const std::vector<Entry>& entries, std::size_t n) {
   std::vector<WorstCase> all;
   for (const Entry& e : entries)
-    if (e.result && !e.result->worst.empty()) all.push_back({&e, e.result->worst.front()});
+    if (e.result() && !e.result()->worst.empty()) all.push_back({&e, e.result()->worst.front()});
   std::stable_sort(all.begin(), all.end(), [](const WorstCase& a, const WorstCase& b) {
     if ((a.v.kind == "inside_vertex") != (b.v.kind == "inside_vertex")) return a.v.kind == "inside_vertex";
     return a.v.depth > b.v.depth;
@@ -109,7 +114,7 @@ std::vector<WorstCase> worst_cases(const std::vector<Entry>& entries, std::size_
 // The picture of an entry's worst violation, if its job drew one and it is
 // in the run folder as drawn.
 const JobPicture* picture_of(const Entry& e) {
-  return e.result && !e.result->pictures.empty() && e.picture_present.front() ? &e.result->pictures.front() : nullptr;
+  return e.result() && !e.result()->pictures.empty() && e.stored.picture_present.front() ? &e.result()->pictures.front() : nullptr;
 }
 
 std::string report_json(const Plan& plan, const std::vector<Entry>& entries, const ReportSummary& s) {
@@ -141,9 +146,9 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
     x["garment"] = e.spec->garments.id;
     x["motion"] = e.spec->motion.id;
     x["status"] = e.status();
-    x["problem"] = e.problem.empty() ? ojson(nullptr) : ojson(e.problem);
-    if (e.result) {
-      const JobResult& r = *e.result;
+    x["problem"] = e.problem().empty() ? ojson(nullptr) : ojson(e.problem());
+    if (e.result()) {
+      const JobResult& r = *e.result();
       x["executor"] = r.executor;
       x["error"] = r.error;
       x["animated"] = r.is_animated;
@@ -164,7 +169,7 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
         x["worst"] = nullptr;
       }
       x["picture"] = picture_of(e) ? ojson(picture_of(e)->file) : ojson(nullptr);
-      x["picture_problem"] = e.picture_problem.empty() ? ojson(nullptr) : ojson(e.picture_problem);
+      x["picture_problem"] = e.stored.picture_problem.empty() ? ojson(nullptr) : ojson(e.stored.picture_problem);
       x["raw"] = internal::raw_verdicts_to_json(r);
       x["intervals"] = internal::interval_counts_to_json(r);
     }
@@ -197,14 +202,14 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
     // No time attribute: the file must compare byte for byte (timings.json has them).
     x << "    <testcase classname=\"tryon.batch." << xml_escape(e.spec->body.id + "." + e.spec->garments.id)
       << "\" name=\"" << xml_escape(e.spec->motion.id + " [" + e.spec->id + "]") << "\">";
-    if (!e.result) {
-      const std::string msg = e.problem.empty() ? "job has no result: run `tryon batch run` again"
-                              : e.problem_is_failure() ? "failed: " + e.problem
-                                                     : "no result that can be read (" + e.problem + "): run `tryon batch run` again";
+    if (!e.result()) {
+      const std::string msg = e.problem().empty() ? "job has no result: run `tryon batch run` again"
+                              : e.problem_is_failure() ? "failed: " + e.problem()
+                                                     : "no result that can be read (" + e.problem() + "): run `tryon batch run` again";
       x << "\n      <error message=\"" << xml_escape(e.problem_is_failure() ? "failed" : "no result") << "\">"
         << xml_escape(msg) << "</error>\n    ";
     } else {
-      const JobResult& r = *e.result;
+      const JobResult& r = *e.result();
       std::string msg = to_string(r.status);
       if (r.status == JobStatus::Failed) msg += ": " + r.error;
       int bad = 0;
@@ -243,8 +248,8 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
 
 std::string picture_cell(const Entry& e) {
   const JobPicture* p = picture_of(e);
-  if (!p && e.result && !e.result->pictures.empty())
-    return "missing or changed: " + xml_escape(e.result->pictures.front().file);
+  if (!p && e.result() && !e.result()->pictures.empty())
+    return "missing or changed: " + xml_escape(e.result()->pictures.front().file);
   if (!p) return "";
   return "<a href=\"" + xml_escape(p->file) + "\"><img src=\"" + xml_escape(p->file) + "\" width=\"400\" alt=\"" +
          xml_escape(p->caption) + "\" title=\"" + xml_escape(p->caption) + "\"></a>";
@@ -278,7 +283,7 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
       << " pictures missing or changed; `tryon batch run` runs those jobs again (an unusable job spec is written "
          "again by `tryon batch plan` of the same manifest).</p>\n";
   bool any_rest_pose = false;
-  for (const Entry& e : entries) any_rest_pose |= e.result && !e.result->is_animated && e.result->status != JobStatus::Failed;
+  for (const Entry& e : entries) any_rest_pose |= e.result() && !e.result()->is_animated && e.result()->status != JobStatus::Failed;
   if (any_rest_pose)
     h << "<p><b>Note:</b> some results come from the rest-pose executor: the rest pose was verified, the motion "
          "frames were selected but not applied.</p>\n";
@@ -352,8 +357,8 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     h << "<tr><td>" << e.spec->id << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>"
       << xml_escape(e.spec->garments.id) << "</td><td>" << xml_escape(e.spec->motion.id)
       << "</td><td style=\"background:" << status_colour(e.status()) << "\">" << e.status() << "</td><td class=\"num\">"
-      << (e.result ? std::to_string(e.result->motion_frames.size()) : std::string("")) << "</td><td class=\"num\">"
-      << (e.result && e.result->has_clearance ? fixed(e.result->min_clearance * 1000, 2) : std::string(""))
+      << (e.result() ? std::to_string(e.result()->motion_frames.size()) : std::string("")) << "</td><td class=\"num\">"
+      << (e.result() && e.result()->has_clearance ? fixed(e.result()->min_clearance * 1000, 2) : std::string(""))
       << "</td></tr>\n";
   }
   h << "</table>\n";
@@ -395,31 +400,12 @@ const char* const kReportFiles[] = {"report.json", "junit.xml", "timings.json", 
 Entry read_entry(const fs::path& run_dir, const JobSpec& spec, const std::string& spec_problem) {
   Entry e;
   e.spec = &spec;
-  if (!spec_problem.empty()) {
-    e.problem = spec_problem;
-    e.problem_kind = Entry::Problem::UnusableSpec;
-    return e;
-  }
-  StoredResult stored = read_stored_result(run_dir, spec);
-  switch (stored.state) {
-    case StoredResult::State::Missing: break;
-    case StoredResult::State::Unreadable:
-      e.problem = stored.problem;
-      e.problem_kind = Entry::Problem::ResultUnreadable;
-      break;
-    case StoredResult::State::Inconsistent:
-      e.problem = "its result does not check: " + stored.problem;
-      e.problem_kind = Entry::Problem::ResultNotChecking;
-      break;
-    case StoredResult::State::Valid:
-      e.result = std::move(stored.result);
-      e.picture_present = std::move(stored.picture_present);
-      e.picture_problem = std::move(stored.picture_problem);
-      break;
-  }
+  e.spec_problem = spec_problem;
+  if (!spec_problem.empty()) return e;
+  e.stored = read_stored_result(run_dir, spec);
   std::error_code ec;
   const fs::path tp = timings_path(run_dir, spec.id);
-  if (e.result && fs::exists(tp, ec)) {  // the timings of a result that stands
+  if (e.result() && fs::exists(tp, ec)) {  // the timings of a result that stands
     try {
       e.timings = nlohmann::json::parse(read_file_to_string(tp));
     } catch (const std::exception&) {
@@ -431,15 +417,15 @@ Entry read_entry(const fs::path& run_dir, const JobSpec& spec, const std::string
 
 void count(ReportSummary& s, const Entry& e) {
   ++s.jobs;
-  s.pictures_missing_or_changed += !e.picture_problem.empty();
-  if (!e.result) {
-    s.unusable_job_specs += e.problem_kind == Entry::Problem::UnusableSpec;
-    s.results_not_checking += e.problem_kind == Entry::Problem::ResultNotChecking;
-    s.results_unreadable += e.problem_kind == Entry::Problem::ResultUnreadable;
+  s.pictures_missing_or_changed += !e.stored.picture_problem.empty();
+  if (!e.result()) {
+    s.unusable_job_specs += !e.spec_problem.empty();
+    s.results_not_checking += e.stored.state == StoredResult::State::Inconsistent;
+    s.results_unreadable += e.stored.state == StoredResult::State::Unreadable;
     (e.problem_is_failure() ? s.failed : s.missing)++;
     return;
   }
-  switch (e.result->status) {
+  switch (e.result()->status) {
     case JobStatus::Clean: ++s.clean; break;
     case JobStatus::Penetrating: ++s.penetrating; break;
     case JobStatus::TooClose: ++s.too_close; break;
