@@ -172,7 +172,7 @@ struct Worker {
   std::string current;   // job in progress, empty when idle
   Clock::time_point start;
   std::string buffer;    // partial line read from it
-  std::size_t index = 0;  // its log: logs/<log name>-worker-<index>.log
+  fs::path log;          // logs/<log name>-worker-<n>.log: its stdout and stderr
 };
 
 void close_fd(int& fd) {
@@ -230,6 +230,7 @@ Worker spawn_worker(const RunOptions& o, const fs::path& run_dir, int threads, c
   posix_spawnattr_setsigmask(&attr, &mask);
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
   Worker w;
+  w.log = log;
   const int rc = ::posix_spawn(&w.pid, argv[0], &actions, &attr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
@@ -339,9 +340,9 @@ bool run_job(const fs::path& run_dir, const std::string& id, const JobExecutor& 
   // null) would be run again forever: the job fails, saying why.
   try {
     const std::string text = job_result_to_json(result);
-    std::vector<std::string> problems = result_inconsistencies(spec, job_result_from_json(text, "the result"));
-    if (const std::string c = result_checksum_problem(text, "the result"); !c.empty()) problems.push_back(c);
-    if (!problems.empty()) throw InvalidInput("it does not check: " + problems.front());
+    const std::string name = "the executor's result";
+    const std::vector<std::string> problems = result_check_problems(spec, text, job_result_from_json(text, name), name);
+    if (!problems.empty()) throw InvalidInput(problems.front());
   } catch (const std::exception& e) {
     result = failed_result(spec, executor_name, std::string("its result cannot be stored as it is: ") + e.what());
   }
@@ -424,7 +425,7 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
   for (const JobSpec* s : todo) by_id[s->id] = s;
   const IgnoreSigpipe ignore_sigpipe;
   std::vector<Worker> workers;
-  std::vector<fs::path> logs;  // per worker started, by index
+  int spawned = 0;
   std::size_t next = 0;
   int finished = 0;
   auto describe = [&](const std::string& id) {
@@ -484,7 +485,7 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
     while (::waitpid(w.pid, &status, 0) < 0 && errno == EINTR) {
     }
     if (!w.current.empty())
-      died(w.current, status, std::chrono::duration<double>(Clock::now() - w.start).count(), w.pid, logs[w.index]);
+      died(w.current, status, std::chrono::duration<double>(Clock::now() - w.start).count(), w.pid, w.log);
     close_fd(w.to_worker);
     close_fd(w.from_worker);
     workers.erase(workers.begin() + static_cast<std::ptrdiff_t>(k));
@@ -506,11 +507,9 @@ RunSummary run_batch(const fs::path& run_dir_in, const RunOptions& o) {
     // started than idle workers.
     std::size_t busy = 0;
     for (const Worker& w : workers) busy += !w.current.empty();
-    while (workers.size() < static_cast<std::size_t>(o.jobs) && workers.size() - busy < todo.size() - next) {
-      logs.push_back(worker_log(run_dir, summary.log_name, static_cast<int>(logs.size())));
-      workers.push_back(spawn_worker(o, run_dir, threads, logs.back(), stop.spawn_mask()));
-      workers.back().index = logs.size() - 1;
-    }
+    while (workers.size() < static_cast<std::size_t>(o.jobs) && workers.size() - busy < todo.size() - next)
+      workers.push_back(
+          spawn_worker(o, run_dir, threads, worker_log(run_dir, summary.log_name, spawned++), stop.spawn_mask()));
     for (Worker& w : workers) {
       if (!w.current.empty() || w.to_worker < 0) continue;
       if (next < todo.size()) {

@@ -41,6 +41,14 @@ std::string result_file_identity(const fs::path& run_dir, const std::string& id)
   return std::to_string(st.st_dev) + ":" + std::to_string(st.st_ino);
 }
 
+std::vector<std::string> result_check_problems(const JobSpec& spec, const std::string& text, const JobResult& parsed,
+                                               const std::string& name) {
+  std::vector<std::string> problems;
+  if (const std::string c = result_checksum_problem(text, name); !c.empty()) problems.push_back(c);
+  for (const std::string& p : result_inconsistencies(spec, parsed)) problems.push_back(name + ": " + p);
+  return problems;
+}
+
 StoredResult read_stored_result(const fs::path& run_dir, const JobSpec& spec) {
   StoredResult s;
   const fs::path path = result_path(run_dir, spec.id);
@@ -57,9 +65,7 @@ StoredResult read_stored_result(const fs::path& run_dir, const JobSpec& spec) {
     s.result.reset();
     return s;
   }
-  std::vector<std::string> problems;
-  if (const std::string c = result_checksum_problem(text, name); !c.empty()) problems.push_back(c);
-  for (const std::string& p : result_inconsistencies(spec, *s.result)) problems.push_back(name + ": " + p);
+  const std::vector<std::string> problems = result_check_problems(spec, text, *s.result, name);
   if (!problems.empty()) {
     s.state = StoredResult::State::Inconsistent;
     s.problem = problems.front();

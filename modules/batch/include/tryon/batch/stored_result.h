@@ -38,6 +38,14 @@ struct StoredResult {
   std::string picture_problem;
 };
 
+/// Rules 2 and 3 of docs/batch.md "Integrity" for a result parsed from
+/// `text`: its checksum (result_checksum_problem) and its agreement with
+/// `spec` and itself (result_inconsistencies), one sentence each, each
+/// naming `name`; empty when it checks. The reader of a stored result and
+/// the worker about to store one both ask this.
+std::vector<std::string> result_check_problems(const JobSpec& spec, const std::string& text, const JobResult& parsed,
+                                               const std::string& name);
+
 /// Reads and checks results/<id>.json of `spec` and the pictures it names.
 /// Throws only for a folder that cannot be read (IoError).
 StoredResult read_stored_result(const std::filesystem::path& run_dir, const JobSpec& spec);
