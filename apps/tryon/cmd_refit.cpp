@@ -6,6 +6,7 @@
 #include "tryon/core/errors.h"
 #include "tryon/core/exit_codes.h"
 #include "tryon/verify/garment_scale.h"
+#include "tryon/pipeline/animate.h"
 #include "tryon/refit/refit_garment.h"
 #include "tryon/reshape/feasibility.h"
 #include "tryon/reshape/measure.h"
@@ -27,14 +28,11 @@ struct RefitCliOptions {
   bool no_self_check = false;
 };
 
-// A body of a known template that measures more than 8 Mahalanobis units from
-// the survey's adults is not a person's shape (a forced reshape, a modelling
-// mistake): said before the refit, which may then not become clean. Null for an
-// unknown template or a body the tape measure cannot measure. (The largest of
-// 2,000 survey adults is 4.8; MakeHuman's default human, whose shoulders are
-// wide for its girths, is at 6.8.)
-constexpr double kNotAPersonDistance = 8.0;
-
+// A body of a known template far from the survey's adults (beyond
+// reshape::kNotAPersonMahalanobis) is not a person's shape (a forced reshape,
+// a modelling mistake): said before the refit, which may then not become
+// clean. Null for an unknown template or a body the tape measure cannot
+// measure.
 nlohmann::json survey_deviation_of(const TriangleMesh& body, const std::string& name) {
   const auto definition = reshape::recognise_template(body.num_vertices(), body.num_faces());
   if (!definition) return nullptr;
@@ -44,18 +42,10 @@ nlohmann::json survey_deviation_of(const TriangleMesh& body, const std::string& 
   } catch (const Error& e) {  // advisory only: the refit's own checks name what is wrong
     return {{"not_measured", e.what()}};
   }
-  const bool beyond = !(d.mahalanobis <= kNotAPersonDistance);
-  if (beyond)
+  if (d.beyond_people())
     log_warning(name + " does not have a person's shape: " + d.sentence() + " (the largest of 2,000 survey adults is "
                 "4.8); the garment may not fit it without penetration");
-  return {{"mahalanobis", std::isfinite(d.mahalanobis) ? nlohmann::json(d.mahalanobis) : nlohmann::json(nullptr)},
-          {"parameter", reshape::parameter_names()[d.parameter]},
-          {"value", d.value},
-          {"expected", d.expected},
-          {"conditional_z", d.z},
-          {"beyond_people", beyond},
-          {"limit", kNotAPersonDistance},
-          {"sentence", d.sentence()}};
+  return pipeline::survey_deviation_to_json(d);
 }
 
 nlohmann::json openings_to_json(const std::vector<refit::RefitResult::Opening>& openings) {

@@ -11,6 +11,8 @@
 #include <catch2/catch.hpp>
 #include <tiny_gltf.h>
 
+#include <fstream>
+
 using namespace tryon;
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -281,4 +283,45 @@ TEST_CASE("Animate: a refit template of another topology than the body is refuse
   // The garment, placed on the template, is inside it in places (MakeHuman hides the skin under clothes).
   CHECK(report["fit"][0]["inside_template"].get<int>() > 0);
   CHECK(report["motion"]["non_root_position_channels"]["reading"] == "relative");
+  CHECK(report["motion"]["non_root_position_channels"]["detected"] == true);
+  // The body worn is a person's shape: said in the report, no warning.
+  CHECK(p["survey_deviation"]["beyond_people"] == false);
+  CHECK(p["survey_deviation"]["mahalanobis"].get<double>() < 8.0);
+  CHECK_THAT(ok.output, !Catch::Contains("does not have a person's shape"));
+}
+
+TEST_CASE("Animate: a body far from every survey adult is said before any work; position channels as configured",
+          "[pipeline][animate][makehuman]") {
+  const auto mh_body = test::makehuman_body();
+  if (!mh_body) return;
+  TRYON_REQUIRE_DATA(mh, "makehuman");
+  TRYON_REQUIRE_DATA(pose, "makehuman/poses/standing01.bvh");
+  test::ScratchDir dir;
+  io::write_mesh(dir / "template.obj", *mh_body);
+  test::place_makehuman_garment("male_casualsuit01", dir / "suit.obj", 0.1);
+  // Girths 1.35 times wider at the same height: no adult of the survey is near
+  // (the skeleton still embeds).
+  TriangleMesh wide = *mh_body;
+  wide.V.col(0) *= 1.35;
+  wide.V.col(2) *= 1.35;
+  io::write_mesh(dir / "wide.obj", wide);
+  // Read as absolute, MakeHuman's pose file puts every joint on its parent
+  // (its position channels hold 0): the reading asked for is the one used.
+  std::ofstream(dir / "config.json") << R"({"motion": {"position_channels": "absolute"}})";
+  const auto r = test::run_tryon({"animate", "--config", (dir / "config.json").string(), "--body",
+                                  (dir / "wide.obj").string(), "--refit-template", (dir / "template.obj").string(),
+                                  "--garment", (dir / "suit.obj").string(), "--motion", pose.string(), "--no-video",
+                                  "--no-glb", "--no-fail", "--out", (dir / "out").string()});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK_THAT(r.output, Catch::Contains("wide.obj (refitted from ") && Catch::Contains("does not have a person's shape"));
+  // Said before the refit's own lines.
+  CHECK(r.output.find("does not have a person's shape") < r.output.find("refit: "));
+  const json report = test::read_json(dir / "out" / "report.json");
+  const json& d = report["parameters"]["survey_deviation"];
+  CHECK(d["beyond_people"] == true);
+  CHECK(d["mahalanobis"].get<double>() > 8.0);
+  CHECK(report["config"]["motion"]["position_channels"] == "absolute");
+  CHECK(report["motion"]["non_root_position_channels"]["reading"] == "absolute");
+  CHECK(report["motion"]["non_root_position_channels"]["detected"] == false);
 }

@@ -64,6 +64,8 @@ TEST_CASE("Pipeline config: mistakes are named by their JSON pointer", "[pipelin
   CHECK_THAT(message({{"garments", {{{"generate", "suit"}, {"ease", 0.5}}}}}), Catch::Contains("ease"));
   CHECK_THAT(message({{"reshape", {{"height", -1.0}}}}), Catch::Contains("height"));
   CHECK_THAT(message({{"rig", {{"skinning", "spline"}}}}), Catch::Contains("/rig/skinning"));
+  CHECK_THAT(message({{"motion", {{"position_channels", "replace"}}}}), Catch::Contains("/motion/position_channels"));
+  CHECK(message({{"motion", {{"position_channels", "relative"}}}}) == "accepted");
   CHECK_THAT(message({{"motion", {{"walk", {{"fps", 0}}}}}}), Catch::Contains("fps"));
   CHECK_THAT(message({{"body", {{"file", "b.obj"}}}, {"garments", {{{"generate", "suit"}}}}}),
              Catch::Contains("generated garment needs the generated mannequin"));

@@ -91,7 +91,10 @@ Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& temp
   // found before the bodies are made (seconds to minutes).
   if (!c.motion.bvh.empty()) {
     in.files.push_back(input_file_json("motion", c.motion.bvh));
-    in.bvh = motion::read_bvh(c.motion.bvh);
+    motion::BvhReadOptions read;
+    if (c.motion.position_channels != "auto")
+      read.non_root_positions = motion::parse_position_channels(c.motion.position_channels);
+    in.bvh = motion::read_bvh(c.motion.bvh, read);
     check_frame_range(c, in.bvh->num_frames, c.motion.bvh);
     if (!c.motion.mapping.empty()) {
       // Checked against the built-in skeleton, whose joints every rig has.
@@ -263,7 +266,8 @@ Motion prepare_motion(const PipelineConfig& c, const std::optional<motion::BvhMo
     const int with_positions = motion::count_non_root_joints_with_positions(bvh);
     m.info["non_root_position_channels"] = {
         {"joints", with_positions},
-        {"reading", with_positions > 0 ? json(motion::to_string(bvh.non_root_positions)) : json(nullptr)}};
+        {"reading", with_positions > 0 ? json(motion::to_string(bvh.non_root_positions)) : json(nullptr)},
+        {"detected", with_positions > 0 && c.motion.position_channels == "auto"}};
   }
   check_frame_range(c, m.full.num_frames, c.motion.bvh.empty() ? "the generated walk" : c.motion.bvh);
   const int last = c.motion.last_frame < 0 ? m.full.num_frames - 1 : c.motion.last_frame;
@@ -572,6 +576,7 @@ json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& templ
   // A body is recognised by its counts alone; a mesh of those counts that
   // is not the template (open, reordered, in other units) is not measured.
   // The seven values, or the reason they are not given.
+  reshape::ParameterVector worn_values;  // of the body worn: the last one measured
   auto measure = [&](const TriangleMesh& mesh, json& values) -> std::string {
     reshape::BodyMeasurements m;
     try {
@@ -583,6 +588,7 @@ json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& templ
       return "its vertex and face counts are template " + d->name + "'s, but its measured height is not a person's";
     values = json::object();
     for (int i = 0; i < reshape::kNumParameters; ++i) values[reshape::parameter_names()[i]] = m.values[i];
+    worn_values = m.values;
     return "";
   };
   json measured, measured_body = nullptr;
@@ -591,9 +597,24 @@ json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& templ
     if (const std::string why = measure(*body, measured_body); !why.empty()) return nothing(why);
     return {{"template", measured},
             {"body", measured_body},
+            {"survey_deviation", survey_deviation_to_json(reshape::survey_deviation(worn_values))},
             {"source", "measured on the refit template and the body file (template " + d->name + ")"}};
   }
-  return {{"template", measured}, {"body", nullptr}, {"source", "measured on the body file (template " + d->name + ")"}};
+  return {{"template", measured},
+          {"body", nullptr},
+          {"survey_deviation", survey_deviation_to_json(reshape::survey_deviation(worn_values))},
+          {"source", "measured on the body file (template " + d->name + ")"}};
+}
+
+json survey_deviation_to_json(const reshape::SurveyDeviation& d) {
+  return {{"mahalanobis", std::isfinite(d.mahalanobis) ? json(d.mahalanobis) : json(nullptr)},
+          {"parameter", reshape::parameter_names()[d.parameter]},
+          {"value", d.value},
+          {"expected", d.expected},
+          {"conditional_z", d.z},
+          {"beyond_people", d.beyond_people()},
+          {"limit", reshape::kNotAPersonMahalanobis},
+          {"sentence", d.sentence()}};
 }
 
 const std::vector<std::string>& output_file_names() {
@@ -854,6 +875,15 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                                             {"faces", in.garments[g].num_faces()}});
   report["parameters"] =
       reported_body_parameters(c, in.template_body, c.refit.template_body.empty() ? nullptr : &in.body);
+  // A body file far from every survey adult (a forced reshape, a modelling
+  // mistake) is said before any work, as `tryon refit` does.
+  if (const json* dev = report["parameters"].contains("survey_deviation") ? &report["parameters"]["survey_deviation"]
+                                                                          : nullptr;
+      dev && options.warn && dev->at("beyond_people").get<bool>())
+    options.warn((c.refit.template_body.empty() ? c.body.file : c.body.file + " (refitted from " +
+                                                                    c.refit.template_body + ")") +
+                 " does not have a person's shape: " + dev->at("sentence").get<std::string>() +
+                 " (the largest of 2,000 survey adults is 4.8); a garment may not fit it without penetration");
 
   // Refit (cached with the rig: a batch refits each body and garment once).
   const std::filesystem::path cache = options.cache_dir.empty() ? out_dir / "cache" : options.cache_dir;

@@ -195,6 +195,7 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     r.number("fps", c.motion.fps);
     r.integer("step", c.motion.step);
     r.string("rest_alignment", c.motion.rest_alignment);
+    r.string("position_channels", c.motion.position_channels);
     r.path("mapping", c.motion.mapping);
     r.finish();
   }
@@ -316,6 +317,7 @@ json config_to_json(const PipelineConfig& c) {
             {"fps", c.motion.fps},
             {"step", c.motion.step},
             {"rest_alignment", c.motion.rest_alignment},
+            {"position_channels", c.motion.position_channels},
             {"mapping", c.motion.mapping}}},
           {"refit",
            {{"enabled", c.refit.enabled}, {"min_clearance", c.refit.min_clearance}, {"template", c.refit.template_body}}},
@@ -395,6 +397,9 @@ void check_pipeline_config(const PipelineConfig& c) {
   require(c.motion.step >= 0 && c.motion.step <= 100000, "/motion/step must be in [0, 100000] (0: from fps)");
   require(c.motion.rest_alignment == "relative" || c.motion.rest_alignment == "absolute",
           "/motion/rest_alignment must be 'relative' or 'absolute'");
+  require(c.motion.position_channels == "auto" || c.motion.position_channels == "absolute" ||
+              c.motion.position_channels == "relative",
+          "/motion/position_channels must be 'auto', 'absolute' or 'relative'");
   require(c.refit.min_clearance >= 0 && c.refit.min_clearance <= 0.05, "/refit/min_clearance must be in [0, 0.05] m");
   require(c.refit.template_body.empty() || !c.body.file.empty(),
           "/refit/template needs a body file (/body/file): the generated mannequin is its own template");

@@ -10,6 +10,7 @@
 // report.html) depends only on the configuration and the input files: run
 // again with the written config.json, the other outputs are the same bytes.
 #include "tryon/pipeline/pipeline_config.h"
+#include "tryon/reshape/feasibility.h"
 #include "tryon/verify/frame_verifier.h"
 
 #include <Eigen/Core>
@@ -95,8 +96,16 @@ struct AnimationResult {
 /// (the MakeHuman body, the mannequin), else null; never the generator's
 /// defaults for a body they did not make. `source` says which. With a
 /// refit template (refit.template), `body` is the body file, measured too.
+/// `survey_deviation` (reshape::survey_deviation of the body that is worn:
+/// the body file, or with a refit template the body refitted to) is added
+/// for a measured body file; null otherwise.
 nlohmann::json reported_body_parameters(const PipelineConfig& config, const TriangleMesh& template_body,
                                         const TriangleMesh* body = nullptr);
+
+/// How far a body's values are from the survey's adults, as report.json and
+/// `tryon refit --report` write it (`beyond_people`: past the line of
+/// reshape::kNotAPersonMahalanobis; a distance that is not finite is null).
+nlohmann::json survey_deviation_to_json(const reshape::SurveyDeviation& deviation);
 
 /// The files a run always or sometimes writes into its folder under these
 /// names (besides worst_<k>.png): an input must not be one of them.

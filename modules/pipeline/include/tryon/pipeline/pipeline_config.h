@@ -67,6 +67,11 @@ struct MotionSource {
   /// thighs splayed; a body rigged with vertical legs would cross them under
   /// "relative") still gives the captured pose. "relative": docs/motion.md.
   std::string rest_alignment = "absolute";
+  /// How position channels of joints below the root are read (motion/bvh.h):
+  /// "auto" (default: the reading that keeps the joints nearer their OFFSET,
+  /// detected per file), "absolute" (they replace OFFSET) or "relative"
+  /// (added to it: MakeHuman's pose files).
+  std::string position_channels = "auto";
   std::string mapping;   ///< joint mapping override file, optional
 };
 

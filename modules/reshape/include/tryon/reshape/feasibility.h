@@ -104,12 +104,18 @@ void check_parameter_values(const ParameterVector& p);
 /// shoulders wide for its girths, is at 6.8); `tryon refit` calls a body
 /// beyond 8 not a person's shape (a unit or modelling mistake, a forced
 /// reshape). A value that is not finite: infinitely far, naming it.
+/// Beyond this many Mahalanobis units a body is not a person's shape (the
+/// line `tryon refit` and `tryon animate` warn at; chosen from the figures
+/// above: 4.8 for the farthest survey adult, 6.8 for MakeHuman's default).
+constexpr double kNotAPersonMahalanobis = 8.0;
 struct SurveyDeviation {
   double mahalanobis = 0;
   int parameter = 0;  ///< index into parameter_names(): the largest |conditional z|
   double value = 0, expected = 0, conditional_sd = 0, z = 0;  ///< z signed
   /// "9.8 Mahalanobis units from the survey's adults; most of all waist_girth 1.400 m, ...".
   std::string sentence() const;
+  /// Farther than kNotAPersonMahalanobis, or not finite.
+  bool beyond_people() const { return !(mahalanobis <= kNotAPersonMahalanobis); }
 };
 SurveyDeviation survey_deviation(const ParameterVector& values);
 
