@@ -54,13 +54,15 @@ TEST_CASE("the animate executor runs the pipeline over the planned frames of a j
 
 TEST_CASE("a penetrating animated job draws its worst violation at its frame", "[batch][animate][pictures]") {
   // Lowering the arms of a T-posed body presses the sleeves into the torso
-  // (data/examples/arms_down.bvh): coat-to-mesh does not collide.
+  // (data/examples/arms_down.bvh): coat-to-mesh does not collide, and with
+  // the contact handling off (the paper's method alone) nothing corrects it.
   test::ScratchDir dir;
   std::filesystem::copy_file(std::string(TRYON_SOURCE_DIR) + "/data/examples/arms_down.bvh", dir / "arms_down.bvh");
   const std::string manifest = R"({"bodies": [{"id": "b", "faces": 4000}],
           "garments": [{"id": "shirt", "type": "shirt", "faces": 2000}],
           "motions": [{"id": "a", "file": "arms_down.bvh", "first": 0, "last": 12, "step": 12}])";
-  const batch::Plan plan = batch::plan_jobs_from_text(manifest + "}", "m.json", dir.path());
+  const std::string raw = R"("animate": {"rig": {"contact": "off"}, "verify": {"contact_response": "off"}})";
+  const batch::Plan plan = batch::plan_jobs_from_text(manifest + R"(, "pipeline": {)" + raw + "}}", "m.json", dir.path());
   const batch::JobSpec& spec = plan.jobs[0];
   batch::JobTimings timings;
   const batch::JobResult r = batch::run_animate_job(spec, timings);
@@ -76,7 +78,7 @@ TEST_CASE("a penetrating animated job draws its worst violation at its frame", "
   CHECK(image.height == 400 + 2 * 4);
   // Asked not to, the job draws nothing and its result is otherwise the same.
   const batch::Plan quiet =
-      batch::plan_jobs_from_text(manifest + R"(, "pipeline": {"pictures": false}})", "m.json", dir.path());
+      batch::plan_jobs_from_text(manifest + R"(, "pipeline": {"pictures": false, )" + raw + "}}", "m.json", dir.path());
   batch::JobResult q = batch::run_animate_job(quiet.jobs[0], timings);
   CHECK(q.pictures.empty());
   q.job_id = r.job_id;

@@ -42,6 +42,19 @@ double min_distance_between_halves(const MatrixX3dR& V) {
   return d;
 }
 
+// V (two_spheres' topology, rest's faces) is free of self-intersection by
+// the exact test, and both spheres moved from V_posed.
+void check_free_and_both_sides_moved(const TriangleMesh& rest, const MatrixX3dR& V, const MatrixX3dR& V_posed) {
+  TriangleMesh after = rest;
+  after.V = V;
+  CHECK(validate::self_intersecting_face_pairs(after).empty());
+  const int h = rest.num_vertices() / 2;
+  double moved_left = 0, moved_right = 0;
+  for (int v = 0; v < 2 * h; ++v) (v < h ? moved_left : moved_right) += (V.row(v) - V_posed.row(v)).norm();
+  CHECK(moved_left > 0);
+  CHECK(moved_right > 0);
+}
+
 }  // namespace
 
 TEST_CASE("Body contact: two overlapping parts meet at a shared surface, proven free of self-intersection",
@@ -60,17 +73,11 @@ TEST_CASE("Body contact: two overlapping parts meet at a shared surface, proven 
   CHECK(res.pairs_before > 0);
   REQUIRE(res.is_proven_free);
   CHECK(res.pairs_after == 0);
-  // The proof, again, by the exact test on its own.
-  TriangleMesh after = rest;
-  after.V = V;
-  CHECK(validate::self_intersecting_face_pairs(after).empty());
-  // Both sides were pushed (a shared surface, not one part shoved away) and
-  // the gap is left between them.
+  // The proof, again, by the exact test on its own; both sides were pushed
+  // (a shared surface, not one part shoved away) and the gap is left
+  // between them.
+  check_free_and_both_sides_moved(rest, V, V_posed);
   const int h = rest.num_vertices() / 2;
-  double moved_left = 0, moved_right = 0;
-  for (int v = 0; v < 2 * h; ++v) (v < h ? moved_left : moved_right) += (V.row(v) - V_posed.row(v)).norm();
-  CHECK(moved_left > 0);
-  CHECK(moved_right > 0);
   CHECK(min_distance_between_halves(V) >= 0.5 * gap);
   // Local: the far halves of the spheres did not move; no push exceeds the
   // overlap and the gap together.
@@ -94,6 +101,43 @@ TEST_CASE("Body contact: a body without self-intersection is left as it is", "[c
   CHECK(res.rounds == 0);
   CHECK(res.moved_vertices == 0);
   CHECK(V == rest.V);
+}
+
+TEST_CASE("Body contact: parts close without intersecting are pushed apart to the gap near the points given, "
+          "and only there", "[contact]") {
+  const double r = 0.05, gap = 0.01;
+  const TriangleMesh rest = two_spheres(r, 0.07);
+  contact::BodyContactOptions o;
+  o.gap = gap;
+  contact::BodyContactResolver resolver(rest, o);
+  // Posed 3 mm apart (an arm a few millimetres from the torso: no
+  // self-intersection, and no room for the cloth between them).
+  MatrixX3dR V = two_spheres(r, 0.0515).V;
+  const MatrixX3dR V_posed = V;
+  REQUIRE(min_distance_between_halves(V) < 0.004);
+  // Nothing is widened far from the points: a point at the far side of the left part.
+  {
+    MatrixX3dR W = V;
+    const contact::BodyContactResult far = resolver.widen_gaps(W, {Eigen::Vector3d(-0.0515 - r, 0, 0)});
+    CHECK(far.moved_vertices == 0);
+    CHECK(W == V);
+  }
+  // Near the narrow gap (its middle, where a garment would be caught).
+  const contact::BodyContactResult res = resolver.widen_gaps(V, {Eigen::Vector3d(0, 0, 0)});
+  INFO(res.reason);
+  CHECK(res.pairs_before == 0);
+  CHECK(res.pairs_after == 0);
+  REQUIRE(res.is_proven_free);
+  CHECK(res.contact_vertices > 0);
+  // Both sides moved back, and the gap where they faced each other is wider.
+  check_free_and_both_sides_moved(rest, V, V_posed);
+  const int h = rest.num_vertices() / 2;
+  // Both sides pushed back by (gap - s) / 2: the gap, up to the falloff and the vertices between the seeds.
+  CHECK(min_distance_between_halves(V) > 0.8 * gap);
+  CHECK(res.max_displacement <= 0.5 * gap);
+  // The far sides did not move.
+  for (int v = 0; v < 2 * h; ++v)
+    if (std::abs(V_posed(v, 0)) > 0.06) CHECK(V.row(v) == V_posed.row(v));
 }
 
 TEST_CASE("Body contact: bad options and a posed body of another size are refused", "[contact]") {

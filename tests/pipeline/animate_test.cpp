@@ -290,7 +290,7 @@ TEST_CASE("Animate: a refit template of another topology than the body is refuse
   CHECK_THAT(ok.output, !Catch::Contains("does not have a person's shape"));
 }
 
-TEST_CASE("Animate: a body far from every survey adult is said before any work; position channels as configured",
+TEST_CASE("Animate: a body far from every survey adult is said before any work, and position channels are read as configured",
           "[pipeline][animate][makehuman]") {
   const auto mh_body = test::makehuman_body();
   if (!mh_body) return;

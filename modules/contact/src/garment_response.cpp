@@ -109,6 +109,13 @@ GarmentContactResponder::GarmentContactResponder(const TriangleMesh& garment, co
 
 void GarmentContactResponder::reset() { std::fill(correction_.begin(), correction_.end(), Vec3::Zero()); }
 
+void GarmentContactResponder::restore_carried_correction(std::vector<Vec3> correction) {
+  if (correction.size() != correction_.size())
+    throw InvalidInput("garment contact response: a carried correction of " + std::to_string(correction.size()) +
+                       " vertices, " + std::to_string(correction_.size()) + " expected");
+  correction_ = std::move(correction);
+}
+
 GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body, const MatrixX3dR& V_deformed,
                                                        const verify::FrameReport& deformed_report,
                                                        verify::SequenceVerifier& round_verifier,

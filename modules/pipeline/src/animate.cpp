@@ -678,13 +678,19 @@ class ContactStep {
     }
     FrameCorrection correction;
     correction.garments.resize(n);
+    const MatrixX3dR skinned = body_contact_ ? poser.body() : MatrixX3dR();
     const std::string body_left = resolve_body(poser, fv, correction, reports);
     if (!responders_.empty()) {
       const auto tp = Clock::now();
-      posed_body_.V = poser.body();
-      for (std::size_t g = 0; g < n; ++g) respond(poser, g, body_left, fv, correction, reports[g]);
+      std::vector<std::vector<Eigen::Vector3d>> carried;  // into this frame, for a second try
+      for (const auto& r : responders_) carried.push_back(r->carried_correction());
+      respond_all(poser, body_left, fv, correction, reports);
+      if (body_contact_ && any_violation(reports))
+        widen_and_respond_again(poser, skinned, body_left, carried, fv, correction, reports);
       response_ms += ms_since(tp);
     }
+    for (const auto& [v, d] : correction.body)
+      fv.body_contact.max_total_displacement = std::max(fv.body_contact.max_total_displacement, d.norm());
     if (!correction.body.empty() ||
         std::any_of(correction.garments.begin(), correction.garments.end(), [](const auto& d) { return !d.empty(); }))
       poser.store(source_frame, std::move(correction));
@@ -728,6 +734,87 @@ class ContactStep {
       verify_ms += ms_since(tv);
     }
     return left;
+  }
+
+  static bool any_violation(const std::vector<verify::FrameReport>& reports) {
+    return std::any_of(reports.begin(), reports.end(), [](const verify::FrameReport& r) {
+      return r.status == verify::FrameStatus::Penetrating || r.status == verify::FrameStatus::TooClose;
+    });
+  }
+
+  static std::size_t violations(const std::vector<verify::FrameReport>& reports) {
+    std::size_t k = 0;
+    for (const verify::FrameReport& r : reports)
+      k += r.intersecting_pairs.size() + r.inside_vertices.size() + r.touching_vertices.size() +
+           r.too_close_vertices.size();
+    return k;
+  }
+
+  void respond_all(Poser& poser, const std::string& body_left, FrameVerdict& fv, FrameCorrection& correction,
+                   std::vector<verify::FrameReport>& reports) {
+    posed_body_.V = poser.body();
+    for (std::size_t g = 0; g < garments_.size(); ++g) respond(poser, g, body_left, fv, correction, reports[g]);
+  }
+
+  // A garment the response could not make clean is often caught where two
+  // parts nearly touch without intersecting (an arm a few millimetres from
+  // the torso: no room for the cloth). The body's gaps near what is left
+  // are widened to rig.contact_gap (contact::BodyContactResolver::widen_gaps),
+  // the garments deformed again and responded to again from the same
+  // carried correction; the second try is kept only when it leaves fewer
+  // violations, so the frame never ends worse than the first try.
+  void widen_and_respond_again(Poser& poser, const MatrixX3dR& skinned, const std::string& body_left,
+                               std::vector<std::vector<Eigen::Vector3d>>& carried, FrameVerdict& fv,
+                               FrameCorrection& correction, std::vector<verify::FrameReport>& reports) {
+    std::vector<Eigen::Vector3d> near;
+    for (std::size_t g = 0; g < garments_.size(); ++g) {
+      const verify::FrameReport& r = reports[g];
+      for (const auto& pr : r.intersecting_pairs)
+        for (int k = 0; k < 3; ++k) near.push_back(poser.garment(g).row(garments_[g].F(pr[0], k)).transpose());
+      for (const verify::InsideVertex& iv : r.inside_vertices) near.push_back(iv.position);
+      for (int v : r.touching_vertices) near.push_back(poser.garment(g).row(v).transpose());
+      for (int v : r.too_close_vertices) near.push_back(poser.garment(g).row(v).transpose());
+    }
+    const auto tb = Clock::now();
+    MatrixX3dR V = poser.body();
+    const contact::BodyContactResult w = body_contact_->widen_gaps(V, near);
+    body_contact_ms += ms_since(tb);
+    if (w.moved_vertices == 0) return;
+    // The first try, kept to go back to.
+    const MatrixX3dR first_body = poser.body();
+    std::vector<MatrixX3dR> first_garments;
+    std::vector<std::vector<Eigen::Vector3d>> first_carried;
+    for (std::size_t g = 0; g < garments_.size(); ++g) {
+      first_garments.push_back(poser.garment(g));
+      first_carried.push_back(responders_[g]->carried_correction());
+      responders_[g]->restore_carried_correction(carried[g]);
+    }
+    const std::vector<GarmentResponseSummary> first_responses = fv.responses;
+    const FrameCorrection first_correction = correction;
+    const std::vector<verify::FrameReport> first_reports = reports;
+    poser.body() = V;
+    poser.deform();
+    const auto tv = Clock::now();
+    for (std::size_t g = 0; g < garments_.size(); ++g)
+      reports[g] = start_verifier(g).verify(poser.body(), poser.garment(g));
+    verify_ms += ms_since(tv);
+    fv.responses.clear();
+    respond_all(poser, body_left, fv, correction, reports);
+    if (violations(reports) < violations(first_reports) || !any_violation(reports)) {
+      correction.body = sparse_difference(poser.body(), skinned);
+      fv.body_contact.gap_widened_vertices = w.contact_vertices;
+      fv.body_contact.max_gap_widening = w.max_displacement;
+      return;
+    }
+    poser.body() = first_body;
+    posed_body_.V = first_body;
+    for (std::size_t g = 0; g < garments_.size(); ++g) {
+      poser.garment(g) = first_garments[g];
+      responders_[g]->restore_carried_correction(std::move(first_carried[g]));
+    }
+    fv.responses = first_responses;
+    correction = first_correction;
+    reports = first_reports;
   }
 
   void respond(Poser& poser, std::size_t g, const std::string& body_left, FrameVerdict& fv,
@@ -1062,6 +1149,10 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                              {"max_displacement_m", fv.body_contact.max_displacement},
                              {"most_displaced_vertex", fv.body_contact.most_displaced_vertex},
                              {"volume_change", fv.body_contact.volume_change}};
+      if (fv.body_contact.gap_widened_vertices > 0)
+        f["body_contact"].update({{"gap_widened_vertices", fv.body_contact.gap_widened_vertices},
+                                  {"max_gap_widening_m", fv.body_contact.max_gap_widening},
+                                  {"max_total_displacement_m", fv.body_contact.max_total_displacement}});
       json responses = json::array();
       for (std::size_t g = 0; g < fv.responses.size(); ++g) {
         const GarmentResponseSummary& r = fv.responses[g];
@@ -1084,7 +1175,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     frames_json.push_back(f);
   }
   int verified = 0, clean = 0, undecided = 0, raw_clean = 0, raw_undecided = 0, unresolved = 0, body_contact_frames = 0,
-      responded_frames = 0;
+      responded_frames = 0, widened_frames = 0;
   double max_correction = 0, max_correction_change = 0, max_body_displacement = 0;
   for (const FrameVerdict& fv : result.frames)
     if (!fv.garments.empty()) {
@@ -1100,7 +1191,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       raw_undecided += !fv.is_raw_clean && raw_undecided_here && !raw_violation ? 1 : 0;
       unresolved += fv.is_unresolved ? 1 : 0;
       body_contact_frames += fv.body_contact.pairs_before > 0 ? 1 : 0;
-      max_body_displacement = std::max(max_body_displacement, fv.body_contact.max_displacement);
+      widened_frames += fv.body_contact.gap_widened_vertices > 0 ? 1 : 0;
+      max_body_displacement = std::max(max_body_displacement, fv.body_contact.max_total_displacement);
       bool responded = false;
       for (const GarmentResponseSummary& r : fv.responses) {
         responded = responded || r.moved_vertices > 0;
@@ -1134,6 +1226,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     report["verdict"]["frames_unresolved"] = unresolved;
     report["verdict"]["contact"].update({{"frames_with_body_self_contact", body_contact_frames},
                                          {"frames_with_garment_response", responded_frames},
+                                         {"frames_with_gaps_widened", widened_frames},
                                          {"max_body_displacement_m", max_body_displacement},
                                          {"max_garment_correction_m", max_correction},
                                          {"max_garment_correction_change_m", max_correction_change}});

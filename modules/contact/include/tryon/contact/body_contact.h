@@ -99,7 +99,30 @@ class BodyContactResolver {
   /// Not thread-safe (one resolver per thread).
   BodyContactResult resolve(MatrixX3dR& V);
 
+  /// Widens the gaps between parts near `near_points` (points on or by the
+  /// posed body V, e.g. where a garment caught between an arm and the
+  /// torso could not be made clean) to the configured gap: the corners of
+  /// the body faces nearest them and `candidate_rings` rings around them
+  /// are the candidates of one round of steps 2 to 5, so parts that are
+  /// close without intersecting are pushed apart as in a contact. Never
+  /// leaves more self-intersecting pairs than V had (V is then unchanged);
+  /// `pairs_before` and `pairs_after` count them.
+  BodyContactResult widen_gaps(MatrixX3dR& V, const std::vector<Eigen::Vector3d>& near_points);
+
  private:
+  // Takes the posed positions V (the rest body's vertex count, else
+  // InvalidInput) into mesh_; their exact self-intersecting pairs.
+  std::vector<std::array<int, 2>> load(const MatrixX3dR& V);
+  // One round of steps 2 to 5 on `candidates` (and candidate_rings rings
+  // around them) of the positions in mesh_: moves mesh_.V, flags the
+  // vertices pushed in ever_pushed and counts them in pushed_count, returns
+  // the exact pairs after, from `pairs` before.
+  std::vector<std::array<int, 2>> push_round(std::vector<int> candidates, const std::vector<std::array<int, 2>>& pairs,
+                                             std::vector<char>& ever_pushed, int& pushed_count);
+  // Moved and contact vertices, displacements and volume change of mesh_.V
+  // against V0.
+  void summarise(const MatrixX3dR& V0, double volume_before, const std::vector<char>& ever_pushed,
+                 BodyContactResult& r) const;
   // The exact pairs after the vertices flagged in `moved` changed, from the
   // pairs before (only the faces using them are tested again).
   std::vector<std::array<int, 2>> pairs_after_moving(const std::vector<std::array<int, 2>>& pairs,

@@ -127,6 +127,12 @@ class GarmentContactResponder {
   /// Forgets the carried correction (a jump in the motion).
   void reset();
 
+  /// The correction carried into the next frame, and setting it back: a
+  /// frame responded to again (on a body changed since) starts from the
+  /// same carried correction as the first time.
+  const std::vector<Eigen::Vector3d>& carried_correction() const { return correction_; }
+  void restore_carried_correction(std::vector<Eigen::Vector3d> correction);
+
  private:
   TriangleMesh garment_;
   GarmentResponseOptions options_;

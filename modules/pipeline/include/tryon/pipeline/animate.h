@@ -41,6 +41,13 @@ struct BodyContactSummary {
   double max_displacement = 0;  ///< metres
   int most_displaced_vertex = -1;
   double volume_change = 0;     ///< relative
+  /// Where the garment response left violations, the gaps between parts
+  /// near them widened to rig.contact_gap (kept only when the second try of
+  /// the response left fewer): vertices pushed, and the largest push, metres.
+  int gap_widened_vertices = 0;
+  double max_gap_widening = 0;
+  /// The largest move of a body vertex from the skinned body, both steps together, metres.
+  double max_total_displacement = 0;
 };
 
 /// What the garment contact response did on one frame (contact/garment_response.h).
