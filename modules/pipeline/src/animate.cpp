@@ -681,13 +681,11 @@ class ContactStep {
     const MatrixX3dR skinned = body_contact_ ? poser.body() : MatrixX3dR();
     const std::string body_left = resolve_body(poser, fv, correction, reports);
     if (!responders_.empty()) {
-      const auto tp = Clock::now();
       std::vector<std::vector<Eigen::Vector3d>> carried;  // into this frame, for a second try
       for (const auto& r : responders_) carried.push_back(r->carried_correction());
       respond_all(poser, body_left, fv, correction, reports);
       if (body_contact_ && any_violation(reports))
         widen_and_respond_again(poser, skinned, body_left, carried, fv, correction, reports);
-      response_ms += ms_since(tp);
     }
     for (const auto& [v, d] : correction.body)
       fv.body_contact.max_total_displacement = std::max(fv.body_contact.max_total_displacement, d.norm());
@@ -752,8 +750,10 @@ class ContactStep {
 
   void respond_all(Poser& poser, const std::string& body_left, FrameVerdict& fv, FrameCorrection& correction,
                    std::vector<verify::FrameReport>& reports) {
+    const auto tp = Clock::now();
     posed_body_.V = poser.body();
     for (std::size_t g = 0; g < garments_.size(); ++g) respond(poser, g, body_left, fv, correction, reports[g]);
+    response_ms += ms_since(tp);
   }
 
   // A garment the response could not make clean is often caught where two
