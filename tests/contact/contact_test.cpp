@@ -140,6 +140,36 @@ TEST_CASE("Body contact: parts close without intersecting are pushed apart to th
     if (std::abs(V_posed(v, 0)) > 0.06) CHECK(V.row(v) == V_posed.row(v));
 }
 
+TEST_CASE("Body contact: skin creased into itself (a fold, no other part) is relaxed and proven free", "[contact]") {
+  const TriangleMesh rest = make_icosphere(3, 0.05);
+  contact::BodyContactResolver resolver(rest);
+  REQUIRE(resolver.rest_pairs().empty());
+  // Vertex 0 dragged along the surface past a neighbour (as skinning folds
+  // a belly in a deep crouch): its faces fold over the next ring.
+  int u = -1;
+  for (int f = 0; f < rest.num_faces() && u < 0; ++f)
+    for (int k = 0; k < 3; ++k)
+      if (rest.F(f, k) == 0) u = rest.F(f, (k + 1) % 3);
+  REQUIRE(u >= 0);
+  MatrixX3dR V = rest.V;
+  const Eigen::RowVector3d p = rest.V.row(0) + 2.2 * (rest.V.row(u) - rest.V.row(0));
+  V.row(0) = 0.05 * p.normalized();
+  TriangleMesh folded = rest;
+  folded.V = V;
+  REQUIRE_FALSE(validate::self_intersecting_face_pairs(folded).empty());
+  const MatrixX3dR V_posed = V;
+  const contact::BodyContactResult res = resolver.resolve(V);
+  INFO(res.reason);
+  CHECK(res.pairs_before > 0);
+  REQUIRE(res.is_proven_free);
+  folded.V = V;
+  CHECK(validate::self_intersecting_face_pairs(folded).empty());
+  // Local: nothing farther than 2 cm from the fold moved.
+  for (int v = 0; v < rest.num_vertices(); ++v)
+    if ((V_posed.row(v) - p).norm() > 0.02 && (V_posed.row(v) - rest.V.row(0)).norm() > 0.02)
+      CHECK(V.row(v) == V_posed.row(v));
+}
+
 TEST_CASE("Body contact: bad options and a posed body of another size are refused", "[contact]") {
   const TriangleMesh rest = two_spheres(0.05, 0.06);
   contact::BodyContactOptions o;

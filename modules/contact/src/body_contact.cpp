@@ -25,6 +25,9 @@ using internal::Vec3;
 // the faces in new pairs).
 constexpr int kRevertPasses = 3;
 
+// Attempts at relaxing a fold left after the push rounds (1, 2, 3 rings).
+constexpr int kFoldRelaxAttempts = 3;
+
 std::vector<int> corners_of(const TriangleMesh& m, const std::vector<std::array<int, 2>>& pairs) {
   std::vector<int> vs;
   for (const auto& p : pairs)
@@ -188,6 +191,30 @@ std::vector<std::array<int, 2>> BodyContactResolver::load(const MatrixX3dR& V) {
   return validate::self_intersecting_face_pairs(mesh_, topology_);
 }
 
+std::vector<std::array<int, 2>> BodyContactResolver::relax_folds(std::vector<std::array<int, 2>> pairs) {
+  const int n = mesh_.num_vertices();
+  for (int attempt = 1; attempt <= kFoldRelaxAttempts && !pairs.empty(); ++attempt) {
+    std::vector<int> region = corners_of(mesh_, pairs);
+    const std::vector<int> around = internal::ring_neighbourhood(topology_, region, attempt);
+    region.insert(region.end(), around.begin(), around.end());
+    std::sort(region.begin(), region.end());
+    std::vector<Vec3> P(n);
+    for (int v = 0; v < n; ++v) P[v] = mesh_.V.row(v).transpose();
+    internal::smooth_displacement(topology_, region, 2 * options_.falloff_steps, options_.falloff_lambda, P);
+    const MatrixX3dR before = mesh_.V;
+    std::vector<char> moved(n, 0);
+    for (int v : region)
+      if (P[v] != before.row(v).transpose()) {
+        moved[v] = 1;
+        mesh_.V.row(v) = P[v].transpose();
+      }
+    std::vector<std::array<int, 2>> next = pairs_after_moving(pairs, moved);
+    if (next.size() < pairs.size()) pairs = std::move(next);
+    else mesh_.V = before;
+  }
+  return pairs;
+}
+
 BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
   const auto t0 = Clock::now();
   BodyContactResult r;
@@ -218,6 +245,7 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
     }
     mesh_.V = best_V;
     pairs = best_pairs;
+    if (!pairs.empty()) pairs = relax_folds(pairs);
     summarise(V0, volume_before, ever_pushed, r);
     V = mesh_.V;
   }

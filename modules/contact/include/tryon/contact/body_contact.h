@@ -30,6 +30,10 @@
 //     did not lower the count, the pairs it created are undone where they
 //     were made (their faces' vertices go back). Rounds repeat on what is left, and the state with the fewest
 //     pairs is returned.
+//  6. Pairs left where skinning creased one part's skin into itself (a
+//     fold: no vertex is buried in another part) are relaxed: umbrella
+//     smoothing of the positions around them, kept only when the exact count
+//     falls.
 // A body proven free (`is_proven_free`) has no self-intersecting face pair
 // at all, exactly; otherwise the pairs left are listed: never a guess.
 #include "tryon/core/mesh.h"
@@ -119,6 +123,12 @@ class BodyContactResolver {
   // the exact pairs after, from `pairs` before.
   std::vector<std::array<int, 2>> push_round(std::vector<int> candidates, const std::vector<std::array<int, 2>>& pairs,
                                              std::vector<char>& ever_pushed, int& pushed_count);
+  // Step 6: pairs left after the pushes where skinning creased one part's
+  // skin into itself (no vertex buried in another part: a belly folded in a
+  // deep crouch) are relaxed: umbrella smoothing of the positions over the
+  // pairs' corners and 1, 2, 3 rings around them, the rest held, each
+  // attempt kept only when the exact count falls. Returns the pairs after.
+  std::vector<std::array<int, 2>> relax_folds(std::vector<std::array<int, 2>> pairs);
   // Moved and contact vertices, displacements and volume change of mesh_.V
   // against V0.
   void summarise(const MatrixX3dR& V0, double volume_before, const std::vector<char>& ever_pushed,
