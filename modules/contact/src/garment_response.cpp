@@ -23,14 +23,6 @@ namespace {
 
 using internal::Vec3;
 
-// A state's violations as the verifier lists them; an undecided verdict
-// ranks after every decided one.
-long long violation_count(const verify::FrameReport& r) {
-  if (r.status == verify::FrameStatus::Undecided) return std::numeric_limits<long long>::max() / 2;
-  return static_cast<long long>(r.intersecting_pairs.size() + r.inside_vertices.size() + r.touching_vertices.size() +
-                                r.too_close_vertices.size());
-}
-
 double median(std::vector<double> x) {
   if (x.empty()) return 0;
   const std::size_t k = x.size() / 2;
@@ -241,7 +233,7 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
     }
     report = round_verifier.verify(body.V, X);
     // The best round so far (ties: the later, which pushed further).
-    if (violation_count(report) <= violation_count(best_report)) {
+    if (verify::violation_count(report) <= verify::violation_count(best_report)) {
       best_X = X;
       best_report = report;
       best_is_final = false;
@@ -310,7 +302,7 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
   if (r.report.status != verify::FrameStatus::Clean)
     r.reason = r.report.status == verify::FrameStatus::Undecided
                    ? r.report.reason
-                   : std::to_string(violation_count(r.report)) + " violations left after " +
+                   : std::to_string(verify::violation_count(r.report)) + " violations left after " +
                          std::to_string(r.rounds) + " rounds";
   r.ms = ms_since(t0);
   return r;

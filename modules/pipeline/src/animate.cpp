@@ -740,11 +740,13 @@ class ContactStep {
     });
   }
 
-  static std::size_t violations(const std::vector<verify::FrameReport>& reports) {
-    std::size_t k = 0;
-    for (const verify::FrameReport& r : reports)
-      k += r.intersecting_pairs.size() + r.inside_vertices.size() + r.touching_vertices.size() +
-           r.too_close_vertices.size();
+  // Over the garments; an undecided one ranks the frame after every decided state.
+  static long long violations(const std::vector<verify::FrameReport>& reports) {
+    long long k = 0;
+    for (const verify::FrameReport& r : reports) {
+      if (r.status == verify::FrameStatus::Undecided) return verify::violation_count(r);
+      k += verify::violation_count(r);
+    }
     return k;
   }
 
@@ -800,7 +802,7 @@ class ContactStep {
     verify_ms += ms_since(tv);
     fv.responses.clear();
     respond_all(poser, body_left, fv, correction, reports);
-    if (violations(reports) < violations(first_reports) || !any_violation(reports)) {
+    if (violations(reports) < violations(first_reports)) {
       correction.body = sparse_difference(poser.body(), skinned);
       fv.body_contact.gap_widened_vertices = w.contact_vertices;
       fv.body_contact.max_gap_widening = w.max_displacement;

@@ -51,9 +51,10 @@ constexpr int kDivergenceRounds = 2;
 constexpr std::size_t kCrossingAllowance = 2000;
 
 // A state's violations: what the verifier found (intersecting face pairs,
-// inside and too close vertices). An undecided verdict lists only what it
-// got to, so it ranks after every decided state.
-int violation_count(const verify::FrameReport& r) {
+// inside and too close vertices; unlike verify::violation_count, not the
+// touching vertices, so that the ranking of rounds stays as it was). An undecided
+// verdict lists only what it got to, so it ranks after every decided state.
+int refit_violation_count(const verify::FrameReport& r) {
   if (r.status == verify::FrameStatus::Undecided) return std::numeric_limits<int>::max() / 2;
   return static_cast<int>(r.intersecting_pairs.size() + r.inside_vertices.size() + r.too_close_vertices.size());
 }
@@ -675,10 +676,10 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   // Round 0 (the global adjustment and its repair) is a candidate too.
   if (report.status != verify::FrameStatus::Clean) {
     best_unclean = Snapshot{V, report, made_by_refit(), static_cast<int>(pairs_now.size()), 0};
-    best_violations = violation_count(report);
+    best_violations = refit_violation_count(report);
     best_crossings = pairs_now.size();
   }
-  int growing_rounds = 0, previous_violations = violation_count(report), crossing_growth_rounds = 0;
+  int growing_rounds = 0, previous_violations = refit_violation_count(report), crossing_growth_rounds = 0;
   std::size_t previous_crossings = pairs_now.size();
   const TimeBudget budget{o.time_budget_s, t_total};
   int self_rounds = 0;
@@ -1166,7 +1167,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     // came with, mean the pushes feed on each other (a body whose parts
     // press into each other, a garment in other units). Stop and return
     // the best state instead of pushing on (docs/refit.md, "Stopping").
-    const int violations = violation_count(report);
+    const int violations = refit_violation_count(report);
     const std::size_t crossings = pairs_now.size();
     const bool decided = report.status != verify::FrameStatus::Undecided;
     if (report.status != verify::FrameStatus::Clean &&
@@ -1218,7 +1219,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     result.rounds.resize(best->iterations);
     result.iterations = best->iterations;
     result.kept_round = best->iterations;
-  } else if (best_unclean && best_violations < violation_count(report)) {
+  } else if (best_unclean && best_violations < refit_violation_count(report)) {
     // Not clean: the round with the fewest violations, not the last (every
     // round stays in `rounds`, so the report shows how it went).
     V = best_unclean->V;

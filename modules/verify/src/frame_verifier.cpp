@@ -287,6 +287,12 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
   return r;
 }
 
+long long violation_count(const FrameReport& r) {
+  if (r.status == FrameStatus::Undecided) return std::numeric_limits<long long>::max() / 4;
+  return static_cast<long long>(r.intersecting_pairs.size() + r.inside_vertices.size() + r.touching_vertices.size() +
+                                r.too_close_vertices.size());
+}
+
 FrameReport verify_frame(const TriangleMesh& body, const TriangleMesh& garment, const VerifyOptions& options) {
   SequenceVerifier verifier(body, garment, options);
   return verifier.verify(body.V, garment.V);

@@ -124,6 +124,12 @@ class SequenceVerifier {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The violations a report lists (intersecting pairs, inside, touching and
+/// too-close vertices), to rank states of one frame against each other; an
+/// Undecided report ranks after every decided one (a quarter of the largest
+/// long long, so that a few can be added).
+long long violation_count(const FrameReport& report);
+
 /// One-shot form: one frame, everything built for it.
 FrameReport verify_frame(const TriangleMesh& body, const TriangleMesh& garment, const VerifyOptions& options = {});
 
