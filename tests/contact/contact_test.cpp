@@ -162,6 +162,7 @@ TEST_CASE("Body contact: skin creased into itself (a fold, no other part) is rel
   INFO(res.reason);
   CHECK(res.pairs_before > 0);
   REQUIRE(res.is_proven_free);
+  CHECK(res.reason.empty());
   folded.V = V;
   CHECK(validate::self_intersecting_face_pairs(folded).empty());
   // Local: nothing farther than 2 cm from the fold moved.

@@ -251,7 +251,8 @@ BodyContactResult BodyContactResolver::resolve(MatrixX3dR& V) {
   }
   r.pairs_after = static_cast<int>(pairs.size());
   r.is_proven_free = pairs.empty();
-  if (!r.is_proven_free && r.reason.empty())
+  if (r.is_proven_free) r.reason.clear();  // a fold the pushes could not reach, relaxed (step 6)
+  else if (r.reason.empty())
     r.reason = std::to_string(pairs.size()) + " self-intersecting face pairs left after " + std::to_string(r.rounds) +
                " rounds";
   r.remaining_pairs = std::move(pairs);
