@@ -94,6 +94,11 @@ std::string threshold_summary(const FeasibilityModel& model);
 /// zero or negative (checked before anything else is computed).
 void check_parameter_values(const ParameterVector& p);
 
+/// Beyond this many Mahalanobis units a body is not a person's shape (the
+/// line `tryon refit` and `tryon animate` warn at; chosen from the figures
+/// below: 4.8 for the farthest survey adult, 6.8 for MakeHuman's default).
+constexpr double kNotAPersonMahalanobis = 8.0;
+
 /// How far a body's seven values (survey definitions, metres) are from real
 /// adults, without a trained model: the Mahalanobis distance under the survey
 /// law of both sexes pooled (body::survey_law: half each, the within-sex
@@ -101,13 +106,9 @@ void check_parameter_values(const ParameterVector& p);
 /// the sexes (MakeHuman's default human) is not far; and the value farthest
 /// from what the other six predict (its conditional z). Of 2,000 survey
 /// adults the largest is 4.8 (tested; MakeHuman's default human, its
-/// shoulders wide for its girths, is at 6.8); `tryon refit` calls a body
-/// beyond 8 not a person's shape (a unit or modelling mistake, a forced
-/// reshape). A value that is not finite: infinitely far, naming it.
-/// Beyond this many Mahalanobis units a body is not a person's shape (the
-/// line `tryon refit` and `tryon animate` warn at; chosen from the figures
-/// above: 4.8 for the farthest survey adult, 6.8 for MakeHuman's default).
-constexpr double kNotAPersonMahalanobis = 8.0;
+/// shoulders wide for its girths, is at 6.8); `tryon refit` and `tryon
+/// animate` call a body beyond 8 not a person's shape (a unit or modelling
+/// mistake, a forced reshape). A value that is not finite: infinitely far, naming it.
 struct SurveyDeviation {
   double mahalanobis = 0;
   int parameter = 0;  ///< index into parameter_names(): the largest |conditional z|
