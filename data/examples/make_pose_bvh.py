@@ -6,6 +6,8 @@ from the rest pose to the target pose.
   sit.bvh           hips flexed 110 degrees, knees 100, spine bent forward:
                     thighs against the belly
   crossed_legs.bvh  thighs adducted across each other, one a little forward
+  kneel.bvh         knees flexed 150 degrees, thighs nearly upright: the
+                    calves against the thighs, as when kneeling
 
 Channels per joint Z X Y (degrees); X flexes forward (a negative hip X
 brings the thigh forward), Z abducts (a negative LeftArm Z lowers the arm).
@@ -21,6 +23,8 @@ POSES = {
                 "RightLeg": (0, 100, 0)},
     "crossed_legs.bvh": {"LeftArm": (-45, 0, 0), "RightArm": (45, 0, 0), "LeftUpLeg": (-25, -20, 0),
                          "RightUpLeg": (22, 0, 0)},
+    "kneel.bvh": {"LeftArm": (-45, 0, 0), "RightArm": (45, 0, 0), "LeftUpLeg": (0, -10, 0), "RightUpLeg": (0, -10, 0),
+                  "LeftLeg": (0, 150, 0), "RightLeg": (0, 150, 0)},
 }
 FRAMES = 13
 

@@ -310,10 +310,11 @@ TEST_CASE("Pipeline: hard poses (arms against the torso, deep elbow and knee fle
   }
 }
 
-TEST_CASE("Pipeline: sitting (thighs against the belly) and crossed legs end clean or unresolved with a reason",
+TEST_CASE("Pipeline: sitting (thighs against the belly), crossed legs and kneeling (calves against the thighs) end "
+          "clean or unresolved with a reason",
           "[contact][pipeline]") {
   // data/examples/make_pose_bvh.py wrote these (13 frames from the T-pose).
-  for (const char* motion : {"sit.bvh", "crossed_legs.bvh"}) {
+  for (const char* motion : {"sit.bvh", "crossed_legs.bvh", "kneel.bvh"}) {
     pipeline::PipelineConfig c = pipeline::demo_config("", true);
     c.motion.bvh = std::string(TRYON_SOURCE_DIR) + "/data/examples/" + motion;
     c.motion.fps = 25;  // all 13 frames
