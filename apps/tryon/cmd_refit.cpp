@@ -43,8 +43,7 @@ nlohmann::json survey_deviation_of(const TriangleMesh& body, const std::string& 
     return {{"not_measured", e.what()}};
   }
   if (d.beyond_people())
-    log_warning(name + " does not have a person's shape: " + d.sentence() + " (the largest of 2,000 survey adults is "
-                "4.8); the garment may not fit it without penetration");
+    log_warning(pipeline::not_a_person_warning(name, d.sentence()) + "; the garment may not fit it without penetration");
   return pipeline::survey_deviation_to_json(d);
 }
 

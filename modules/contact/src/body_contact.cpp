@@ -28,6 +28,9 @@ constexpr int kRevertPasses = 3;
 // Attempts at relaxing a fold left after the push rounds (1, 2, 3 rings).
 constexpr int kFoldRelaxAttempts = 3;
 
+// "Just outside" a surface: far below any feature, far above rounding.
+double just_outside(const TriangleMesh& m) { return 1e-6 * bounding_box(m).diagonal().norm(); }
+
 std::vector<int> corners_of(const TriangleMesh& m, const std::vector<std::array<int, 2>>& pairs) {
   std::vector<int> vs;
   for (const auto& p : pairs)
@@ -87,7 +90,7 @@ std::vector<std::array<int, 2>> BodyContactResolver::push_round(std::vector<int>
                                                                 std::vector<char>& ever_pushed, int& pushed_count) {
   const BodyContactOptions& o = options_;
   const int n = mesh_.num_vertices();
-  const double eps = 1e-6 * bounding_box(mesh_).diagonal().norm();  // "just outside": far below any feature
+  const double eps = just_outside(mesh_);
   const MatrixX3dR N = rig::vertex_normals(mesh_.V, mesh_.F);
   const EmbreeScene scene(mesh_);
   const verify::PointInMeshClassifier inside(mesh_);
@@ -281,7 +284,7 @@ BodyContactResult BodyContactResolver::widen_gaps(MatrixX3dR& V, const std::vect
     std::sort(seeds.begin(), seeds.end());
     seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
     const MatrixX3dR N = rig::vertex_normals(mesh_.V, mesh_.F);
-    const double eps = 1e-6 * bounding_box(mesh_).diagonal().norm();
+    const double eps = just_outside(mesh_);
     const std::vector<int> near_side = seeds;
     for (int v : near_side) {
       const Vec3 x = mesh_.V.row(v).transpose(), nv = N.row(v).transpose();

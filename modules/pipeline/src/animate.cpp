@@ -593,17 +593,13 @@ json reported_body_parameters(const PipelineConfig& c, const TriangleMesh& templ
   };
   json measured, measured_body = nullptr;
   if (const std::string why = measure(template_body, measured); !why.empty()) return nothing(why);
-  if (body) {
+  if (body)
     if (const std::string why = measure(*body, measured_body); !why.empty()) return nothing(why);
-    return {{"template", measured},
-            {"body", measured_body},
-            {"survey_deviation", survey_deviation_to_json(reshape::survey_deviation(worn_values))},
-            {"source", "measured on the refit template and the body file (template " + d->name + ")"}};
-  }
   return {{"template", measured},
-          {"body", nullptr},
+          {"body", measured_body},
           {"survey_deviation", survey_deviation_to_json(reshape::survey_deviation(worn_values))},
-          {"source", "measured on the body file (template " + d->name + ")"}};
+          {"source", body ? "measured on the refit template and the body file (template " + d->name + ")"
+                          : "measured on the body file (template " + d->name + ")"}};
 }
 
 json survey_deviation_to_json(const reshape::SurveyDeviation& d) {
@@ -615,6 +611,10 @@ json survey_deviation_to_json(const reshape::SurveyDeviation& d) {
           {"beyond_people", d.beyond_people()},
           {"limit", reshape::kNotAPersonMahalanobis},
           {"sentence", d.sentence()}};
+}
+
+std::string not_a_person_warning(const std::string& body, const std::string& sentence) {
+  return body + " does not have a person's shape: " + sentence + " (the largest of 2,000 survey adults is 4.8)";
 }
 
 const std::vector<std::string>& output_file_names() {
@@ -766,7 +766,7 @@ class ContactStep {
   // carried correction; the second try is kept only when it leaves fewer
   // violations, so the frame never ends worse than the first try.
   void widen_and_respond_again(Poser& poser, const MatrixX3dR& skinned, const std::string& body_left,
-                               std::vector<std::vector<Eigen::Vector3d>>& carried, FrameVerdict& fv,
+                               const std::vector<std::vector<Eigen::Vector3d>>& carried, FrameVerdict& fv,
                                FrameCorrection& correction, std::vector<verify::FrameReport>& reports) {
     std::vector<Eigen::Vector3d> near;
     for (std::size_t g = 0; g < garments_.size(); ++g) {
@@ -969,10 +969,11 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   if (const json* dev = report["parameters"].contains("survey_deviation") ? &report["parameters"]["survey_deviation"]
                                                                           : nullptr;
       dev && options.warn && dev->at("beyond_people").get<bool>())
-    options.warn((c.refit.template_body.empty() ? c.body.file : c.body.file + " (refitted from " +
-                                                                    c.refit.template_body + ")") +
-                 " does not have a person's shape: " + dev->at("sentence").get<std::string>() +
-                 " (the largest of 2,000 survey adults is 4.8); a garment may not fit it without penetration");
+    options.warn(not_a_person_warning(c.refit.template_body.empty()
+                                          ? c.body.file
+                                          : c.body.file + " (refitted from " + c.refit.template_body + ")",
+                                      dev->at("sentence").get<std::string>()) +
+                 "; a garment may not fit it without penetration");
 
   // Refit (cached with the rig: a batch refits each body and garment once).
   const std::filesystem::path cache = options.cache_dir.empty() ? out_dir / "cache" : options.cache_dir;

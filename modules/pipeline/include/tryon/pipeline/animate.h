@@ -114,6 +114,11 @@ nlohmann::json reported_body_parameters(const PipelineConfig& config, const Tria
 /// reshape::kNotAPersonMahalanobis; a distance that is not finite is null).
 nlohmann::json survey_deviation_to_json(const reshape::SurveyDeviation& deviation);
 
+/// "<body> does not have a person's shape: <sentence> (the largest of 2,000
+/// survey adults is 4.8)": the warning `tryon refit` and `tryon animate` give
+/// for a body beyond reshape::kNotAPersonMahalanobis (each adds what follows).
+std::string not_a_person_warning(const std::string& body, const std::string& sentence);
+
 /// The files a run always or sometimes writes into its folder under these
 /// names (besides worst_<k>.png): an input must not be one of them.
 const std::vector<std::string>& output_file_names();
