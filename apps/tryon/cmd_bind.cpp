@@ -97,15 +97,43 @@ struct DeformCliOptions {
   std::string binding;
   std::vector<std::string> bodies;
   std::string out;
+  std::string garment;
+  std::vector<std::string> garment_groups;
   MeshInputOptions input;
 };
+
+// The faces each output is written with: the bound garment's own file
+// (polygons, texture coordinates, groups, materials) where --garment names
+// it, else the binding's triangles.
+TriangleMesh garment_faces_to_write(const DeformCliOptions& o, const bind::GarmentBinding& binding,
+                                    const GlobalOptions& global) {
+  TriangleMesh garment;
+  if (o.garment.empty()) {
+    garment.F = binding.garment_faces;
+    log_info(global, "writing the binding's triangles (--garment FILE keeps the garment's polygons, texture "
+                     "coordinates, groups and materials)");
+    return garment;
+  }
+  io::MeshReadOptions read;
+  read.groups = o.garment_groups;
+  garment = io::read_mesh(o.garment, read);
+  if (garment.num_vertices() != binding.num_garment_vertices() || garment.F != binding.garment_faces)
+    throw InvalidInput(o.garment + ": not the garment of " + o.binding + " (" + std::to_string(garment.num_vertices()) +
+                       " vertices and " + std::to_string(garment.num_faces()) + " triangles; the binding has " +
+                       std::to_string(binding.num_garment_vertices()) + " and " +
+                       std::to_string(binding.garment_faces.rows()) + ", or other faces)");
+  garment.N.resize(0, 3);
+  return garment;
+}
 
 int run_deform(const DeformCliOptions& o, const GlobalOptions& global) {
   PathChecks paths;
   paths.input("--binding", o.binding);
+  paths.input("--garment", o.garment);
   for (const std::string& b : o.bodies) paths.input_file_or_folder("--body", b);
   paths.check();
   const bind::GarmentBinding binding = bind::load_binding(o.binding);
+  TriangleMesh garment = garment_faces_to_write(o, binding, global);
   // Inputs: body files, or one folder of them (sorted by name).
   std::vector<fs::path> inputs;
   for (const std::string& b : o.bodies) {
@@ -131,14 +159,13 @@ int run_deform(const DeformCliOptions& o, const GlobalOptions& global) {
   PathChecks out_paths;
   for (const fs::path& in : inputs) out_paths.input("--body", in.string());
   out_paths.input("--binding", o.binding);
+  out_paths.input("--garment", o.garment);
   for (const fs::path& in : inputs) {
     outputs.push_back(sequence ? fs::path(o.out) / (in.stem().string() + "_garment.obj") : fs::path(o.out));
     out_paths.output("-o", outputs.back().string(), mesh_output_extensions());
   }
   out_paths.check();
   std::unique_ptr<bind::GarmentDeformer> deformer;
-  TriangleMesh garment;
-  garment.F = binding.garment_faces;
   const auto t0 = std::chrono::steady_clock::now();
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const TriangleMesh body = io::read_mesh(inputs[i], o.input.read_options());
@@ -185,6 +212,10 @@ Subcommand register_deform(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--binding", o->binding, "Binding file from tryon bind")->required();
   cmd->add_option("--body", o->bodies, "Deformed body mesh(es), or a folder of them (repeatable)")->required();
   cmd->add_option("-o,--out", o->out, "Output garment mesh, or a folder for several bodies")->required();
+  cmd->add_option("--garment", o->garment, "The bound garment's file: its polygons, texture coordinates, groups and "
+                                           "materials are written with every output (default: triangles only)");
+  cmd->add_option("--garment-group", o->garment_groups, "The garment groups tryon bind kept (as its --garment-group)")
+      ->delimiter(',');
   o->input.add_to(*cmd);
   return {cmd, [o, &global]() { return run_deform(*o, global); }};
 }

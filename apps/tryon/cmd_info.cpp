@@ -127,6 +127,10 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
   if (!o.repair_out.empty()) {
     log_info(global, "repairing");
     repaired = mesh;
+    const bool polygons_dropped = repaired.has_polygons();
+    if (polygons_dropped)
+      log_warning("the repaired mesh is written as triangles, without the input's polygons, texture coordinates and "
+                  "materials (repairing changes the faces)");
     const int merged = validate::merge_duplicate_vertices(repaired, o.merge_tolerance);
     const validate::OrientationResult oriented = validate::orient_outward(repaired);
     validate::HoleFillingResult holes;
@@ -138,6 +142,7 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
     repaired_report = validate::analyse_mesh(repaired, analysis);
     io::write_mesh(o.repair_out, repaired);
     repair_json = {{"output", o.repair_out},
+                   {"polygons_dropped", polygons_dropped},
                    {"vertices_merged", merged},
                    {"orientation_was_consistent", oriented.was_consistent},
                    {"vertices_duplicated_to_orient", oriented.vertices_duplicated},

@@ -141,6 +141,17 @@ nlohmann::ordered_json report_json(const reshape::ReshapeResult& r) {
   return j;
 }
 
+// The reshaped body with base.obj's own faces for its body group: its
+// polygons, texture coordinates and materials (the model keeps triangles only).
+TriangleMesh with_base_faces(const TriangleMesh& reshaped, const TriangleMesh& base) {
+  TriangleMesh body = select_groups(base, {"body"});
+  if (body.F != reshaped.F || body.num_vertices() != reshaped.num_vertices())
+    throw InvalidInput("base.obj's body group is not the model's body (other faces)");
+  body.V = reshaped.V;
+  body.N.resize(0, 3);
+  return body;
+}
+
 int run_reshape(const ReshapeCliOptions& o, const GlobalOptions& global) {
   // Every input is checked and the body computed before anything is written.
   ParameterVector p;
@@ -169,12 +180,14 @@ int run_reshape(const ReshapeCliOptions& o, const GlobalOptions& global) {
   if (!o.template_name.empty() && model.shape_template.name != o.template_name)
     throw InvalidInput(o.model + ": the model is of template \"" + model.shape_template.name + "\", not \"" +
                        o.template_name + "\"");
-  if (o.base_out.empty() != o.makehuman_dir.empty()) throw InvalidInput("--base-out needs --makehuman DIR and back");
+  if (!o.base_out.empty() && o.makehuman_dir.empty()) throw InvalidInput("--base-out needs --makehuman DIR");
   std::optional<TriangleMesh> base;
-  if (!o.base_out.empty()) {
-    // A reshaped copy of base.obj: every vertex, face and group, metres.
+  if (!o.makehuman_dir.empty()) {
+    // base.obj: the -o body's own polygons, texture coordinates and
+    // materials, and with --base-out a reshaped copy of every vertex, face
+    // and group, metres.
     if (model.shape_template.name != "makehuman")
-      throw InvalidInput("--base-out needs a MakeHuman model, " + o.model + " is of template \"" +
+      throw InvalidInput("--makehuman needs a MakeHuman model, " + o.model + " is of template \"" +
                          model.shape_template.name + "\"");
     io::MeshReadOptions mo;
     mo.scale = 0.1;
@@ -199,10 +212,10 @@ int run_reshape(const ReshapeCliOptions& o, const GlobalOptions& global) {
   if (si.pairs_remaining > 0)
     log_warning(std::to_string(si.pairs_remaining) + " self-intersecting face pairs remain (forced request)");
   const std::string report = report_json(r).dump(2) + "\n";
-  io::write_mesh(o.out, r.body);
+  io::write_mesh(o.out, base ? with_base_faces(r.body, *base) : r.body);
   log_info(global, "wrote " + o.out + ": " + std::to_string(r.body.num_vertices()) + " vertices, " +
                        std::to_string(r.body.num_faces()) + " triangles");
-  if (base) {
+  if (!o.base_out.empty()) {
     base->V = r.V_all;
     io::write_mesh(o.base_out, *base);
     log_info(global, "wrote " + o.base_out + ": all " + std::to_string(base->num_vertices()) +
@@ -330,7 +343,8 @@ Subcommand register_reshape(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--base-out", o->base_out,
                   "Also write the reshaped MakeHuman base mesh: every base.obj vertex (helpers moved with the skin), "
                   "face and group, metres; for tryon mhclo-place --base (needs --makehuman)");
-  cmd->add_option("--makehuman", o->makehuman_dir, "MakeHuman data folder (for --base-out: base.obj's faces and groups)");
+  cmd->add_option("--makehuman", o->makehuman_dir, "MakeHuman data folder: -o keeps base.obj's polygons, texture coordinates and "
+                                               "materials; --base-out writes all of base.obj reshaped");
   cmd->add_flag("--force", o->force, "Reshape even an unreasonable request");
   cmd->add_flag("--no-correction", o->no_correction, "Linear prediction only (no measurement correction)");
   cmd->add_flag("--no-self-intersection-check", o->no_self_intersection_check,

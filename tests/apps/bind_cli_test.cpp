@@ -82,3 +82,40 @@ TEST_CASE("tryon bind and deform refuse bad input with exit 1", "[cli][bind]") {
                      (dir / "x.obj").string()})
               .exit_code == 1);
 }
+
+TEST_CASE("tryon deform --garment writes the bound garment's quads, texture coordinates and groups",
+          "[cli][bind][makehuman]") {
+  TRYON_REQUIRE_DATA(mh, "makehuman");
+  test::ScratchDir dir;
+  test::place_makehuman_garment("male_casualsuit03", dir / "placed.obj", 0.1);
+  const std::optional<TriangleMesh> body = test::makehuman_body();
+  REQUIRE(body);
+  io::write_mesh(dir / "body.obj", *body);
+  TriangleMesh wider = *body;
+  wider.V.col(0) *= 1.05;
+  io::write_mesh(dir / "wider.obj", wider);
+  const std::string binding = (dir / "g.binding").string();
+  auto r = run_tryon({"-q", "bind", "--body", (dir / "body.obj").string(), "--garment", (dir / "placed.obj").string(),
+                      "-o", binding});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  r = run_tryon({"-q", "deform", "--binding", binding, "--body", (dir / "wider.obj").string(), "--garment",
+                 (dir / "placed.obj").string(), "-o", (dir / "out.obj").string()});
+  REQUIRE(r.exit_code == 0);
+  const TriangleMesh out = io::read_mesh(dir / "out.obj");
+  test::require_same_faces(out, io::read_mesh(mh / "clothes" / "male_casualsuit03" / "male_casualsuit03.obj"));
+  REQUIRE(out.V.col(0).cwiseAbs().maxCoeff() > io::read_mesh(dir / "placed.obj").V.col(0).cwiseAbs().maxCoeff());
+  // Without --garment: the binding's triangles, said.
+  r = run_tryon({"deform", "--binding", binding, "--body", (dir / "wider.obj").string(), "-o",
+                 (dir / "tri.obj").string()});
+  REQUIRE(r.exit_code == 0);
+  REQUIRE_THAT(r.output, Catch::Contains("--garment FILE keeps the garment's polygons"));
+  REQUIRE_FALSE(io::read_mesh(dir / "tri.obj").has_polygons());
+  // Another garment than the bound one: exit 1, nothing written.
+  test::place_makehuman_garment("female_sportsuit01", dir / "other.obj", 0.1);
+  r = run_tryon({"deform", "--binding", binding, "--body", (dir / "wider.obj").string(), "--garment",
+                 (dir / "other.obj").string(), "-o", (dir / "bad.obj").string()});
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_THAT(r.output, Catch::Contains("other.obj: not the garment of"));
+  REQUIRE_FALSE(fs::exists(dir / "bad.obj"));
+}

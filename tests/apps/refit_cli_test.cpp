@@ -86,6 +86,9 @@ TEST_CASE("tryon refit takes an mhclo-place garment on MakeHuman bodies", "[refi
     }
   REQUIRE(grown > 0);
   CHECK(grown == static_cast<int>(j["openings_grown_to_clear_skin"].size()));
+  // The refitted garment keeps the MakeHuman file's quads, texture coordinates and groups.
+  test::require_same_faces(io::read_mesh(dir / "fit.obj"),
+                           io::read_mesh(mh / "clothes" / "female_sportsuit01" / "female_sportsuit01.obj"));
   for (const auto& why : j["openings_grown_to_clear_skin"])
     CHECK_THAT(why.get<std::string>(), Catch::Contains("to clear the skin"));
   // With no tolerance, every opening that changed at all is either grown to clear

@@ -175,6 +175,14 @@ TEST_CASE("tryon reshape --base-out gives a base mesh that tryon mhclo-place dre
   const TriangleMesh reshaped = io::read_mesh(full);
   REQUIRE(reshaped.num_vertices() == 19158);
   REQUIRE(reshaped.has_groups());
+  // Both outputs keep base.obj's quads and texture coordinates (a reshape moves vertices only).
+  test::require_same_faces(reshaped, io::read_mesh(base));
+  io::MeshReadOptions body_group;
+  body_group.groups = {"body"};
+  const TriangleMesh body = io::read_mesh(dir / "b.obj");
+  test::require_same_faces(body, io::read_mesh(base, body_group));
+  REQUIRE(body.polygons->num_polygons() == 13378);
+  REQUIRE(body.polygons->UV.rows() > 14000);
   // Its body group is the reshaped body, and measures as the report says.
   r = test::run_tryon({"-q", "measure", full, "--json"});
   REQUIRE(r.exit_code == 0);
@@ -190,6 +198,7 @@ TEST_CASE("tryon reshape --base-out gives a base mesh that tryon mhclo-place dre
                        "--garment", (g / "male_casualsuit01.obj").string(), "-o", (dir / "placed.obj").string()});
   REQUIRE(r.exit_code == 0);
   const TriangleMesh placed = io::read_mesh(dir / "placed.obj");
+  test::require_same_faces(placed, io::read_mesh(g / "male_casualsuit01.obj"));
   REQUIRE(placed.V.col(1).minCoeff() > 0.0);
   REQUIRE(placed.V.col(1).maxCoeff() < 1.69);
   // Without --makehuman, or with a mannequin model: exit 1, nothing written.

@@ -141,6 +141,27 @@ void place_makehuman_garment(const std::string& name, const std::filesystem::pat
   REQUIRE(r.exit_code == 0);
 }
 
+void require_same_faces(const TriangleMesh& written, const TriangleMesh& source) {
+  REQUIRE(source.has_polygons());
+  REQUIRE(written.has_polygons());
+  REQUIRE(written.num_vertices() == source.num_vertices());
+  REQUIRE(written.F == source.F);
+  REQUIRE(written.face_group == source.face_group);
+  REQUIRE(written.group_names == source.group_names);
+  const PolygonFaces &a = *written.polygons, &b = *source.polygons;
+  REQUIRE(a.start == b.start);
+  REQUIRE(a.vertex == b.vertex);
+  REQUIRE(a.uv == b.uv);
+  REQUIRE(a.UV == b.UV);
+  REQUIRE(a.normal == b.normal);
+  REQUIRE(a.normal_slots == b.normal_slots);
+  for (auto label : {&PolygonFaces::material, &PolygonFaces::smoothing, &PolygonFaces::object}) {
+    REQUIRE((a.*label).of_polygon == (b.*label).of_polygon);
+    REQUIRE((a.*label).names == (b.*label).names);
+  }
+  REQUIRE(a.material_libraries == b.material_libraries);
+}
+
 std::optional<TriangleMesh> makehuman_body() {
   const auto base = find_data("makehuman/base.obj");
   if (!base) return std::nullopt;

@@ -64,6 +64,13 @@ std::optional<TriangleMesh> makehuman_body();
 /// test if the command fails. @pre the makehuman data folder exists.
 void place_makehuman_garment(const std::string& name, const std::filesystem::path& out, double scale = 1.0);
 
+/// Fails the test unless `written` has exactly `source`'s faces: the same
+/// triangles and groups, and the same polygons with the same texture
+/// coordinates (values too), normal slots, materials, smoothing groups,
+/// objects and material libraries. Positions are not compared.
+/// @pre source.has_polygons()
+void require_same_faces(const TriangleMesh& written, const TriangleMesh& source);
+
 }  // namespace tryon::test
 
 /// Skips (returns from) the current test when the data is missing outside CI.

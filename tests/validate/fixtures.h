@@ -31,9 +31,10 @@ inline TriangleMesh make_torus(int n, int m, double R = 2.0, double r = 0.5) {
   return t;
 }
 
-/// Keeps all faces except those listed.
+/// Keeps all faces except those listed (as triangles: the file's polygons go).
 inline TriangleMesh without_faces(const TriangleMesh& m, const std::vector<int>& removed) {
   TriangleMesh out = m;
+  out.polygons.reset();
   std::vector<char> drop(m.num_faces(), 0);
   for (int f : removed) drop[f] = 1;
   int k = 0;

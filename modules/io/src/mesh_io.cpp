@@ -60,7 +60,7 @@ void write_mesh(const fs::path& path, const TriangleMesh& mesh) {
   check_mesh(mesh, path.string());
   const std::string ext = extension_of(path);
   if (ext == "obj") {
-    write_file_atomically(path, [&](std::ostream& out) { write_obj(out, mesh); });
+    write_file_atomically(path, [&](std::ostream& out) { write_obj(out, mesh, path.parent_path()); });
   } else if (ext == "ply") {
     write_file_atomically(path, [&](std::ostream& out) { write_ply(out, mesh); });
   } else {

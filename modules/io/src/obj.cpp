@@ -21,11 +21,11 @@ using internal::next_token;
 using internal::quoted;
 using internal::trim;
 
-// Statements we accept and ignore: texture/normal data, naming, materials,
-// smoothing, and the free-form geometry statements of the OBJ specification.
+// Statements we accept and ignore: parameter-space vertices, lines and
+// points, and the free-form geometry statements of the OBJ specification.
 const std::unordered_set<std::string_view>& ignored_statements() {
   static const std::unordered_set<std::string_view> set = {
-      "vt",   "vn",      "vp",   "o",     "s",     "usemtl", "mtllib",   "l",        "p",
+      "vp",   "l",        "p",
       "cstype", "deg",   "bmat", "step",  "curv",  "curv2",  "surf",     "parm",     "trim",
       "hole", "scrv",    "sp",   "end",   "con",   "mg",     "bevel",    "c_interp", "d_interp",
       "lod",  "shadow_obj", "trace_obj", "ctech", "stech", "maplib", "usemap"};
@@ -50,54 +50,77 @@ class ObjParser {
     return value;
   }
 
-  // One face corner "v", "v/vt", "v//vn" or "v/vt/vn": returns the 0-based vertex.
-  int parse_corner(std::string_view token, int polygon_corner) const {
-    const std::size_t slash = token.find('/');
-    const std::string_view head = token.substr(0, slash);
-    long long index = 0;
-    const auto [end, ec] = std::from_chars(head.data(), head.data() + head.size(), index);
-    if (head.empty() || ec != std::errc() || end != head.data() + head.size())
-      fail("face corner " + std::to_string(polygon_corner + 1) + " " + quoted(token) +
-           " is not a vertex index");
-    if (slash != std::string_view::npos) {
-      // vt and vn references must at least be integers (or empty, as in v//vn).
-      std::string_view rest = token.substr(slash + 1);
-      for (int part = 0; part < 2 && !rest.empty(); ++part) {
-        const std::size_t s2 = rest.find('/');
-        const std::string_view ref = rest.substr(0, s2);
-        long long dummy = 0;
-        if (!ref.empty()) {
-          const auto r = std::from_chars(ref.data(), ref.data() + ref.size(), dummy);
-          if (r.ec != std::errc() || r.ptr != ref.data() + ref.size())
-            fail("face corner " + quoted(token) + " has a malformed texture/normal index");
-        }
-        if (s2 == std::string_view::npos) {
-          rest = {};
-        } else {
-          rest = rest.substr(s2 + 1);
-          if (part == 1) fail("face corner " + quoted(token) + " has too many '/' parts");
-        }
-      }
-    }
-    const long long count = static_cast<long long>(x_.size() / 3);
-    long long resolved = -1;
-    if (index > 0) {
-      resolved = index - 1;
-      if (resolved >= count)
-        fail("face corner " + std::to_string(polygon_corner + 1) + " uses vertex " +
-             std::to_string(index) + ", but only " + std::to_string(count) +
-             " vertices are defined before this line");
-    } else if (index < 0) {
-      resolved = count + index;
-      if (resolved < 0)
-        fail("face corner " + std::to_string(polygon_corner + 1) + " uses relative vertex " +
-             std::to_string(index) + ", but only " + std::to_string(count) +
-             " vertices are defined before this line");
-    } else {
-      fail("face corner " + std::to_string(polygon_corner + 1) +
-           " uses vertex index 0 (OBJ indices start at 1)");
-    }
+  // A 1-based or negative (relative) OBJ index into a list of `count`
+  // entries, 0-based; `what` names the list in messages ("vertex").
+  int resolve_index(long long index, long long count, int polygon_corner, const char* what,
+                    const char* plural) const {
+    const std::string corner = "face corner " + std::to_string(polygon_corner + 1);
+    if (index == 0) fail(corner + " uses " + what + " index 0 (OBJ indices start at 1)");
+    const long long resolved = index > 0 ? index - 1 : count + index;
+    if (resolved < 0 || resolved >= count)
+      fail(corner + " uses " + (index < 0 ? "relative " : "") + what + " " + std::to_string(index) + ", but only " +
+           std::to_string(count) + " " + plural + " are defined before this line");
     return static_cast<int>(resolved);
+  }
+
+  struct Corner {
+    int vertex = -1, uv = -1, normal = -1;
+  };
+
+  // One face corner "v", "v/vt", "v//vn" or "v/vt/vn", 0-based (-1: none).
+  Corner parse_corner(std::string_view token, int polygon_corner) const {
+    std::string_view parts[3];
+    int count = 0;
+    for (std::string_view rest = token;; ++count) {
+      if (count == 3) fail("face corner " + quoted(token) + " has too many '/' parts");
+      const std::size_t slash = rest.find('/');
+      parts[count] = rest.substr(0, slash);
+      if (slash == std::string_view::npos) break;
+      rest = rest.substr(slash + 1);
+    }
+    long long index[3] = {0, 0, 0};
+    for (int i = 0; i <= count; ++i) {
+      const std::string_view t = parts[i];
+      if (t.empty() && i > 0) continue;  // v//vn, or a trailing slash
+      const auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), index[i]);
+      if (t.empty() || ec != std::errc() || end != t.data() + t.size())
+        fail(i == 0 ? "face corner " + std::to_string(polygon_corner + 1) + " " + quoted(token) +
+                          " is not a vertex index"
+                    : "face corner " + quoted(token) + " has a malformed texture/normal index");
+    }
+    Corner c;
+    c.vertex = resolve_index(index[0], static_cast<long long>(x_.size() / 3), polygon_corner, "vertex", "vertices");
+    if (index[1] != 0)
+      c.uv = resolve_index(index[1], static_cast<long long>(uv_.size() / 2), polygon_corner, "texture coordinate",
+                            "texture coordinates");
+    if (index[2] != 0) c.normal = resolve_index(index[2], normal_slots_, polygon_corner, "normal", "normals");
+    if (count >= 1 && !parts[1].empty() && index[1] == 0)
+      fail("face corner " + quoted(token) + " uses texture coordinate index 0 (OBJ indices start at 1)");
+    if (count >= 2 && !parts[2].empty() && index[2] == 0)
+      fail("face corner " + quoted(token) + " uses normal index 0 (OBJ indices start at 1)");
+    return c;
+  }
+
+  // The index of `name` in `label`'s table, added on first use.
+  static int label_index(PolygonLabel& label, std::string_view name) {
+    const auto it = std::find(label.names.begin(), label.names.end(), name);
+    if (it != label.names.end()) return static_cast<int>(it - label.names.begin());
+    label.names.emplace_back(name);
+    return static_cast<int>(label.names.size()) - 1;
+  }
+
+  // A `vt` or `vn` line: up to `max_numbers` finite numbers, at least `min_numbers`.
+  void parse_numbers(std::string_view rest, int min_numbers, int max_numbers, const char* what, double* out) {
+    int n = 0;
+    for (std::string_view t = next_token(rest); !t.empty(); t = next_token(rest), ++n) {
+      if (n == max_numbers) fail(std::string(what) + " has more than " + std::to_string(max_numbers) + " numbers");
+      double value = 0;
+      if (!internal::parse_number(t, value)) fail(std::string(what) + " " + quoted(t) + " is not a number");
+      if (!std::isfinite(value)) fail(std::string(what) + " " + quoted(t) + " is not finite");
+      if (n < 2) out[n] = value;
+    }
+    if (n < min_numbers)
+      fail(std::string(what) + " has " + std::to_string(n) + " numbers, needs at least " + std::to_string(min_numbers));
   }
 
   int group_index(std::string_view name) {
@@ -122,8 +145,9 @@ class ObjParser {
     x_.reserve(text_.size() / 40);
     corners_.reserve(text_.size() / 10);
 
-    int current_group = -1;
-    std::vector<int> polygon;
+    int current_group = -1, current_material = -1, current_smoothing = -1, current_object = -1;
+    std::vector<Corner> polygon;
+    faces_.start.assign(1, 0);
     std::size_t pos = 0;
     line_number_ = 0;
     while (pos < text_.size()) {
@@ -162,11 +186,39 @@ class ObjParser {
         ++polygons_;
         if (polygon.size() > 3) ++polygons_triangulated_;
         for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
-          corners_.push_back(polygon[0]);
-          corners_.push_back(polygon[k]);
-          corners_.push_back(polygon[k + 1]);
+          corners_.push_back(polygon[0].vertex);
+          corners_.push_back(polygon[k].vertex);
+          corners_.push_back(polygon[k + 1].vertex);
           groups_.push_back(current_group);
         }
+        for (const Corner& c : polygon) {
+          faces_.vertex.push_back(c.vertex);
+          faces_.uv.push_back(c.uv);
+          faces_.normal.push_back(c.normal);
+          has_uvs_ |= c.uv >= 0;
+          has_normals_ |= c.normal >= 0;
+        }
+        faces_.start.push_back(faces_.num_corners());
+        faces_.material.of_polygon.push_back(current_material);
+        faces_.smoothing.of_polygon.push_back(current_smoothing);
+        faces_.object.of_polygon.push_back(current_object);
+      } else if (keyword == "vt") {
+        double uv[2] = {0, 0};
+        parse_numbers(rest, 1, 3, "texture coordinate", uv);
+        uv_.push_back(uv[0]);
+        uv_.push_back(uv[1]);
+      } else if (keyword == "vn") {
+        double n[2];
+        parse_numbers(rest, 3, 3, "normal", n);
+        ++normal_slots_;
+      } else if (keyword == "usemtl") {
+        current_material = label_index(faces_.material, trim(rest));
+      } else if (keyword == "s") {
+        current_smoothing = label_index(faces_.smoothing, trim(rest));
+      } else if (keyword == "o") {
+        current_object = label_index(faces_.object, trim(rest));
+      } else if (keyword == "mtllib") {
+        faces_.material_libraries.push_back(resolved_library(trim(rest)));
       } else if (keyword == "g") {
         current_group = group_index(trim(rest));
       } else if (ignored_statements().count(keyword) == 0) {
@@ -183,6 +235,7 @@ class ObjParser {
     mesh.F = Eigen::Map<const MatrixX3iR>(corners_.data(), nf, 3);
     mesh.face_group = std::move(groups_);
     mesh.group_names = group_names_;
+    if (keeps_more_than_triangles()) mesh.polygons = std::make_shared<const PolygonFaces>(take_polygons());
     if (info) {
       info->source_vertices = nv;
       info->source_faces = polygons_;
@@ -202,6 +255,34 @@ class ObjParser {
     return mesh;
   }
 
+  // A plain triangle file with groups needs nothing beyond F and its groups;
+  // anything else is kept for the writers.
+  bool keeps_more_than_triangles() const {
+    return polygons_triangulated_ > 0 || has_uvs_ || has_normals_ || !faces_.material.names.empty() ||
+           !faces_.smoothing.names.empty() || !faces_.object.names.empty() || !faces_.material_libraries.empty();
+  }
+
+  PolygonFaces take_polygons() {
+    PolygonFaces out = std::move(faces_);
+    if (!has_uvs_) out.uv.clear();
+    if (!has_normals_) out.normal.clear();
+    out.normal_slots = has_normals_ ? normal_slots_ : 0;
+    out.UV = Eigen::Map<const MatrixX2dR>(uv_.data(), static_cast<Eigen::Index>(uv_.size() / 2), 2);
+    for (PolygonLabel* label : {&out.material, &out.smoothing, &out.object})
+      if (label->names.empty()) label->of_polygon.clear();
+    return out;
+  }
+
+  // An `mtllib` name resolved against the OBJ's folder where the file is
+  // there (so that a writer elsewhere can still point at it), else as written.
+  std::string resolved_library(std::string_view written) const {
+    if (written.empty()) fail("mtllib names no file");
+    const std::filesystem::path candidate = std::filesystem::path(name_).parent_path() / std::string(written);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(candidate, ec)) return std::filesystem::absolute(candidate, ec).lexically_normal().string();
+    return std::string(written);
+  }
+
  private:
   std::string_view text_;
   std::string name_;
@@ -211,6 +292,10 @@ class ObjParser {
   std::vector<int> groups_;
   std::vector<std::string> group_names_;
   std::vector<int> group_polygons_;
+  PolygonFaces faces_;     // the polygons as read, kept where the file has more than triangles
+  std::vector<double> uv_;  // u v pairs of the `vt` lines
+  int normal_slots_ = 0;    // `vn` lines
+  bool has_uvs_ = false, has_normals_ = false;
   std::unordered_map<std::string, int> group_lookup_;
   int polygons_ = 0;
   int polygons_triangulated_ = 0;
@@ -244,19 +329,73 @@ TriangleMesh read_obj(const std::filesystem::path& path, const MeshReadOptions& 
   return parse_obj(text, path.string(), options, info);
 }
 
-void write_obj(std::ostream& out, const TriangleMesh& mesh) {
-  std::string buffer;
-  buffer.reserve(static_cast<std::size_t>(mesh.num_vertices()) * 64 + mesh.num_faces() * 24 + 64);
-  buffer += "# written by tryon\n";
-  for (int v = 0; v < mesh.num_vertices(); ++v) {
-    buffer += "v ";
-    append_double(buffer, mesh.V(v, 0));
-    buffer += ' ';
-    append_double(buffer, mesh.V(v, 1));
-    buffer += ' ';
-    append_double(buffer, mesh.V(v, 2));
+namespace {
+
+void append_vertices(std::string& buffer, const MatrixX3dR& V, const char* keyword) {
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    buffer += keyword;
+    for (int k = 0; k < 3; ++k) {
+      buffer += ' ';
+      append_double(buffer, V(v, k));
+    }
     buffer += '\n';
   }
+}
+
+// `keyword name` where polygon p's label differs from the last one written.
+void append_label_change(std::string& buffer, const PolygonLabel& label, int p, int& last, const char* keyword) {
+  if (label.empty() || label.of_polygon[p] == last) return;
+  last = label.of_polygon[p];
+  TRYON_ASSERT(last >= 0, "an OBJ cannot go back to no material, smoothing group or object");
+  buffer += keyword;
+  buffer += ' ';
+  buffer += label.names[last];
+  buffer += '\n';
+}
+
+// A material library as the written file should name it: relative to the
+// folder it is written to where the reader resolved it to a file.
+std::string library_reference(const std::string& library, const std::filesystem::path& directory) {
+  const std::filesystem::path path(library);
+  if (!path.is_absolute() || directory.empty()) return library;
+  std::error_code ec;
+  const std::filesystem::path from = std::filesystem::absolute(directory, ec).lexically_normal();
+  const std::filesystem::path relative = path.lexically_relative(from);
+  return relative.empty() ? library : relative.string();
+}
+
+void append_polygons(std::string& buffer, const TriangleMesh& mesh) {
+  const PolygonFaces& P = *mesh.polygons;
+  int group = -1, material = -1, smoothing = -1, object = -1;
+  int f = 0;  // the polygon's first triangle, whose group is the polygon's
+  for (int p = 0; p < P.num_polygons(); ++p) {
+    append_label_change(buffer, P.object, p, object, "o");
+    if (mesh.has_groups() && mesh.face_group[f] != group) {
+      group = mesh.face_group[f];
+      buffer += "g ";
+      buffer += mesh.group_names[group];
+      buffer += '\n';
+    }
+    append_label_change(buffer, P.material, p, material, "usemtl");
+    append_label_change(buffer, P.smoothing, p, smoothing, "s");
+    buffer += 'f';
+    for (int c = P.start[p]; c < P.start[p + 1]; ++c) {
+      buffer += ' ';
+      append_int(buffer, P.vertex[c] + 1LL);
+      const int uv = P.has_uvs() ? P.uv[c] : -1, normal = P.has_normals() ? P.normal[c] : -1;
+      if (uv < 0 && normal < 0) continue;
+      buffer += '/';
+      if (uv >= 0) append_int(buffer, uv + 1LL);
+      if (normal < 0) continue;
+      buffer += '/';
+      append_int(buffer, normal + 1LL);
+    }
+    buffer += '\n';
+    f += P.corners_of(p) - 2;
+  }
+}
+
+void append_triangles(std::string& buffer, const TriangleMesh& mesh) {
   int group = -1;
   for (int f = 0; f < mesh.num_faces(); ++f) {
     if (mesh.has_groups() && mesh.face_group[f] != group) {
@@ -272,6 +411,33 @@ void write_obj(std::ostream& out, const TriangleMesh& mesh) {
     buffer += ' ';
     append_int(buffer, mesh.F(f, 2) + 1LL);
     buffer += '\n';
+  }
+}
+
+}  // namespace
+
+void write_obj(std::ostream& out, const TriangleMesh& mesh, const std::filesystem::path& directory) {
+  std::string buffer;
+  const std::size_t corners = mesh.has_polygons() ? mesh.polygons->vertex.size() : mesh.num_faces() * 3;
+  buffer.reserve(static_cast<std::size_t>(mesh.num_vertices()) * 64 + corners * 20 + 64);
+  buffer += "# written by tryon\n";
+  if (mesh.has_polygons())
+    for (const std::string& library : mesh.polygons->material_libraries)
+      buffer += "mtllib " + library_reference(library, directory) + "\n";
+  append_vertices(buffer, mesh.V, "v");
+  if (mesh.has_polygons()) {
+    const PolygonFaces& P = *mesh.polygons;
+    for (Eigen::Index t = 0; t < P.UV.rows(); ++t) {
+      buffer += "vt ";
+      append_double(buffer, P.UV(t, 0));
+      buffer += ' ';
+      append_double(buffer, P.UV(t, 1));
+      buffer += '\n';
+    }
+    append_vertices(buffer, slot_normals(P, mesh.V), "vn");
+    append_polygons(buffer, mesh);
+  } else {
+    append_triangles(buffer, mesh);
   }
   out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
 }

@@ -27,6 +27,7 @@ struct CellHash {
 }  // namespace
 
 int merge_duplicate_vertices(TriangleMesh& mesh, double tolerance) {
+  mesh.polygons.reset();  // the faces change: the file's polygons no longer describe them
   if (!(tolerance >= 0) || !std::isfinite(tolerance))
     throw InvalidInput("merge tolerance must be finite and >= 0");
   check_mesh(mesh);
@@ -88,6 +89,7 @@ int merge_duplicate_vertices(TriangleMesh& mesh, double tolerance) {
 
 OrientationResult orient_outward(TriangleMesh& mesh) {
   check_mesh(mesh);
+  mesh.polygons.reset();
   OrientationResult result;
   std::vector<cgal::Point> points;
   points.reserve(mesh.num_vertices());

@@ -1,12 +1,15 @@
 #pragma once
 // The one canonical mesh type of the project: indexed triangles in double
-// precision (libigl's V and F), with optional per-face group labels and
-// per-vertex normals. Every module takes and returns this type; CGAL, Embree
-// and OpenMesh see it only through the adapters in this module and in io.
+// precision (libigl's V and F), with optional per-face group labels,
+// per-vertex normals and the file's own polygons (with texture coordinates,
+// normal slots and materials). Every module takes and returns this type;
+// CGAL, Embree and OpenMesh see it only through the adapters in this module
+// and in io.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,6 +20,48 @@ using MatrixX3dR = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 /// #F by 3 vertex indices, counter-clockwise seen from outside.
 using MatrixX3iR = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
+/// #UV by 2 texture coordinates (u, v).
+using MatrixX2dR = Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>;
+
+/// A name per polygon from a small table (a material, a smoothing group, an
+/// object): polygon p has names[of_polygon[p]], or none where that is -1.
+struct PolygonLabel {
+  std::vector<int> of_polygon;  ///< empty (no polygon has one), or one entry per polygon
+  std::vector<std::string> names;
+  bool empty() const { return of_polygon.empty(); }
+};
+
+/// The faces as the file gave them, kept beside the triangles that geometry
+/// uses so that a writer can give them back: polygons of any size (the
+/// mesh's F is their fan triangulation, corner 0, k, k+1, polygon after
+/// polygon), texture coordinates per corner (so seams stay seams), the
+/// file's normal slots per corner (a writer recomputes each slot's normal
+/// from the positions, keeping the file's hard edges), and per-polygon
+/// materials, smoothing groups and objects. Positions are never here: they
+/// are the mesh's V, so every command that moves vertices keeps all this.
+struct PolygonFaces {
+  std::vector<int> start;   ///< #P+1 offsets: polygon p has corners [start[p], start[p+1])
+  std::vector<int> vertex;  ///< per corner: a row of the mesh's V
+  std::vector<int> uv;      ///< empty, or per corner: a row of UV, or -1 for none
+  MatrixX2dR UV;            ///< texture coordinates
+  std::vector<int> normal;  ///< empty, or per corner: a normal slot in [0, normal_slots), or -1
+  int normal_slots = 0;     ///< how many normals the file had (OBJ `vn` lines)
+  PolygonLabel material;    ///< OBJ `usemtl`
+  PolygonLabel smoothing;   ///< OBJ `s` ("off", "1", ...)
+  PolygonLabel object;      ///< OBJ `o`
+  /// Material libraries (OBJ `mtllib`) as paths a reader resolved: absolute,
+  /// or as written where the file was not found.
+  std::vector<std::string> material_libraries;
+
+  int num_polygons() const { return start.empty() ? 0 : static_cast<int>(start.size()) - 1; }
+  int num_corners() const { return static_cast<int>(vertex.size()); }
+  int corners_of(int p) const { return start[p + 1] - start[p]; }
+  bool has_uvs() const { return !uv.empty(); }
+  bool has_normals() const { return !normal.empty(); }
+  /// Triangles of the fan triangulation: the sum of (corners - 2).
+  int num_triangles() const;
+};
+
 struct TriangleMesh {
   MatrixX3dR V;  ///< #V by 3 vertex positions, metres, y-up unless stated otherwise
   MatrixX3iR F;  ///< #F by 3 vertex indices, 0-based
@@ -25,11 +70,17 @@ struct TriangleMesh {
   std::vector<std::string> group_names;
   /// Empty, or #V by 3 unit vertex normals.
   MatrixX3dR N;
+  /// Null, or the polygons F triangulates, with their texture coordinates,
+  /// normal slots and materials. Shared and immutable: copies of a mesh whose
+  /// positions change (posed frames) share one; an operation that changes
+  /// F makes a new one or drops it (and says so).
+  std::shared_ptr<const PolygonFaces> polygons;
 
   int num_vertices() const { return static_cast<int>(V.rows()); }
   int num_faces() const { return static_cast<int>(F.rows()); }
   bool has_groups() const { return !face_group.empty(); }
   bool has_normals() const { return N.rows() > 0; }
+  bool has_polygons() const { return polygons != nullptr; }
   bool is_empty() const { return V.rows() == 0 || F.rows() == 0; }
 };
 
@@ -37,6 +88,20 @@ struct TriangleMesh {
 /// group and normal arrays of the right size. Throws InvalidInput naming the
 /// first offending element; `what` names the mesh in the message.
 void check_mesh(const TriangleMesh& mesh, const std::string& what = "mesh");
+
+/// The fan triangulation of `polygons` (corner 0, k, k+1 of each polygon, in
+/// order): what a mesh's F must be when it carries them.
+MatrixX3iR fan_triangulation(const PolygonFaces& polygons);
+
+/// For every face of the fan triangulation, the polygon it belongs to.
+std::vector<int> polygon_of_triangle(const PolygonFaces& polygons);
+
+/// The unit normal of each of the polygons' normal slots, from the positions
+/// V: the area-weighted sum of the normals of the triangles with a corner in
+/// that slot (so a slot shared across a smooth surface is smooth, and slots
+/// the file kept apart stay apart: hard edges). A slot no corner uses, or
+/// whose sum vanishes, gets (0, 0, 0).
+MatrixX3dR slot_normals(const PolygonFaces& polygons, const MatrixX3dR& V);
 
 /// Axis-aligned bounding box of the vertices (all of them, referenced or not).
 /// @pre mesh.num_vertices() > 0
@@ -48,12 +113,14 @@ Eigen::AlignedBox3d bounding_box(const TriangleMesh& mesh);
 /// their triangulation does).
 std::uint64_t face_set_fingerprint(const MatrixX3iR& F);
 
-/// Removes vertices no face uses and renumbers the faces; keeps the order of
-/// the remaining vertices. Returns old-to-new indices (-1 for removed ones).
+/// Removes vertices no face uses and renumbers the faces (and the polygons'
+/// corners); keeps the order of the remaining vertices. Returns old-to-new
+/// indices (-1 for removed ones).
 std::vector<int> remove_unreferenced_vertices(TriangleMesh& mesh);
 
 /// The faces whose group is one of `groups`, with their vertices compacted
-/// (vertex order kept). Throws InvalidInput if a group does not exist.
+/// (vertex order kept), and the polygons of those faces with the texture
+/// coordinates they use (order kept). Throws InvalidInput if a group does not exist.
 /// @pre mesh.has_groups()
 TriangleMesh select_groups(const TriangleMesh& mesh, const std::vector<std::string>& groups);
 

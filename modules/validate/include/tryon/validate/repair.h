@@ -1,6 +1,8 @@
 #pragma once
 // Repairs done by well-kept library code where one exists (CGAL PMP), with
-// thin wrappers that keep our mesh type and say what they changed.
+// thin wrappers that keep our mesh type and say what they changed. Each
+// changes the triangles, so each drops the file's polygons (mesh.polygons:
+// quads, texture coordinates, materials); the caller says so.
 #include "tryon/core/mesh.h"
 
 namespace tryon::validate {
