@@ -11,6 +11,7 @@
 #include <tiny_gltf.h>
 
 #include <array>
+#include <set>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -283,4 +284,101 @@ TEST_CASE("top4_influences keeps the four largest weights renormalised", "[repor
   REQUIRE_THROWS_WITH(report::top4_influences(W, J, w), Catch::Contains("weight (2, 3)"));
   W.row(2).setZero();
   REQUIRE_THROWS_WITH(report::top4_influences(W, J, w), Catch::Contains("row 2 has no positive weight"));
+}
+
+namespace {
+
+// Triangles as polygons with texture coordinates: a planar (x, y) map, the
+// faces behind z = 0 on a second copy shifted by 0.5 in u, so the vertices on
+// the rim carry two texture coordinates (a seam).
+std::shared_ptr<const PolygonFaces> seamed_uvs(const MatrixX3dR& V, const MatrixX3iR& F) {
+  auto P = std::make_shared<PolygonFaces>();
+  const Eigen::Index nv = V.rows();
+  P->UV.resize(2 * nv, 2);
+  for (Eigen::Index v = 0; v < nv; ++v) {
+    P->UV.row(v) << 0.25 * V(v, 0) + 0.25, 0.25 * V(v, 1) + 0.5;
+    P->UV.row(nv + v) << P->UV(v, 0) + 0.5, P->UV(v, 1);
+  }
+  P->start.push_back(0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const bool back = V(F(f, 0), 2) + V(F(f, 1), 2) + V(F(f, 2), 2) < 0;
+    for (int k = 0; k < 3; ++k) {
+      P->vertex.push_back(F(f, k));
+      P->uv.push_back(F(f, k) + (back ? static_cast<int>(nv) : 0));
+    }
+    P->start.push_back(P->num_corners());
+  }
+  return P;
+}
+
+// The distinct (vertex, texture coordinate) pairs the polygons use.
+std::size_t distinct_corners(const PolygonFaces& P) {
+  std::set<std::pair<int, int>> pairs;
+  for (int c = 0; c < P.num_corners(); ++c) pairs.emplace(P.vertex[c], P.uv[c]);
+  return pairs.size();
+}
+
+}  // namespace
+
+TEST_CASE("animation glb carries texture coordinates, vertices split at seams", "[report][gltf][validator]") {
+  report::AnimationScene s = test::make_sphere_animation();
+  REQUIRE(s.garments.size() == 1);
+  s.body_polygons = seamed_uvs(s.body_V, s.body_F);
+  report::AnimatedGarment& garment = s.garments[0];
+  garment.polygons = seamed_uvs(garment.V_rest, garment.F);
+  const tinygltf::Model m = load(report::animation_glb(s, {}, nullptr));
+  struct Mesh {
+    const MatrixX3dR& V;
+    const MatrixX3iR& F;
+    const PolygonFaces& P;
+  };
+  const Mesh meshes[2] = {{s.body_V, s.body_F, *s.body_polygons}, {garment.V_rest, garment.F, *garment.polygons}};
+  for (int i = 0; i < 2; ++i) {
+    const tinygltf::Primitive& prim = m.meshes[static_cast<std::size_t>(i)].primitives.at(0);
+    const std::size_t count = distinct_corners(meshes[i].P);
+    REQUIRE(count > static_cast<std::size_t>(meshes[i].V.rows()));  // the rim is split
+    REQUIRE(m.accessors[static_cast<std::size_t>(prim.attributes.at("POSITION"))].count == count);
+    REQUIRE(m.accessors[static_cast<std::size_t>(prim.attributes.at("TEXCOORD_0"))].count == count);
+    REQUIRE(m.accessors[static_cast<std::size_t>(prim.attributes.at("NORMAL"))].count == count);
+    const float* p = accessor_data<float>(m, prim.attributes.at("POSITION"));
+    const float* uv = accessor_data<float>(m, prim.attributes.at("TEXCOORD_0"));
+    const std::uint32_t* idx = accessor_data<std::uint32_t>(m, prim.indices);
+    // Every corner: its glTF vertex is at the mesh vertex, with the corner's
+    // texture coordinate (v flipped).
+    for (Eigen::Index f = 0; f < meshes[i].F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t g = idx[3 * f + k];
+        const int v = meshes[i].F(f, k), t = meshes[i].P.uv[static_cast<std::size_t>(3 * f + k)];
+        for (int c = 0; c < 3; ++c) REQUIRE(p[3 * g + c] == static_cast<float>(meshes[i].V(v, c)));
+        REQUIRE(uv[2 * g] == static_cast<float>(meshes[i].P.UV(t, 0)));
+        REQUIRE(uv[2 * g + 1] == static_cast<float>(1.0 - meshes[i].P.UV(t, 1)));
+      }
+  }
+  // The garment's morph targets move the split vertices with their mesh vertex.
+  const tinygltf::Primitive& g = m.meshes[1].primitives.at(0);
+  const float* base = accessor_data<float>(m, g.attributes.at("POSITION"));
+  const float* d = accessor_data<float>(m, g.targets.back().at("POSITION"));
+  const MatrixX3dR& last = garment.V_frames.back();
+  const std::uint32_t* idx = accessor_data<std::uint32_t>(m, g.indices);
+  for (Eigen::Index f = 0; f < garment.F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c)
+        REQUIRE(base[3 * idx[3 * f + k] + c] + d[3 * idx[3 * f + k] + c] ==
+                Approx(last(garment.F(f, k), c)).margin(1e-6));
+
+  // Polygons that do not triangulate to the faces are refused.
+  report::AnimationScene wrong = s;
+  auto flipped = std::make_shared<PolygonFaces>(*garment.polygons);
+  std::swap(flipped->vertex[1], flipped->vertex[2]);
+  wrong.garments[0].polygons = flipped;
+  REQUIRE_THROWS_WITH(report::animation_glb(wrong, {}, nullptr), Catch::Contains("not what its faces triangulate"));
+
+  test::ScratchDir dir;
+  report::write_animation_glb(dir / "textured.glb", s, {});
+  const test::GltfValidation v = test::validate_gltf_file(dir / "textured.glb");
+  if (!v.ran) return;
+  INFO(v.output);
+  REQUIRE(v.exit_code == 0);
+  REQUIRE(v.report["issues"]["numErrors"] == 0);
+  REQUIRE(v.report["issues"]["numWarnings"] == 0);
 }

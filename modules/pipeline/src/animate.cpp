@@ -1422,6 +1422,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     report::AnimationScene scene;
     scene.body_V = in.body.V;
     scene.body_F = in.body.F;
+    scene.body_polygons = in.body.polygons;
     for (const motion::SkeletonJoint& j : rig.skeleton.joints) {
       scene.joint_names.push_back(j.name);
       scene.joint_parents.push_back(j.parent);
@@ -1450,6 +1451,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       ag.name = in.garment_names[g];
       ag.V_rest = garments[g].V;
       ag.F = garments[g].F;
+      ag.polygons = garments[g].polygons;
       ag.colour = render::cloth_colour(static_cast<int>(g));
       scene.garments.push_back(std::move(ag));
     }

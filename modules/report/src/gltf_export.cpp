@@ -63,6 +63,58 @@ std::vector<float> unit_floats(const MatrixX3dR& N) {
   return out;
 }
 
+// glTF has one texture coordinate per vertex: a mesh vertex with several (on
+// a seam) becomes one glTF vertex per distinct texture coordinate index. The
+// triangles keep their order (the fan of each polygon, as F).
+struct SeamSplit {
+  std::vector<int> source;  ///< per glTF vertex: its mesh vertex
+  std::vector<float> uv;    ///< empty, or per glTF vertex u, 1 - v
+  MatrixX3iR F;             ///< the triangles over glTF vertices
+};
+
+SeamSplit split_at_seams(const std::shared_ptr<const PolygonFaces>& polygons, const MatrixX3iR& F, Eigen::Index nv) {
+  SeamSplit out;
+  if (!polygons || !polygons->has_uvs()) {
+    out.source.resize(static_cast<std::size_t>(nv));
+    for (Eigen::Index v = 0; v < nv; ++v) out.source[static_cast<std::size_t>(v)] = static_cast<int>(v);
+    out.F = F;
+    return out;
+  }
+  const PolygonFaces& P = *polygons;
+  if (P.num_triangles() != F.rows() || fan_triangulation(P) != F)
+    throw InvalidInput("animation scene: the polygons given with a mesh are not what its faces triangulate");
+  std::map<std::pair<int, int>, int> index;  // (vertex, texture coordinate) -> glTF vertex
+  std::vector<int> corner(static_cast<std::size_t>(P.num_corners()));
+  for (int c = 0; c < P.num_corners(); ++c) {
+    const auto [it, added] = index.emplace(std::make_pair(P.vertex[c], P.uv[c]), static_cast<int>(out.source.size()));
+    if (added) {
+      out.source.push_back(P.vertex[c]);
+      const bool has = P.uv[c] >= 0;
+      out.uv.push_back(has ? static_cast<float>(P.UV(P.uv[c], 0)) : 0.0f);
+      out.uv.push_back(has ? static_cast<float>(1.0 - P.UV(P.uv[c], 1)) : 0.0f);
+    }
+    corner[static_cast<std::size_t>(c)] = it->second;
+  }
+  out.F.resize(F.rows(), 3);
+  Eigen::Index f = 0;
+  for (int p = 0; p < P.num_polygons(); ++p) {
+    const int s = P.start[p];
+    for (int k = 1; k + 1 < P.corners_of(p); ++k, ++f) out.F.row(f) << corner[s], corner[s + k], corner[s + k + 1];
+  }
+  return out;
+}
+
+// Per-vertex values (`width` each) gathered for the glTF vertices.
+template <typename T>
+std::vector<T> gathered(const std::vector<T>& per_vertex, int width, const SeamSplit& split) {
+  std::vector<T> out;
+  out.reserve(split.source.size() * static_cast<std::size_t>(width));
+  for (int v : split.source)
+    out.insert(out.end(), per_vertex.begin() + static_cast<std::ptrdiff_t>(width) * v,
+               per_vertex.begin() + static_cast<std::ptrdiff_t>(width) * (v + 1));
+  return out;
+}
+
 std::vector<float> to_floats(const MatrixX3dR& V) {
   std::vector<float> out(static_cast<std::size_t>(3 * V.rows()));
   for (Eigen::Index i = 0; i < V.rows(); ++i)
@@ -357,10 +409,15 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.material = body_material;
-    prim.indices = b.add_indices(s.body_F);
-    prim.attributes["POSITION"] = b.add_floats(to_floats(s.body_V), 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
+    const SeamSplit split = split_at_seams(s.body_polygons, s.body_F, s.body_V.rows());
+    prim.indices = b.add_indices(split.F);
+    prim.attributes["POSITION"] =
+        b.add_floats(gathered(to_floats(s.body_V), 3, split), 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
     const MatrixX3dR N = s.body_N.rows() ? s.body_N : vertex_normals(s.body_V, s.body_F);
-    prim.attributes["NORMAL"] = b.add_floats(unit_floats(N), 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    prim.attributes["NORMAL"] =
+        b.add_floats(gathered(unit_floats(N), 3, split), 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    if (!split.uv.empty())
+      prim.attributes["TEXCOORD_0"] = b.add_floats(split.uv, 2, TINYGLTF_TYPE_VEC2, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     // Per vertex: equal joints merged, slots sorted by weight (then joint),
     // weights renormalised to sum to 1; unused slots joint 0, weight 0.
     const Eigen::Index nv = s.body_V.rows();
@@ -388,15 +445,18 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
       }
       weights[static_cast<std::size_t>(4 * i)] = 1.0f - fsum;
     }
+    joints = gathered(joints, 4, split);
+    const std::size_t gltf_vertices = split.source.size();
     if (nj <= 256) {
       std::vector<std::uint8_t> j8(joints.begin(), joints.end());
       prim.attributes["JOINTS_0"] = b.add_integers(j8, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4,
-                                                   static_cast<std::size_t>(nv), TINYGLTF_TARGET_ARRAY_BUFFER);
+                                                   gltf_vertices, TINYGLTF_TARGET_ARRAY_BUFFER);
     } else {
       prim.attributes["JOINTS_0"] = b.add_integers(joints, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4,
-                                                   static_cast<std::size_t>(nv), TINYGLTF_TARGET_ARRAY_BUFFER);
+                                                   gltf_vertices, TINYGLTF_TARGET_ARRAY_BUFFER);
     }
-    prim.attributes["WEIGHTS_0"] = b.add_floats(weights, 4, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    prim.attributes["WEIGHTS_0"] =
+        b.add_floats(gathered(weights, 4, split), 4, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     tinygltf::Mesh mesh;
     mesh.name = "body";
     mesh.primitives.push_back(prim);
@@ -434,11 +494,14 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     prim.material = material;
-    prim.indices = b.add_indices(ga.F);
-    const std::vector<float> base = to_floats(ga.V_rest);
-    const std::vector<float> base_n = unit_floats(vertex_normals(ga.V_rest, ga.F));
+    const SeamSplit split = split_at_seams(ga.polygons, ga.F, ga.V_rest.rows());
+    prim.indices = b.add_indices(split.F);
+    const std::vector<float> base = gathered(to_floats(ga.V_rest), 3, split);
+    const std::vector<float> base_n = gathered(unit_floats(vertex_normals(ga.V_rest, ga.F)), 3, split);
     prim.attributes["POSITION"] = b.add_floats(base, 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
     prim.attributes["NORMAL"] = b.add_floats(base_n, 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    if (!split.uv.empty())
+      prim.attributes["TEXCOORD_0"] = b.add_floats(split.uv, 2, TINYGLTF_TYPE_VEC2, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     tinygltf::Value::Array target_names;
     for (int k = 0; k < num_targets; ++k) {
       const int frame = sampled[static_cast<std::size_t>(k)];
@@ -452,8 +515,8 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
         slot = static_cast<std::size_t>(it - ga.frame_indices.begin());
       }
       const MatrixX3dR& Vk = ga.V_frames[slot];
-      const std::vector<float> pk = to_floats(Vk);
-      const std::vector<float> nk = unit_floats(vertex_normals(Vk, ga.F));
+      const std::vector<float> pk = gathered(to_floats(Vk), 3, split);
+      const std::vector<float> nk = gathered(unit_floats(vertex_normals(Vk, ga.F)), 3, split);
       // Displacements are taken between the float values, so base + target
       // reproduces the float frame positions exactly where no rounding occurs.
       std::vector<float> dp(pk.size()), dn(nk.size());

@@ -14,7 +14,11 @@
 //     (POSITION and NORMAL displacements from the rest shape) at frames
 //     subsampled to a chosen rate and count;
 //   - one material per mesh (metallic 0, roughness 0.8, double-sided for the
-//     garments, which are open surfaces), distinct base colours.
+//     garments, which are open surfaces), distinct base colours;
+//   - a mesh given with its file's polygons and texture coordinates has
+//     TEXCOORD_0 (v flipped: glTF's origin is the top left), its vertices
+//     split where a vertex has several texture coordinates (a seam), each
+//     split vertex with the same position, normal, weights and morphs.
 // Everything is in the caller's units (metres) with y up, as glTF wants.
 #include "tryon/core/mesh.h"
 
@@ -42,6 +46,9 @@ struct AnimatedGarment {
   /// Empty, or the animation frame of each V_frames entry (strictly increasing).
   std::vector<int> frame_indices;
   Eigen::Vector3d colour{0.2, 0.38, 0.65};  ///< sRGB in [0, 1]
+  /// Null, or the polygons F triangulates (TriangleMesh::polygons): with
+  /// texture coordinates, written as TEXCOORD_0.
+  std::shared_ptr<const PolygonFaces> polygons;
 };
 
 /// Everything the file holds, as plain data.
@@ -51,6 +58,8 @@ struct AnimationScene {
   MatrixX3iR body_F;  ///< #F by 3 vertex indices, counter-clockwise seen from outside
   MatrixX3dR body_N;  ///< empty, or #V by 3 unit normals (empty: area-weighted face normals)
   Eigen::Vector3d body_colour{0.87, 0.74, 0.64};  ///< sRGB in [0, 1]
+  /// Null, or the polygons body_F triangulates, as AnimatedGarment::polygons.
+  std::shared_ptr<const PolygonFaces> body_polygons;
 
   // The skeleton: parents come before their children; exactly one root (-1).
   std::vector<std::string> joint_names;           ///< #J unique names
