@@ -162,3 +162,32 @@ TEST_CASE("PLY: ASCII, binary of both byte orders, polygons, and errors", "[io][
                       Catch::Contains("a.ply:4: unknown property type 'quad'"));
   REQUIRE_THROWS_WITH(parse_ply("ply\nformat ascii 1.0\n", "a.ply"), Catch::Contains("does not end"));
 }
+
+TEST_CASE("PLY keeps an OBJ's quads and texture coordinates (per corner), and reads them back", "[io][ply][makehuman]") {
+  TRYON_REQUIRE_DATA(garment_path, "makehuman/clothes/male_casualsuit03/male_casualsuit03.obj");
+  test::ScratchDir dir;
+  const TriangleMesh obj = io::read_mesh(garment_path);
+  REQUIRE(obj.polygons->num_polygons() == 2400);
+  io::write_mesh(dir / "g.ply", obj);
+  const TriangleMesh ply = io::read_mesh(dir / "g.ply");
+  REQUIRE(ply.V == obj.V);
+  REQUIRE(ply.F == obj.F);
+  REQUIRE(ply.has_polygons());
+  const PolygonFaces &a = *obj.polygons, &b = *ply.polygons;
+  REQUIRE(b.start == a.start);
+  REQUIRE(b.vertex == a.vertex);
+  // PLY stores a texture coordinate per corner: same values, one row per corner.
+  REQUIRE(b.UV.rows() == a.num_corners());
+  for (int c = 0; c < a.num_corners(); ++c) REQUIRE(b.UV.row(b.uv[c]) == a.UV.row(a.uv[c]));
+  // And back to OBJ: the same polygons, the same texture coordinate per corner.
+  io::write_mesh(dir / "back.obj", ply);
+  const TriangleMesh back = io::read_mesh(dir / "back.obj");
+  REQUIRE(back.polygons->vertex == a.vertex);
+  for (int c = 0; c < a.num_corners(); ++c) REQUIRE(back.polygons->UV.row(back.polygons->uv[c]) == a.UV.row(a.uv[c]));
+  // A texcoord list of the wrong length names the face.
+  const std::string bad =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 4 0 0 1 0\n";
+  REQUIRE_THROWS_WITH(io::parse_ply(bad, "bad.ply"), Catch::Contains("texcoord has 4 values for 3 corners"));
+}

@@ -125,10 +125,18 @@ class PlyParser {
       if (prop.is_list && (prop.name == "vertex_indices" || prop.name == "vertex_index")) indices = static_cast<int>(p);
     }
     if (indices < 0) throw InvalidInput(name_ + ": face element lacks a vertex_indices list");
+    // Per-corner texture coordinates: MeshLab's face list `texcoord` (u v per corner).
+    int texcoord = -1;
+    for (std::size_t p = 0; p < face->properties.size(); ++p)
+      if (face->properties[p].is_list && face->properties[p].name == "texcoord") texcoord = static_cast<int>(p);
+    PolygonFaces faces;
+    faces.start.push_back(0);
+    std::vector<double> uv;
 
     std::vector<double> x;
     std::vector<int> corners;
     std::vector<long long> polygon;
+    std::vector<double> uv_list;
     int polygons = 0, triangulated = 0;
     for (const Element& e : elements_) {
       const bool is_vertex = &e == vertex, is_face = &e == face;
@@ -140,9 +148,15 @@ class PlyParser {
           if (prop.is_list) {
             const double n = read_value(prop.count_type, e.name, i);
             if (!(n >= 0) || n != std::floor(n) || n > 1e6) report(e.name, i, "list size " + std::to_string(n) + " is invalid");
-            polygon.clear();
+            const bool is_texcoord = is_face && static_cast<int>(p) == texcoord;
+            if (is_texcoord) uv_list.clear();
+            else polygon.clear();
             for (long long k = 0; k < static_cast<long long>(n); ++k) {
               const double v = read_value(prop.type, e.name, i);
+              if (is_texcoord) {
+                if (!std::isfinite(v)) report(e.name, i, "texture coordinate is not finite");
+                uv_list.push_back(v);
+              }
               if (is_face && static_cast<int>(p) == indices) {
                 if (v != std::floor(v)) report(e.name, i, "vertex index " + std::to_string(v) + " is not an integer");
                 // Range-checked as a double: casting 1e300 to an integer is undefined.
@@ -161,6 +175,8 @@ class PlyParser {
                                         std::to_string(vertex->count) + " vertices");
               ++polygons;
               if (polygon.size() > 3) ++triangulated;
+              for (long long v : polygon) faces.vertex.push_back(static_cast<int>(v));
+              faces.start.push_back(faces.num_corners());
               for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
                 corners.push_back(static_cast<int>(polygon[0]));
                 corners.push_back(static_cast<int>(polygon[k]));
@@ -177,12 +193,27 @@ class PlyParser {
         }
         end_record(e.name, i);
         if (is_vertex) x.insert(x.end(), coordinate_, coordinate_ + 3);
+        if (is_face && texcoord >= 0) {
+          const std::size_t corners_here = static_cast<std::size_t>(faces.corners_of(faces.num_polygons() - 1));
+          if (uv_list.size() != 2 * corners_here)
+            report(e.name, i, "texcoord has " + std::to_string(uv_list.size()) + " values for " +
+                                  std::to_string(corners_here) + " corners (needs u v per corner)");
+          uv.insert(uv.end(), uv_list.begin(), uv_list.end());
+        }
       }
     }
     TriangleMesh mesh;
     const int nv = static_cast<int>(x.size() / 3), nf = static_cast<int>(corners.size() / 3);
     mesh.V = Eigen::Map<const MatrixX3dR>(x.data(), nv, 3) * options.scale;
     mesh.F = Eigen::Map<const MatrixX3iR>(corners.data(), nf, 3);
+    if (triangulated > 0 || texcoord >= 0) {
+      if (texcoord >= 0) {
+        faces.UV = Eigen::Map<const MatrixX2dR>(uv.data(), static_cast<Eigen::Index>(uv.size() / 2), 2);
+        faces.uv.resize(faces.vertex.size());
+        for (std::size_t c = 0; c < faces.uv.size(); ++c) faces.uv[c] = static_cast<int>(c);
+      }
+      mesh.polygons = std::make_shared<const PolygonFaces>(std::move(faces));
+    }
     if (info) {
       info->source_vertices = nv;
       info->source_faces = polygons;
@@ -350,31 +381,65 @@ TriangleMesh read_ply(const std::filesystem::path& path, const MeshReadOptions& 
   return parse_ply(data, path.string(), options, info);
 }
 
+namespace {
+
+// The faces a PLY is written with: the mesh's polygons where it has them
+// (their corners as PolygonFaces), else its triangles.
+PolygonFaces faces_to_write(const TriangleMesh& mesh) {
+  if (mesh.has_polygons()) return *mesh.polygons;
+  PolygonFaces P;
+  P.start.resize(static_cast<std::size_t>(mesh.num_faces()) + 1);
+  P.vertex.assign(mesh.F.data(), mesh.F.data() + 3 * static_cast<std::size_t>(mesh.num_faces()));
+  for (std::size_t f = 0; f < P.start.size(); ++f) P.start[f] = static_cast<int>(3 * f);
+  return P;
+}
+
+template <typename T>
+void put(char*& p, T value) {
+  std::memcpy(p, &value, sizeof value);
+  p += sizeof value;
+}
+
+}  // namespace
+
 void write_ply(std::ostream& out, const TriangleMesh& mesh) {
+  const PolygonFaces P = faces_to_write(mesh);
+  int most_corners = 0;
+  for (int f = 0; f < P.num_polygons(); ++f) most_corners = std::max(most_corners, P.corners_of(f));
+  // A count of more than 255 needs a wider count type than uchar.
+  const bool wide = 2 * most_corners > 255;
   std::ostringstream header;
   header << "ply\nformat binary_little_endian 1.0\ncomment written by tryon\nelement vertex " << mesh.num_vertices()
-         << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << mesh.num_faces()
-         << "\nproperty list uchar int vertex_indices\nend_header\n";
+         << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << P.num_polygons()
+         << "\nproperty list " << (wide ? "int" : "uchar") << " int vertex_indices\n";
+  if (P.has_uvs()) header << "property list " << (wide ? "int" : "uchar") << " double texcoord\n";
+  header << "end_header\n";
   const std::string h = header.str();
+  const std::size_t count_bytes = wide ? 4 : 1;
   std::string body;
-  body.resize(static_cast<std::size_t>(mesh.num_vertices()) * 24 + static_cast<std::size_t>(mesh.num_faces()) * 13);
+  body.resize(static_cast<std::size_t>(mesh.num_vertices()) * 24 +
+              static_cast<std::size_t>(P.num_polygons()) * count_bytes * (P.has_uvs() ? 2 : 1) +
+              P.vertex.size() * (4 + (P.has_uvs() ? 16 : 0)));
   char* p = body.data();
   // Little-endian hosts only write bytes as they are; others would swap here.
   TRYON_ASSERT(is_little_endian(), "write_ply supports little-endian hosts only");
   for (int v = 0; v < mesh.num_vertices(); ++v)
-    for (int k = 0; k < 3; ++k) {
-      const double value = mesh.V(v, k);
-      std::memcpy(p, &value, 8);
-      p += 8;
-    }
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    *p++ = 3;
-    for (int k = 0; k < 3; ++k) {
-      const int32_t index = mesh.F(f, k);
-      std::memcpy(p, &index, 4);
-      p += 4;
+    for (int k = 0; k < 3; ++k) put(p, mesh.V(v, k));
+  for (int f = 0; f < P.num_polygons(); ++f) {
+    const int n = P.corners_of(f);
+    if (wide) put(p, static_cast<std::int32_t>(n));
+    else put(p, static_cast<std::uint8_t>(n));
+    for (int c = P.start[f]; c < P.start[f + 1]; ++c) put(p, static_cast<std::int32_t>(P.vertex[c]));
+    if (!P.has_uvs()) continue;
+    if (wide) put(p, static_cast<std::int32_t>(2 * n));
+    else put(p, static_cast<std::uint8_t>(2 * n));
+    // A corner without a texture coordinate (possible in OBJ, not in PLY) gets (0, 0).
+    for (int c = P.start[f]; c < P.start[f + 1]; ++c) {
+      put(p, P.uv[c] >= 0 ? P.UV(P.uv[c], 0) : 0.0);
+      put(p, P.uv[c] >= 0 ? P.UV(P.uv[c], 1) : 0.0);
     }
   }
+  TRYON_ASSERT(p == body.data() + body.size(), "write_ply sized its buffer wrongly");
   out.write(h.data(), static_cast<std::streamsize>(h.size()));
   out.write(body.data(), static_cast<std::streamsize>(body.size()));
 }
