@@ -51,6 +51,10 @@ if(YAML_INCLUDE_DIR AND YAML_LIBRARY)
 endif()
 tryon_require(YAML_FOUND "libyaml" libyaml-dev)
 
+# glTF 2.0, FBX and Collada meshes (io's Assimp reader).
+find_package(assimp 5 QUIET CONFIG)
+tryon_require(assimp_FOUND "Assimp 5" libassimp-dev)
+
 find_package(spdlog QUIET CONFIG)
 tryon_require(spdlog_FOUND "spdlog" libspdlog-dev)
 

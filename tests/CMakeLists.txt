@@ -12,6 +12,7 @@ add_executable(tryon_tests
   core/checksum_test.cpp
   core/embree_scene_test.cpp
   io/obj_test.cpp
+  io/assimp_test.cpp
   io/mesh_io_test.cpp
   io/off_stl_test.cpp
   io/mhclo_test.cpp

@@ -1,6 +1,8 @@
 // tryon bind / tryon deform: coat-to-mesh binding as two separate steps.
 #include "cli_common.h"
 
+#include "tryon/io/assimp_reader.h"
+
 #include "tryon/bind/binding_io.h"
 #include "tryon/bind/garment_binding.h"
 #include "tryon/core/atomic_file.h"
@@ -142,7 +144,8 @@ int run_deform(const DeformCliOptions& o, const GlobalOptions& global) {
       for (const auto& e : fs::directory_iterator(b))
         if (e.is_regular_file()) {
           const std::string ext = io::extension_of(e.path());
-          if (ext == "obj" || ext == "ply" || ext == "off" || ext == "stl") in_dir.push_back(e.path());
+          if (ext == "obj" || ext == "ply" || ext == "off" || ext == "stl" || io::is_assimp_extension(ext))
+            in_dir.push_back(e.path());
         }
       std::sort(in_dir.begin(), in_dir.end());
       inputs.insert(inputs.end(), in_dir.begin(), in_dir.end());

@@ -28,7 +28,7 @@ int run_convert(const ConvertOptions& o, const GlobalOptions& global) {
 
 Subcommand register_convert(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<ConvertOptions>();
-  CLI::App* cmd = app.add_subcommand("convert", "Convert a mesh (.obj, .ply, .off, .stl) to .obj or .ply, "
+  CLI::App* cmd = app.add_subcommand("convert", "Convert a mesh (.obj, .ply, .off, .stl, .gltf, .glb, .fbx, .dae) to .obj or .ply, "
                                                 "optionally selecting groups and scaling");
   cmd->add_option("IN", o->in, "Input mesh")->required();
   cmd->add_option("OUT", o->out, "Output mesh (.obj keeps groups; .ply)")->required();

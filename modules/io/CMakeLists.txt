@@ -6,4 +6,6 @@ tryon_module(NAME io
     src/stl.cpp
     src/mesh_io.cpp
     src/mhclo.cpp
-  PUBLIC_DEPS tryon::core)
+    src/assimp_reader.cpp
+  PUBLIC_DEPS tryon::core
+  PRIVATE_DEPS assimp::assimp)

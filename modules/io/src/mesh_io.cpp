@@ -2,6 +2,7 @@
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/io/assimp_reader.h"
 #include "tryon/io/obj.h"
 #include "tryon/io/off.h"
 #include "tryon/io/ply.h"
@@ -48,12 +49,13 @@ TriangleMesh read_mesh(const fs::path& path, const MeshReadOptions& options, Mes
   check_readable_file(path);
   const std::string ext = extension_of(path);
   if (ext == "obj") return read_obj(path, options, info);
+  if (is_assimp_extension(ext)) return read_assimp(path, options, info);
   if (ext == "ply" || ext == "off" || ext == "stl") refuse_groups(path, options, ext);
   if (ext == "ply") return read_ply(path, options, info);
   if (ext == "off") return read_off(path, options, info);
   if (ext == "stl") return read_stl(path, options, info);
   throw InvalidInput(path.string() + ": unsupported mesh format '." + ext +
-                     "' (readable: .obj, .ply, .off, .stl)");
+                     "' (readable: .obj, .ply, .off, .stl, .gltf, .glb, .fbx, .dae)");
 }
 
 void write_mesh(const fs::path& path, const TriangleMesh& mesh) {

@@ -1,9 +1,10 @@
 #pragma once
-// Mesh files in and out, all by our own readers: OBJ (we need its groups),
-// PLY (OpenMesh 9 rounds PLY coordinates to single precision), OFF and STL
+// Mesh files in and out. Our own readers for OBJ (we need its groups), PLY
+// (OpenMesh 9 rounds PLY coordinates to single precision), OFF and STL
 // (OpenMesh drops faces it cannot add to a manifold half-edge mesh and stops
-// on some malformed OFF files). Every reader keeps every face of the file and
-// names the file and line (or byte) of what it refuses.
+// on some malformed OFF files): each keeps every face of the file and names
+// the file and line (or byte) of what it refuses. glTF, FBX and Collada come
+// through Assimp (assimp_reader.h), refused where Assimp drops any part.
 #include "tryon/core/mesh.h"
 
 #include <filesystem>
@@ -32,10 +33,14 @@ struct MeshReadInfo {
   int polygons_triangulated = 0;  ///< faces with more than 3 corners
   /// Group names in order of first appearance, with their polygon counts.
   std::vector<std::pair<std::string, int>> groups;
+  /// Line and point primitives of the file, which are not surfaces (Assimp formats).
+  int lines_and_points_skipped = 0;
 };
 
-/// Reads OBJ, PLY, OFF or STL (by extension, case-insensitive). Groups exist
-/// for OBJ only: asking for a group in another format is an InvalidInput.
+/// Reads OBJ, PLY, OFF or STL, or glTF, FBX and Collada through Assimp
+/// (assimp_reader.h), by extension, case-insensitive. Groups exist for OBJ
+/// (its `g`) and the Assimp formats (one per placed mesh): asking for a group
+/// in PLY, OFF or STL is an InvalidInput.
 /// Throws IoError (cannot open) or InvalidInput (malformed: the message names
 /// the file, the line where there is one, and what is wrong).
 TriangleMesh read_mesh(const std::filesystem::path& path, const MeshReadOptions& options = {},

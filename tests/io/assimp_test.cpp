@@ -1,0 +1,138 @@
+// glTF, FBX and Collada through Assimp: Debian's assimp-testmodels read with
+// the right counts, sizes and texture coordinates, the broken ones refused.
+#include "support/test_support.h"
+
+#include "tryon/core/errors.h"
+#include "tryon/io/mesh_io.h"
+#include "tryon/validate/mesh_report.h"
+
+#include <set>
+
+using namespace tryon;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::optional<fs::path> model(const std::string& relative) {
+  return test::find_system_file(fs::path("/usr/share/assimp/models") / relative, "assimp-testmodels");
+}
+
+Eigen::Vector3d extent(const TriangleMesh& m) { return (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).transpose(); }
+
+}  // namespace
+
+TEST_CASE("Assimp formats: the test models are read with their counts, units and texture coordinates",
+          "[io][assimp]") {
+  struct Case {
+    const char* file;
+    int vertices, triangles, polygons, texture_coordinates;
+    bool closed;
+    double width;  // x extent in metres
+  };
+  const Case cases[] = {
+      // Each corner its own vertex in the file (24), welded to the cube's 8.
+      {"glTF2/BoxTexcoords-glTF/boxTexcoords.gltf", 8, 12, 12, 24, true, 2.0},
+      {"glTF2/BoxTextured-glTF-Binary/BoxTextured.glb", 8, 12, 12, 24, true, 1.0},
+      {"glTF2/simple_skin/simple_skin.gltf", 10, 8, 8, 0, false, 1.0},
+      {"FBX/box.fbx", 8, 12, 12, 0, true, 0.5106},  // UnitScaleFactor 100: metres
+      // Quads kept as quads; UnitScaleFactor 1: centimetres.
+      {"FBX/animation_with_skeleton.fbx", 1058, 2112, 1056, 4224, true, 71.2115},
+      {"Collada/duck.dae", 2108, 4212, 2144, 8500, true, 1.6548},          // <unit meter="0.01">
+      {"Collada/cube_with_2UVs.DAE", 8, 12, 12, 36, true, 2 * 0.0254},    // <unit name="inch">
+  };
+  for (const Case& c : cases) {
+    INFO(c.file);
+    const auto path = model(c.file);
+    if (!path) return;
+    io::MeshReadInfo info;
+    const TriangleMesh m = io::read_mesh(*path, {}, &info);
+    REQUIRE(m.num_vertices() == c.vertices);
+    REQUIRE(m.num_faces() == c.triangles);
+    REQUIRE(m.has_polygons());
+    REQUIRE(m.polygons->num_polygons() == c.polygons);
+    REQUIRE(m.polygons->UV.rows() == c.texture_coordinates);
+    REQUIRE(m.has_groups());
+    REQUIRE(extent(m).x() == Approx(c.width).epsilon(1e-4));
+    const validate::MeshReport r = validate::analyse_mesh(m, {false});
+    REQUIRE(r.is_closed() == c.closed);
+    REQUIRE(r.is_manifold());
+  }
+}
+
+TEST_CASE("Assimp formats: an OBJ written from a glTF keeps its texture coordinates per corner", "[io][assimp]") {
+  const auto path = model("glTF2/BoxTexcoords-glTF/boxTexcoords.gltf");
+  if (!path) return;
+  test::ScratchDir dir;
+  const TriangleMesh box = io::read_mesh(*path);
+  io::write_mesh(dir / "box.obj", box);
+  const TriangleMesh obj = io::read_mesh(dir / "box.obj");
+  test::require_same_faces(obj, box);
+  REQUIRE(obj.V == box.V);
+  // The seams stay: the cube's 8 vertices carry 14 distinct texture coordinates.
+  std::vector<std::set<std::pair<double, double>>> at_vertex(8);
+  for (int c = 0; c < obj.polygons->num_corners(); ++c) {
+    const int t = obj.polygons->uv[c];
+    at_vertex[obj.polygons->vertex[c]].emplace(obj.polygons->UV(t, 0), obj.polygons->UV(t, 1));
+  }
+  std::size_t distinct = 0;
+  for (const auto& uvs : at_vertex) distinct += uvs.size();
+  REQUIRE(distinct == 14);
+}
+
+TEST_CASE("Assimp formats: groups are the placed meshes, selectable by name", "[io][assimp]") {
+  const auto path = model("FBX/cubes_with_names.fbx");
+  if (!path) return;
+  io::MeshReadInfo info;
+  const TriangleMesh all = io::read_mesh(*path, {}, &info);
+  REQUIRE(info.groups.size() == 4);
+  REQUIRE(info.groups[0] == std::pair<std::string, int>("Cube2", 6));
+  io::MeshReadOptions one;
+  one.groups = {"Cube2"};
+  const TriangleMesh cube = io::read_mesh(*path, one);
+  REQUIRE(cube.num_vertices() == 8);
+  REQUIRE(cube.num_faces() == 12);
+  REQUIRE(cube.polygons->num_polygons() == 6);
+  one.groups = {"nope"};
+  REQUIRE_THROWS_WITH(io::read_mesh(*path, one), Catch::Contains("cubes_with_names.fbx: no group named 'nope'"));
+}
+
+TEST_CASE("Assimp formats: broken files are refused with a message naming the file", "[io][assimp]") {
+  struct Case {
+    const char* file;
+    const char* expected;
+  };
+  const Case cases[] = {
+      // Assimp drops these faces and vertices with a warning only; we refuse.
+      {"glTF2/IndexOutOfRange/IndexOutOfRange.gltf", "out-of-range indices"},
+      {"glTF2/IndexOutOfRange/AllIndicesOutOfRange.gltf", "has no faces"},
+      {"glTF2/IncorrectVertexArrays/Cube.gltf", "not compatible with the TRIANGLES mode"},
+      {"glTF2/MissingBin/BoxTextured.gltf", "could not open referenced file"},
+      {"glTF2/SchemaFailures/sceneWrongType.gltf", "was not of type \"uint\""},
+      {"glTF2/wrongTypes/badArray.gltf", "was not of type \"array\""},
+      {"glTF2/wrongTypes/badNumber.gltf", "was not of type \"number\""},
+      {"glTF2/wrongTypes/badString.gltf", "was not of type \"string\""},
+      {"glTF2/BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb", "vertex 0 has a non-finite coordinate"},
+      {"glTF2/RecursiveNodes/RecursiveNodes.gltf", "recursive reference"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.file);
+    const auto path = model(c.file);
+    if (!path) return;
+    REQUIRE_THROWS_AS(io::read_mesh(*path), InvalidInput);
+    REQUIRE_THROWS_WITH(io::read_mesh(*path), Catch::Contains(path->string() + ":") && Catch::Contains(c.expected));
+  }
+}
+
+TEST_CASE("tryon convert turns a glTF into an OBJ and refuses a broken one with exit 1", "[io][assimp][cli]") {
+  const auto good = model("glTF2/BoxTextured-glTF-Binary/BoxTextured.glb");
+  const auto bad = model("glTF2/IndexOutOfRange/IndexOutOfRange.gltf");
+  if (!good || !bad) return;
+  test::ScratchDir dir;
+  auto r = test::run_tryon({"convert", good->string(), (dir / "box.obj").string()});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  REQUIRE(io::read_mesh(dir / "box.obj").polygons->UV.rows() == 24);
+  r = test::run_tryon({"convert", bad->string(), (dir / "bad.obj").string()});
+  REQUIRE(r.exit_code == 1);
+  REQUIRE_FALSE(fs::exists(dir / "bad.obj"));
+}
