@@ -243,14 +243,7 @@ TriangleMesh read_assimp(const std::filesystem::path& path, const MeshReadOption
   TriangleMesh mesh = flattener.take(info);
   mesh.V *= options.scale * metres_per_unit(*scene, path);
   check_mesh(mesh, name);
-  if (!options.groups.empty()) {
-    try {
-      mesh = select_groups(mesh, options.groups);
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(name + ": " + e.what());
-    }
-  }
-  return mesh;
+  return select_read_groups(std::move(mesh), options, name);
 }
 
 }  // namespace tryon::io

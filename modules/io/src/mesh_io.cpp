@@ -37,6 +37,15 @@ void check_read_options(const MeshReadOptions& options) {
     throw InvalidInput("scale must be a finite number > 0, got " + std::to_string(options.scale));
 }
 
+TriangleMesh select_read_groups(TriangleMesh mesh, const MeshReadOptions& options, const std::string& file) {
+  if (options.groups.empty()) return mesh;
+  try {
+    return select_groups(mesh, options.groups);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(file + ": " + e.what());
+  }
+}
+
 std::string extension_of(const fs::path& path) {
   std::string ext = path.extension().string();
   if (!ext.empty() && ext.front() == '.') ext.erase(0, 1);

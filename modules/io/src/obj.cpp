@@ -245,14 +245,7 @@ class ObjParser {
       for (std::size_t g = 0; g < group_names_.size(); ++g)
         info->groups.emplace_back(group_names_[g], group_polygons_[g]);
     }
-    if (!options.groups.empty()) {
-      try {
-        mesh = select_groups(mesh, options.groups);
-      } catch (const InvalidInput& e) {
-        throw InvalidInput(name_ + ": " + e.what());
-      }
-    }
-    return mesh;
+    return select_read_groups(std::move(mesh), options, name_);
   }
 
   // A plain triangle file with groups needs nothing beyond F and its groups;

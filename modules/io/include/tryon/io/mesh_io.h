@@ -51,6 +51,11 @@ TriangleMesh read_mesh(const std::filesystem::path& path, const MeshReadOptions&
 /// (and its groups), PLY as binary little-endian doubles.
 void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh);
 
+/// The faces of options.groups (every face when empty), as select_groups; an
+/// unknown group is an InvalidInput naming `file`. The readers with groups
+/// end with it.
+TriangleMesh select_read_groups(TriangleMesh mesh, const MeshReadOptions& options, const std::string& file);
+
 /// Lower-case extension without the dot ("obj").
 std::string extension_of(const std::filesystem::path& path);
 
