@@ -54,6 +54,18 @@ tryon_require(YAML_FOUND "libyaml" libyaml-dev)
 # glTF 2.0, FBX and Collada meshes (io's Assimp reader).
 find_package(assimp 5 QUIET CONFIG)
 tryon_require(assimp_FOUND "Assimp 5" libassimp-dev)
+# Debian's libdraco, which libassimp needs, exports its own copy of TinyGLTF
+# (another version's). Assimp's CMake target puts libdraco on our programs'
+# link lines, where it came before libtinygltf, so the glb code called
+# draco's TinyGLTF functions on our TinyGLTF types (a re-read glb with an
+# image crashed in ~Model). Linked as the bare libassimp.so, draco is only
+# libassimp's own dependency, searched after every library a program needs
+# itself (the dynamic linker's breadth-first order), libtinygltf included.
+find_library(TRYON_ASSIMP_LIBRARY NAMES assimp)
+get_target_property(TRYON_ASSIMP_INCLUDES assimp::assimp INTERFACE_INCLUDE_DIRECTORIES)
+add_library(tryon_assimp INTERFACE)
+target_link_libraries(tryon_assimp INTERFACE ${TRYON_ASSIMP_LIBRARY})
+target_include_directories(tryon_assimp INTERFACE ${TRYON_ASSIMP_INCLUDES})
 
 find_package(spdlog QUIET CONFIG)
 tryon_require(spdlog_FOUND "spdlog" libspdlog-dev)

@@ -7,5 +7,6 @@ tryon_module(NAME io
     src/mesh_io.cpp
     src/mhclo.cpp
     src/assimp_reader.cpp
+    src/mtl.cpp
   PUBLIC_DEPS tryon::core
-  PRIVATE_DEPS assimp::assimp)
+  PRIVATE_DEPS tryon_assimp)

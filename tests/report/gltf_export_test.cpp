@@ -6,6 +6,9 @@
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/io/mesh_io.h"
+#include "tryon/io/mtl.h"
+#include "tryon/render/image.h"
 #include "tryon/report/gltf_export.h"
 
 #include <tiny_gltf.h>
@@ -381,4 +384,91 @@ TEST_CASE("animation glb carries texture coordinates, vertices split at seams", 
   REQUIRE(v.exit_code == 0);
   REQUIRE(v.report["issues"]["numErrors"] == 0);
   REQUIRE(v.report["issues"]["numWarnings"] == 0);
+}
+
+TEST_CASE("animation glb: the OBJ's materials become glTF materials, one primitive each, textures embedded",
+          "[report][gltf][validator]") {
+  test::ScratchDir dir;
+  render::Image checker(4, 4, 200, 40, 40);
+  for (int y = 0; y < 4; ++y)
+    for (int x = (y % 2); x < 4; x += 2) checker.pixel(x, y)[1] = 220;
+  render::write_png(dir / "checker.png", checker);
+  test::write_text(dir / "cube.mtl",
+                   "# two materials\nnewmtl red\nKd 0.9 0.1 0.1\nmap_Kd -s 1 1 1 checker.png\n"
+                   "newmtl blue\nKd 0.1 0.2 0.9\n");
+  // Six textured quads: three red (textured), three blue.
+  test::write_text(dir / "cube.obj",
+                   "mtllib cube.mtl\n"
+                   "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n"
+                   "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+                   "usemtl red\nf 1/1 4/4 3/3 2/2\nf 5/1 6/2 7/3 8/4\nf 1/1 2/2 6/3 5/4\n"
+                   "usemtl blue\nf 4/1 8/2 7/3 3/4\nf 1/1 5/2 8/3 4/4\nf 2/1 3/2 7/3 6/4\n");
+  const TriangleMesh cube = io::read_mesh(dir / "cube.obj");
+  REQUIRE(cube.polygons->material_looks.size() == 2);
+  REQUIRE(cube.polygons->material_looks[0].texture == fs::absolute(dir / "checker.png").lexically_normal().string());
+  REQUIRE(cube.polygons->material_looks[1].colour.z() == 0.9);
+
+  report::AnimationScene s = test::make_sphere_animation();
+  report::AnimatedGarment& g = s.garments[0];
+  g.V_rest = 0.3 * cube.V;
+  g.F = cube.F;
+  g.polygons = cube.polygons;
+  for (std::size_t k = 0; k < g.V_frames.size(); ++k) {
+    g.V_frames[k] = g.V_rest;
+    g.V_frames[k].col(1).array() += 0.01 * static_cast<double>(k);
+  }
+  report::GlbSummary summary;
+  const std::string bytes = report::animation_glb(s, {}, &summary);
+  REQUIRE(summary.textures_embedded == std::vector<std::string>{cube.polygons->material_looks[0].texture});
+  REQUIRE(summary.textures_not_embedded.empty());
+  const tinygltf::Model m = load(bytes);
+  const tinygltf::Mesh& mesh = m.meshes.at(1);
+  REQUIRE(mesh.primitives.size() == 2);
+  const tinygltf::Material& red = m.materials.at(static_cast<std::size_t>(mesh.primitives[0].material));
+  const tinygltf::Material& blue = m.materials.at(static_cast<std::size_t>(mesh.primitives[1].material));
+  REQUIRE(red.name == "red");
+  REQUIRE(blue.name == "blue");
+  for (const tinygltf::Primitive& p : mesh.primitives) {
+    REQUIRE(m.accessors[static_cast<std::size_t>(p.indices)].count == 3 * 6);  // three quads each
+    REQUIRE(p.attributes == mesh.primitives[0].attributes);                   // shared vertices
+    REQUIRE(p.targets.size() == 3);
+  }
+  REQUIRE(blue.pbrMetallicRoughness.baseColorTexture.index == -1);
+  REQUIRE(blue.pbrMetallicRoughness.baseColorFactor[2] > blue.pbrMetallicRoughness.baseColorFactor[0]);
+  const int texture = red.pbrMetallicRoughness.baseColorTexture.index;
+  REQUIRE(texture >= 0);
+  const tinygltf::Image& image = m.images.at(static_cast<std::size_t>(m.textures.at(static_cast<std::size_t>(texture)).source));
+  REQUIRE(image.mimeType == "image/png");
+  const tinygltf::BufferView& view = m.bufferViews.at(static_cast<std::size_t>(image.bufferView));
+  const std::string png = read_file_to_string(dir / "checker.png");
+  REQUIRE(std::string(reinterpret_cast<const char*>(m.buffers[0].data.data() + view.byteOffset), view.byteLength) == png);
+
+  write_file_atomically(dir / "textured.glb", [&](std::ostream& out) { out << bytes; });
+  const test::GltfValidation v = test::validate_gltf_file(dir / "textured.glb");
+  if (v.ran) {
+    INFO(v.output);
+    REQUIRE(v.exit_code == 0);
+    REQUIRE(v.report["issues"]["numErrors"] == 0);
+    REQUIRE(v.report["issues"]["numWarnings"] == 0);
+  }
+
+  // A texture that is not PNG or JPEG is left out and said.
+  test::write_text(dir / "checker.png", "GIF89a not a png");
+  report::GlbSummary gif;
+  report::animation_glb(s, {}, &gif);
+  REQUIRE(gif.textures_embedded.empty());
+  REQUIRE(gif.textures_not_embedded.size() == 1);
+  REQUIRE_THAT(gif.textures_not_embedded[0], Catch::Contains("neither PNG nor JPEG"));
+}
+
+TEST_CASE("MTL: colours and textures read, bad values named by line", "[io][obj]") {
+  const auto looks = io::parse_mtl("newmtl a b\nKd 0.5 0.25 1\nmap_Kd -bm 0.2 tex.png\nNs 10\nnewmtl c\n", "m.mtl", "/nowhere");
+  REQUIRE(looks.size() == 2);
+  REQUIRE(looks.at("a b").has_colour);
+  REQUIRE(looks.at("a b").colour == Eigen::Vector3d(0.5, 0.25, 1));
+  REQUIRE(looks.at("a b").texture == "tex.png");  // not found beside it: as written
+  REQUIRE_FALSE(looks.at("c").has_colour);
+  REQUIRE_THROWS_WITH(io::parse_mtl("newmtl a\nKd 0.5 2 0\n", "m.mtl", "."), Catch::Contains("m.mtl:2: Kd value '2' is not in [0, 1]"));
+  REQUIRE_THROWS_WITH(io::parse_mtl("Kd 0.5 0.5 0.5\n", "m.mtl", "."), Catch::Contains("m.mtl:1: Kd before the first newmtl"));
+  REQUIRE_THROWS_WITH(io::parse_mtl("newmtl a\nKd 0.5 nan 0\n", "m.mtl", "."), Catch::Contains("m.mtl:2:"));
 }

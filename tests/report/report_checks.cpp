@@ -65,6 +65,10 @@ GltfValidation validate_gltf_file(const fs::path& file) {
 
 void load_glb(const std::string& bytes, tinygltf::Model& model) {
   tinygltf::TinyGLTF loader;
+  // Images are checked as bytes (the embedded file itself), not decoded.
+  loader.SetImageLoader([](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+                           void*) { return true; },
+                        nullptr);
   std::string err, warn;
   const bool ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
                                               static_cast<unsigned>(bytes.size()));

@@ -71,6 +71,9 @@ void check_polygons(const TriangleMesh& mesh, const std::string& what) {
     if (!std::isfinite(P.UV(t, 0)) || !std::isfinite(P.UV(t, 1)))
       throw InvalidInput(what + ": texture coordinate " + std::to_string(t) + " is not finite");
   check_label(P.material, np, what, "material");
+  if (!P.material_looks.empty() && P.material_looks.size() != P.material.names.size())
+    throw InvalidInput(what + ": " + std::to_string(P.material_looks.size()) + " material looks for " +
+                       std::to_string(P.material.names.size()) + " materials");
   check_label(P.smoothing, np, what, "smoothing group");
   check_label(P.object, np, what, "object");
 }
@@ -219,6 +222,7 @@ int renumbered(int old_index, std::vector<int>& map, int& used) {
 PolygonFaces select_polygons(const PolygonFaces& P, const std::vector<char>& keep) {
   PolygonFaces out;
   out.material_libraries = P.material_libraries;
+  out.material_looks = P.material_looks;
   out.start.push_back(0);
   std::vector<int> uv_map(static_cast<std::size_t>(P.UV.rows()), -1), normal_map(P.normal_slots, -1);
   int uvs = 0;

@@ -2,6 +2,8 @@
 
 #include "tryon/core/errors.h"
 
+#include "resolve_path.h"
+
 #include <assimp/DefaultLogger.hpp>
 #include <assimp/Importer.hpp>
 #include <assimp/LogStream.hpp>
@@ -10,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -73,7 +76,9 @@ Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
 // The scene's meshes as one mesh, built node by node.
 class SceneFlattener {
  public:
-  SceneFlattener(const aiScene& scene, const std::string& name) : scene_(scene), name_(name) {
+  SceneFlattener(const aiScene& scene, const std::string& name)
+      : scene_(scene), name_(name),
+        colours_are_linear_(extension_of(name) == "gltf" || extension_of(name) == "glb") {
     faces_.start.push_back(0);
     for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
       any_uvs_ |= scene.mMeshes[m]->HasTextureCoords(0);
@@ -140,7 +145,31 @@ class SceneFlattener {
     const auto it = std::find(faces_.material.names.begin(), faces_.material.names.end(), name);
     if (it != faces_.material.names.end()) return static_cast<int>(it - faces_.material.names.begin());
     faces_.material.names.push_back(name);
+    faces_.material_looks.push_back(look_of(*scene_.mMaterials[mesh.mMaterialIndex]));
     return static_cast<int>(faces_.material.names.size()) - 1;
+  }
+
+  // The material's diffuse (glTF: base) colour and texture file. glTF's
+  // colours are linear, ours sRGB. An embedded texture ("*0") is not kept.
+  MaterialLook look_of(const aiMaterial& material) const {
+    MaterialLook look;
+    aiColor4D colour;
+    if (material.Get(AI_MATKEY_COLOR_DIFFUSE, colour) == aiReturn_SUCCESS) {
+      const double c[3] = {colour.r, colour.g, colour.b};
+      for (int k = 0; k < 3; ++k) {
+        const double v = std::clamp(std::isfinite(c[k]) ? c[k] : 0.0, 0.0, 1.0);
+        look.colour[k] = colours_are_linear_ ? (v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055) : v;
+      }
+      look.has_colour = true;
+    }
+    aiString file;
+    for (const aiTextureType type : {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE}) {
+      if (material.GetTexture(type, 0, &file) != aiReturn_SUCCESS || file.length == 0 || file.C_Str()[0] == '*')
+        continue;
+      look.texture = internal::resolved_beside(file.C_Str(), std::filesystem::path(name_).parent_path());
+      break;
+    }
+    return look;
   }
 
   void add_mesh(const aiMesh& mesh, const Eigen::Matrix4d& world, const std::string& group) {
@@ -198,6 +227,7 @@ class SceneFlattener {
 
   const aiScene& scene_;
   std::string name_;
+  bool colours_are_linear_;
   bool any_uvs_ = false, any_normals_ = false;
   std::vector<double> x_, uv_;
   PolygonFaces faces_;

@@ -2,7 +2,9 @@
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/io/mtl.h"
 
+#include "resolve_path.h"
 #include "text_scan.h"
 
 #include <algorithm>
@@ -148,16 +150,10 @@ class ObjParser {
     int current_group = -1, current_material = -1, current_smoothing = -1, current_object = -1;
     std::vector<Corner> polygon;
     faces_.start.assign(1, 0);
-    std::size_t pos = 0;
-    line_number_ = 0;
-    while (pos < text_.size()) {
-      std::size_t eol = text_.find('\n', pos);
-      if (eol == std::string_view::npos) eol = text_.size();
-      std::string_view line = text_.substr(pos, eol - pos);
-      pos = eol + 1;
-      ++line_number_;
-      const std::size_t hash = line.find('#');
-      if (hash != std::string_view::npos) line = line.substr(0, hash);
+    internal::LineCursor lines(text_);
+    std::string_view line;
+    while (lines.next_content(line, '#')) {
+      line_number_ = lines.number();
       std::string_view rest = line;
       const std::string_view keyword = next_token(rest);
       if (keyword.empty()) continue;
@@ -263,17 +259,36 @@ class ObjParser {
     out.UV = Eigen::Map<const MatrixX2dR>(uv_.data(), static_cast<Eigen::Index>(uv_.size() / 2), 2);
     for (PolygonLabel* label : {&out.material, &out.smoothing, &out.object})
       if (label->names.empty()) label->of_polygon.clear();
+    out.material_looks = material_looks(out);
     return out;
+  }
+
+  // The looks of the used materials from the libraries found beside the
+  // file (the first library that defines a name wins, as in viewers);
+  // empty where no library was found.
+  static std::vector<MaterialLook> material_looks(const PolygonFaces& P) {
+    std::vector<MaterialLook> looks(P.material.names.size());
+    std::vector<char> found(looks.size(), 0);
+    bool any = false;
+    for (const std::string& library : P.material_libraries) {
+      if (!std::filesystem::path(library).is_absolute()) continue;  // not found when read
+      const std::map<std::string, MaterialLook> in_library = read_mtl(library);
+      for (std::size_t m = 0; m < looks.size(); ++m) {
+        const auto it = in_library.find(P.material.names[m]);
+        if (found[m] || it == in_library.end()) continue;
+        looks[m] = it->second;
+        found[m] = 1;
+        any = true;
+      }
+    }
+    return any ? looks : std::vector<MaterialLook>();
   }
 
   // An `mtllib` name resolved against the OBJ's folder where the file is
   // there (so that a writer elsewhere can still point at it), else as written.
   std::string resolved_library(std::string_view written) const {
     if (written.empty()) fail("mtllib names no file");
-    const std::filesystem::path candidate = std::filesystem::path(name_).parent_path() / std::string(written);
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(candidate, ec)) return std::filesystem::absolute(candidate, ec).lexically_normal().string();
-    return std::string(written);
+    return internal::resolved_beside(written, std::filesystem::path(name_).parent_path());
   }
 
  private:

@@ -1481,6 +1481,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                      {"fps", fps},
                      {"motion_duration_s", motion_s},
                      {"covers_s", {0.0, held_s}},
+                     {"textures_embedded", s.textures_embedded},
+                     {"textures_not_embedded", s.textures_not_embedded},
                      {"bytes", s.bytes}};
     if (static_cast<int>(ks.size()) == c.output.glb_max_frames && held_s + 1e-9 < motion_s)
       report["glb"]["note"] = "at most output.glb_max_frames = " + std::to_string(c.output.glb_max_frames) +

@@ -201,6 +201,120 @@ int add_material(tinygltf::Model& model, const std::string& name, const Eigen::V
   return static_cast<int>(model.materials.size()) - 1;
 }
 
+// The file's materials as glTF materials: each material look once, its
+// texture (PNG or JPEG, the formats glTF allows) embedded once however many
+// materials use it; the mesh's own colour where its polygons have none.
+class MaterialTable {
+ public:
+  MaterialTable(tinygltf::Model& model, GlbBuilder& builder, GlbSummary& summary)
+      : model_(model), builder_(builder), summary_(summary) {}
+
+  /// The primitives of one mesh: one per material its polygons use, in order
+  /// of first use, each with that material's triangles; all share `shared`'s
+  /// attributes and morph targets. Without materials: `shared` whole.
+  std::vector<tinygltf::Primitive> primitives(const tinygltf::Primitive& shared, const SeamSplit& split,
+                                              const PolygonFaces* polygons, const std::string& name,
+                                              const Eigen::Vector3d& colour, bool double_sided) {
+    const std::vector<int> material = triangle_materials(polygons, split.F.rows());
+    std::vector<int> used;  // material indices in order of first use (-1: the mesh's colour)
+    for (int m : material)
+      if (std::find(used.begin(), used.end(), m) == used.end()) used.push_back(m);
+    std::vector<tinygltf::Primitive> out;
+    for (int m : used) {
+      tinygltf::Primitive prim = shared;
+      MatrixX3iR F(std::count(material.begin(), material.end(), m), 3);
+      Eigen::Index next = 0;
+      for (Eigen::Index f = 0; f < split.F.rows(); ++f)
+        if (material[static_cast<std::size_t>(f)] == m) F.row(next++) = split.F.row(f);
+      prim.indices = builder_.add_indices(F);
+      prim.material = m < 0 ? plain(name, colour, double_sided)
+                            : of_look(polygons->material.names[static_cast<std::size_t>(m)],
+                                      polygons->material_looks.empty() ? MaterialLook{} : polygons->material_looks[m],
+                                      colour, double_sided, !split.uv.empty());
+      out.push_back(std::move(prim));
+    }
+    return out;
+  }
+
+ private:
+  static std::vector<int> triangle_materials(const PolygonFaces* P, Eigen::Index triangles) {
+    std::vector<int> out(static_cast<std::size_t>(triangles), -1);
+    if (!P || P->material.empty()) return out;
+    const std::vector<int> polygon = polygon_of_triangle(*P);
+    for (std::size_t f = 0; f < out.size(); ++f) out[f] = P->material.of_polygon[polygon[f]];
+    return out;
+  }
+
+  int plain(const std::string& name, const Eigen::Vector3d& colour, bool double_sided) {
+    const std::string key = "plain:" + name;
+    const auto it = materials_.find(key);
+    if (it != materials_.end()) return it->second;
+    return materials_[key] = add_material(model_, name, colour, double_sided);
+  }
+
+  int of_look(const std::string& name, const MaterialLook& look, const Eigen::Vector3d& colour, bool double_sided,
+              bool has_uvs) {
+    const std::string key = "look:" + name;
+    const auto it = materials_.find(key);
+    if (it != materials_.end()) return it->second;
+    const int index = add_material(model_, name, look.has_colour ? look.colour : colour, double_sided);
+    if (!look.texture.empty()) {
+      if (!has_uvs) {
+        summary_.textures_not_embedded.push_back(look.texture + " (material " + name + "): the mesh has no texture coordinates");
+      } else if (const int texture = texture_of(look.texture, name); texture >= 0) {
+        // The texture multiplies the base colour factor (glTF 2.0, 3.9.2): white shows it as it is.
+        model_.materials[static_cast<std::size_t>(index)].pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
+        model_.materials[static_cast<std::size_t>(index)].pbrMetallicRoughness.baseColorTexture.index = texture;
+      }
+    }
+    return materials_[key] = index;
+  }
+
+  // The glTF texture of an image file, embedded on first use; -1 (and said
+  // in the summary) where it cannot be read or is neither PNG nor JPEG.
+  int texture_of(const std::string& path, const std::string& material) {
+    const auto it = textures_.find(path);
+    if (it != textures_.end()) return it->second;
+    std::string bytes;
+    try {
+      bytes = read_file_to_string(path);
+    } catch (const std::exception& e) {
+      summary_.textures_not_embedded.push_back(path + " (material " + material + "): " + e.what());
+      return textures_[path] = -1;
+    }
+    const bool png = bytes.size() > 8 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
+    const bool jpeg = bytes.size() > 3 && static_cast<unsigned char>(bytes[0]) == 0xFF &&
+                      static_cast<unsigned char>(bytes[1]) == 0xD8 && static_cast<unsigned char>(bytes[2]) == 0xFF;
+    if (!png && !jpeg) {
+      summary_.textures_not_embedded.push_back(path + " (material " + material + "): neither PNG nor JPEG, the image "
+                                               "formats glTF allows");
+      return textures_[path] = -1;
+    }
+    tinygltf::Image image;
+    image.name = std::filesystem::path(path).filename().string();
+    image.mimeType = png ? "image/png" : "image/jpeg";
+    image.bufferView = builder_.add_view(bytes.data(), bytes.size(), -1);
+    model_.images.push_back(image);
+    if (model_.samplers.empty()) {
+      tinygltf::Sampler sampler;  // repeat wrapping, linear filtering: the glTF defaults, said
+      sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+      sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+      model_.samplers.push_back(sampler);
+    }
+    tinygltf::Texture texture;
+    texture.source = static_cast<int>(model_.images.size()) - 1;
+    texture.sampler = 0;
+    model_.textures.push_back(texture);
+    summary_.textures_embedded.push_back(path);
+    return textures_[path] = static_cast<int>(model_.textures.size()) - 1;
+  }
+
+  tinygltf::Model& model_;
+  GlbBuilder& builder_;
+  GlbSummary& summary_;
+  std::map<std::string, int> materials_, textures_;
+};
+
 Eigen::Quaterniond normalised(const Eigen::Quaterniond& q) { return q.normalized(); }
 
 }  // namespace
@@ -404,13 +518,12 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
   }
 
   // The body: skinned mesh at the scene root without a transform (glTF 2.0, 3.7.3.3).
-  const int body_material = add_material(model, "skin", s.body_colour, false);
+  GlbSummary written;
+  MaterialTable materials(model, b, written);
   {
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
-    prim.material = body_material;
     const SeamSplit split = split_at_seams(s.body_polygons, s.body_F, s.body_V.rows());
-    prim.indices = b.add_indices(split.F);
     prim.attributes["POSITION"] =
         b.add_floats(gathered(to_floats(s.body_V), 3, split), 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
     const MatrixX3dR N = s.body_N.rows() ? s.body_N : vertex_normals(s.body_V, s.body_F);
@@ -459,7 +572,7 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
         b.add_floats(gathered(weights, 4, split), 4, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     tinygltf::Mesh mesh;
     mesh.name = "body";
-    mesh.primitives.push_back(prim);
+    mesh.primitives = materials.primitives(prim, split, s.body_polygons.get(), "skin", s.body_colour, false);
     model.meshes.push_back(mesh);
 
     // Inverse bind matrices: bind orientations are identity, so each is the
@@ -490,12 +603,9 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
   const int num_targets = static_cast<int>(sampled.size());
   for (std::size_t g = 0; g < s.garments.size(); ++g) {
     const AnimatedGarment& ga = s.garments[g];
-    const int material = add_material(model, ga.name, ga.colour, true);
     tinygltf::Primitive prim;
     prim.mode = TINYGLTF_MODE_TRIANGLES;
-    prim.material = material;
     const SeamSplit split = split_at_seams(ga.polygons, ga.F, ga.V_rest.rows());
-    prim.indices = b.add_indices(split.F);
     const std::vector<float> base = gathered(to_floats(ga.V_rest), 3, split);
     const std::vector<float> base_n = gathered(unit_floats(vertex_normals(ga.V_rest, ga.F)), 3, split);
     prim.attributes["POSITION"] = b.add_floats(base, 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
@@ -532,7 +642,7 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     }
     tinygltf::Mesh mesh;
     mesh.name = ga.name;
-    mesh.primitives.push_back(prim);
+    mesh.primitives = materials.primitives(prim, split, ga.polygons.get(), ga.name, ga.colour, true);
     mesh.weights.assign(static_cast<std::size_t>(num_targets), 0.0);
     mesh.weights[0] = 1.0;
     // Blender and three.js read the target names from here.
@@ -615,6 +725,8 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
   if (!writer.WriteGltfSceneToStream(&model, out, false, true)) throw IoError("TinyGLTF could not serialise the scene");
   std::string bytes = out.str();
   if (summary) {
+    summary->textures_embedded = written.textures_embedded;
+    summary->textures_not_embedded = written.textures_not_embedded;
     summary->num_frames = num_frames;
     summary->num_morph_frames = garment_nodes.empty() ? 0 : num_targets;
     summary->duration = s.frame_times[static_cast<std::size_t>(last_frame)] - t0;

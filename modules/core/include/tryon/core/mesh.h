@@ -31,6 +31,14 @@ struct PolygonLabel {
   bool empty() const { return of_polygon.empty(); }
 };
 
+/// What a material looks like, where its file says (an OBJ's .mtl: `Kd`,
+/// `map_Kd`; a glTF's base colour): for the glb and pictures.
+struct MaterialLook {
+  bool has_colour = false;
+  Eigen::Vector3d colour{0.8, 0.8, 0.8};  ///< sRGB diffuse colour in [0, 1]
+  std::string texture;                     ///< the base colour image's path (resolved), or empty
+};
+
 /// The faces as the file gave them, kept beside the triangles that geometry
 /// uses so that a writer can give them back: polygons of any size (the
 /// mesh's F is their fan triangulation, corner 0, k, k+1, polygon after
@@ -47,6 +55,8 @@ struct PolygonFaces {
   std::vector<int> normal;  ///< empty, or per corner: a normal slot in [0, normal_slots), or -1
   int normal_slots = 0;     ///< how many normals the file had (OBJ `vn` lines)
   PolygonLabel material;    ///< OBJ `usemtl`
+  /// Empty, or one per material.names entry: its colour and texture.
+  std::vector<MaterialLook> material_looks;
   PolygonLabel smoothing;   ///< OBJ `s` ("off", "1", ...)
   PolygonLabel object;      ///< OBJ `o`
   /// Material libraries (OBJ `mtllib`) as paths a reader resolved: absolute,

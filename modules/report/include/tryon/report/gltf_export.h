@@ -98,6 +98,8 @@ struct GlbSummary {
   double duration = 0;       ///< seconds of animation in the file
   std::vector<int> morph_frame_indices;  ///< which input frames became morph targets
   std::size_t bytes = 0;     ///< file size
+  std::vector<std::string> textures_embedded;      ///< image files embedded, once each
+  std::vector<std::string> textures_not_embedded;  ///< "path (material m): why" for each left out
 };
 
 /// The 4 largest weights of each row of a dense #V by #J weight matrix (ties:
