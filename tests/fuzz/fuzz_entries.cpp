@@ -7,6 +7,7 @@
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
 #include "tryon/io/mhclo.h"
+#include "tryon/io/mtl.h"
 #include "tryon/io/obj.h"
 #include "tryon/io/off.h"
 #include "tryon/io/ply.h"
@@ -47,6 +48,7 @@ void obj(std::string_view d) { mesh_entry(d, [](std::string_view t) { return io:
 void ply(std::string_view d) { mesh_entry(d, [](std::string_view t) { return io::parse_ply(t, "fuzz.ply"); }); }
 void off(std::string_view d) { mesh_entry(d, [](std::string_view t) { return io::parse_off(t, "fuzz.off"); }); }
 void stl(std::string_view d) { mesh_entry(d, [](std::string_view t) { return io::parse_stl(t, "fuzz.stl"); }); }
+void mtl(std::string_view d) { refuse_or_accept([&] { io::parse_mtl(d, "fuzz.mtl", "/nonexistent-fuzz-folder"); }); }
 
 void mhclo(std::string_view d) {
   refuse_or_accept([&] {
@@ -115,6 +117,7 @@ const std::vector<Entry>& entries() {
       {"ply", ply},
       {"off", off},
       {"stl", stl},
+      {"mtl", mtl},
       {"mhclo", mhclo},
       {"bvh", bvh},
       {"json", json},

@@ -20,7 +20,7 @@ struct Entry {
   void (*run)(std::string_view data);
 };
 
-/// obj, ply, off, stl, mhclo, bvh, json, skeleton, pipeline_config,
+/// obj, ply, off, stl, mtl, mhclo, bvh, json, skeleton, pipeline_config,
 /// bind_config, mapping, measure_definition, manifest_json, manifest_yaml,
 /// binding, skin_weights, shape_model.
 const std::vector<Entry>& entries();

@@ -18,7 +18,7 @@ seconds=${1:-60}
 shift || true
 entries=("$@")
 if [ ${#entries[@]} -eq 0 ]; then
-  entries=(obj ply off stl mhclo bvh json skeleton pipeline_config bind_config mapping measure_definition
+  entries=(obj ply off stl mtl mhclo bvh json skeleton pipeline_config bind_config mapping measure_definition
            manifest_json manifest_yaml binding skin_weights shape_model)
 fi
 build=build-fuzz

@@ -7,7 +7,7 @@ target_include_directories(tryon_fuzz_entries PUBLIC ${PROJECT_SOURCE_DIR}/tests
 target_link_libraries(tryon_fuzz_entries PUBLIC
   tryon::io tryon::motion tryon::bind tryon::rig tryon::reshape tryon::pipeline tryon::batch nlohmann_json::nlohmann_json)
 
-set(TRYON_FUZZ_ENTRIES obj ply off stl mhclo bvh json skeleton pipeline_config bind_config mapping
+set(TRYON_FUZZ_ENTRIES obj ply off stl mtl mhclo bvh json skeleton pipeline_config bind_config mapping
     measure_definition manifest_json manifest_yaml binding skin_weights shape_model)
 foreach(entry ${TRYON_FUZZ_ENTRIES})
   add_executable(fuzz_${entry} ${fuzz_dir}/fuzz_target.cpp)
