@@ -452,6 +452,24 @@ TEST_CASE("animation glb: the OBJ's materials become glTF materials, one primiti
     REQUIRE(v.report["issues"]["numWarnings"] == 0);
   }
 
+  // Another mesh's material of the same name but another look is its own glTF material.
+  auto body = std::make_shared<PolygonFaces>(*seamed_uvs(s.body_V, s.body_F));
+  body->material.names = {"red"};
+  body->material.of_polygon.assign(static_cast<std::size_t>(body->num_polygons()), 0);
+  MaterialLook green;
+  green.has_colour = true;
+  green.colour = Eigen::Vector3d(0.1, 0.8, 0.1);
+  body->material_looks = {green};
+  report::AnimationScene both = s;
+  both.body_polygons = body;
+  const tinygltf::Model mb = load(report::animation_glb(both, {}, nullptr));
+  const int body_material = mb.meshes.at(0).primitives.at(0).material;
+  const int garment_red = mb.meshes.at(1).primitives.at(0).material;
+  REQUIRE(body_material != garment_red);
+  REQUIRE(mb.materials.at(static_cast<std::size_t>(body_material)).name == "red");
+  REQUIRE_FALSE(mb.materials.at(static_cast<std::size_t>(body_material)).doubleSided);
+  REQUIRE(mb.materials.at(static_cast<std::size_t>(garment_red)).doubleSided);
+
   // A texture that is not PNG or JPEG is left out and said.
   test::write_text(dir / "checker.png", "GIF89a not a png");
   report::GlbSummary gif;

@@ -245,8 +245,19 @@ class MaterialTable {
     return out;
   }
 
+  // A glTF material is shared only by what looks the same: the same name,
+  // colour, texture, sidedness (two garments' "Material" may differ).
+  static std::string key_of(const char* kind, const std::string& name, const Eigen::Vector3d& colour,
+                            const std::string& texture, bool double_sided, bool has_uvs) {
+    std::ostringstream key;
+    key.precision(17);
+    key << kind << '\n' << name << '\n' << colour.x() << ' ' << colour.y() << ' ' << colour.z() << '\n' << texture
+        << '\n' << double_sided << has_uvs;
+    return key.str();
+  }
+
   int plain(const std::string& name, const Eigen::Vector3d& colour, bool double_sided) {
-    const std::string key = "plain:" + name;
+    const std::string key = key_of("plain", name, colour, "", double_sided, false);
     const auto it = materials_.find(key);
     if (it != materials_.end()) return it->second;
     return materials_[key] = add_material(model_, name, colour, double_sided);
@@ -254,7 +265,8 @@ class MaterialTable {
 
   int of_look(const std::string& name, const MaterialLook& look, const Eigen::Vector3d& colour, bool double_sided,
               bool has_uvs) {
-    const std::string key = "look:" + name;
+    const std::string key = key_of("look", name, look.has_colour ? look.colour : colour, look.texture, double_sided,
+                                   has_uvs);
     const auto it = materials_.find(key);
     if (it != materials_.end()) return it->second;
     const int index = add_material(model_, name, look.has_colour ? look.colour : colour, double_sided);
