@@ -257,6 +257,7 @@ nlohmann::json read_info_to_json(const io::MeshReadInfo& info) {
           {"source_faces", info.source_faces},
           {"source_triangles", info.source_triangles},
           {"polygons_triangulated", info.polygons_triangulated},
+          {"lines_and_points_skipped", info.lines_and_points_skipped},
           {"groups", groups}};
 }
 

@@ -96,6 +96,38 @@ void print_report(std::ostream& out, const validate::MeshReport& r, const Triang
     out << "  self-intersections not checked\n";
 }
 
+// What the mesh keeps of the file beyond its triangles (TriangleMesh::polygons),
+// null where nothing: what every output written from it will have again.
+nlohmann::json kept_faces_to_json(const TriangleMesh& mesh) {
+  if (!mesh.has_polygons()) return nullptr;
+  const PolygonFaces& P = *mesh.polygons;
+  int quads = 0, larger = 0;
+  for (int p = 0; p < P.num_polygons(); ++p) {
+    quads += P.corners_of(p) == 4;
+    larger += P.corners_of(p) > 4;
+  }
+  nlohmann::json textures = nlohmann::json::array();
+  for (const MaterialLook& look : P.material_looks)
+    if (!look.texture.empty()) textures.push_back(look.texture);
+  return {{"polygons", P.num_polygons()},
+          {"quads", quads},
+          {"polygons_over_4_corners", larger},
+          {"texture_coordinates", P.UV.rows()},
+          {"normal_slots", P.normal_slots},
+          {"materials", P.material.names},
+          {"material_libraries", P.material_libraries},
+          {"textures", textures}};
+}
+
+void print_kept_faces(std::ostream& out, const nlohmann::json& kept) {
+  if (kept.is_null()) return;
+  out << "  kept for output: " << kept["polygons"] << " polygons (" << kept["quads"] << " quads), "
+      << kept["texture_coordinates"] << " texture coordinates, " << kept["normal_slots"] << " normal slots, "
+      << kept["materials"].size() << " materials";
+  for (const auto& m : kept["materials"]) out << " " << m.get<std::string>();
+  out << "\n";
+}
+
 int run_info(const InfoOptions& o, const GlobalOptions& global) {
   if (o.path.empty() == o.builtin.empty()) throw InvalidInput("give either a MESH file or --builtin NAME");
   PathChecks().input("MESH", o.path).output("--repair", o.repair_out, mesh_output_extensions()).check();
@@ -161,6 +193,7 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
                         {"groups_selected", o.input.groups},
                         {"scale", o.input.scale},
                         {"source", read_info_to_json(read_info)},
+                        {"kept", kept_faces_to_json(mesh)},
                         {"report", mesh_report_to_json(report)},
                         {"timings_ms", {{"read", read_ms}, {"analyse", analyse_ms}}}};
     if (!o.repair_out.empty()) j["repair"] = repair_json;
@@ -175,6 +208,9 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
     std::cout << "\n  source: " << read_info.source_vertices << " vertices, " << read_info.source_faces
               << " faces (" << read_info.polygons_triangulated << " polygons triangulated), "
               << read_info.groups.size() << " groups\n";
+    if (read_info.lines_and_points_skipped > 0)
+      std::cout << "  " << read_info.lines_and_points_skipped << " lines and points skipped (not surfaces)\n";
+    print_kept_faces(std::cout, kept_faces_to_json(mesh));
     print_report(std::cout, report, mesh);
     if (!o.repair_out.empty()) {
       std::cout << "repaired, written to " << o.repair_out << ": merged " << repair_json["vertices_merged"]
@@ -192,7 +228,7 @@ Subcommand register_info(CLI::App& app, const GlobalOptions& global) {
   auto o = std::make_shared<InfoOptions>();
   CLI::App* cmd = app.add_subcommand("info", "Validation report of a mesh: counts, components, boundary loops, "
                                              "manifoldness, orientation, genus, degenerate faces, self-intersections");
-  cmd->add_option("MESH", o->path, "Mesh file (.obj, .ply, .off, .stl)");
+  cmd->add_option("MESH", o->path, "Mesh file (.obj, .ply, .off, .stl, .gltf, .glb, .fbx, .dae)");
   cmd->add_option("--builtin", o->builtin, "Report on a built-in mesh instead of a file (icosphere, mannequin)");
   o->input.add_to(*cmd);
   cmd->add_flag("--json", o->json, "Print the report as JSON on stdout");

@@ -132,6 +132,16 @@ TEST_CASE("tryon convert turns a glTF into an OBJ and refuses a broken one with 
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   REQUIRE(io::read_mesh(dir / "box.obj").polygons->UV.rows() == 24);
+  // tryon info says what is kept for output: the glTF's material and its texture file.
+  const auto textured = model("glTF2/BoxTextured-glTF/BoxTextured.gltf");
+  if (!textured) return;
+  r = test::run_tryon({"info", textured->string(), "--json", "--no-self-intersections"});
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json kept = nlohmann::json::parse(r.out)["kept"];
+  REQUIRE(kept["polygons"] == 12);
+  REQUIRE(kept["texture_coordinates"] == 24);
+  REQUIRE(kept["materials"] == nlohmann::json::array({"Texture"}));
+  REQUIRE(kept["textures"] == nlohmann::json::array({(textured->parent_path() / "CesiumLogoFlat.png").string()}));
   r = test::run_tryon({"convert", bad->string(), (dir / "bad.obj").string()});
   REQUIRE(r.exit_code == 1);
   REQUIRE_FALSE(fs::exists(dir / "bad.obj"));
