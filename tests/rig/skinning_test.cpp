@@ -96,7 +96,7 @@ Tube make_tube() {
 TEST_CASE("identity transforms give the rest pose", "[rig][skinning]") {
   const auto& r = test::rigged_mannequin();
   const std::vector<Eigen::Isometry3d> I(r.skeleton.num_joints(), Eigen::Isometry3d::Identity());
-  const MatrixX3dR N = rig::vertex_normals(r.mesh.V, r.mesh.F);
+  const MatrixX3dR N = vertex_normals(r.mesh.V, r.mesh.F);
   MatrixX3dR V(r.mesh.num_vertices(), 3), N_out(r.mesh.num_vertices(), 3);
   rig::LinearBlendSkinning lbs(r.mesh.V, r.weights, N);
   lbs.apply(I, V, N_out);
@@ -135,7 +135,7 @@ TEST_CASE("a vertex weighted to one joint moves rigidly with it", "[rig][skinnin
   // One rigid motion for every joint: the whole body moves rigidly, normals included.
   const Eigen::Isometry3d G = random_rigid(rng);
   const std::vector<Eigen::Isometry3d> same(r.skeleton.num_joints(), G);
-  const MatrixX3dR N = rig::vertex_normals(r.mesh.V, r.mesh.F);
+  const MatrixX3dR N = vertex_normals(r.mesh.V, r.mesh.F);
   MatrixX3dR N_out(r.mesh.num_vertices(), 3);
   const MatrixX3dR expected = ((G.linear() * r.mesh.V.transpose()).colwise() + G.translation()).transpose();
   const MatrixX3dR expected_n = (G.linear() * N.transpose()).transpose();

@@ -91,7 +91,7 @@ std::vector<std::array<int, 2>> BodyContactResolver::push_round(std::vector<int>
   const BodyContactOptions& o = options_;
   const int n = mesh_.num_vertices();
   const double eps = just_outside(mesh_);
-  const MatrixX3dR N = rig::vertex_normals(mesh_.V, mesh_.F);
+  const MatrixX3dR N = vertex_normals(mesh_.V, mesh_.F);
   const EmbreeScene scene(mesh_);
   const verify::PointInMeshClassifier inside(mesh_);
   const std::vector<int> around = internal::ring_neighbourhood(topology_, candidates, o.candidate_rings);
@@ -283,7 +283,7 @@ BodyContactResult BodyContactResolver::widen_gaps(MatrixX3dR& V, const std::vect
     }
     std::sort(seeds.begin(), seeds.end());
     seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
-    const MatrixX3dR N = rig::vertex_normals(mesh_.V, mesh_.F);
+    const MatrixX3dR N = vertex_normals(mesh_.V, mesh_.F);
     const double eps = just_outside(mesh_);
     const std::vector<int> near_side = seeds;
     for (int v : near_side) {

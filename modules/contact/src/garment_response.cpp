@@ -73,7 +73,7 @@ struct BodyQueries {
   void build() {
     if (scene) return;
     scene = std::make_unique<EmbreeScene>(body);
-    N = rig::vertex_normals(body.V, body.F);
+    N = vertex_normals(body.V, body.F);
   }
 };
 

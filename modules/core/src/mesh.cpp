@@ -2,6 +2,7 @@
 
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
 
 #include <Eigen/Geometry>
 
@@ -101,6 +102,30 @@ std::vector<int> polygon_of_triangle(const PolygonFaces& P) {
   of.reserve(static_cast<std::size_t>(P.num_triangles()));
   for (int p = 0; p < P.num_polygons(); ++p) of.insert(of.end(), static_cast<std::size_t>(P.corners_of(p) - 2), p);
   return of;
+}
+
+MatrixX3dR vertex_normals(const MatrixX3dR& V, const MatrixX3iR& F, NormalWeighting weighting) {
+  MatrixX3dR N = MatrixX3dR::Zero(V.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d x[3] = {V.row(F(f, 0)).transpose(), V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose()};
+    if (weighting == NormalWeighting::Area) {
+      const Eigen::RowVector3d n = ((x[1] - x[0]).cross(x[2] - x[0])).transpose();  // |n| = twice the area
+      for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
+      continue;
+    }
+    const Eigen::Vector3d n = triangle_normal(x[0], x[1], x[2]);
+    if (n.squaredNorm() == 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = x[(k + 1) % 3] - x[k], b = x[(k + 2) % 3] - x[k];
+      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
+      N.row(F(f, k)) += angle * n.transpose();
+    }
+  }
+  for (Eigen::Index v = 0; v < N.rows(); ++v) {
+    const double len = N.row(v).norm();
+    if (len > 0) N.row(v) /= len;
+  }
+  return N;
 }
 
 MatrixX3dR slot_normals(const PolygonFaces& P, const MatrixX3dR& V) {

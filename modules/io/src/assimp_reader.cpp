@@ -1,6 +1,7 @@
 #include "tryon/io/assimp_reader.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
 
 #include "resolve_path.h"
 
@@ -158,7 +159,7 @@ class SceneFlattener {
       const double c[3] = {colour.r, colour.g, colour.b};
       for (int k = 0; k < 3; ++k) {
         const double v = std::clamp(std::isfinite(c[k]) ? c[k] : 0.0, 0.0, 1.0);
-        look.colour[k] = colours_are_linear_ ? (v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055) : v;
+        look.colour[k] = colours_are_linear_ ? linear_to_srgb(v) : v;
       }
       look.has_colour = true;
     }

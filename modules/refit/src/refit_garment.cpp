@@ -112,24 +112,7 @@ void check_closed_oriented(const TriangleMesh& mesh, const std::string& what) {
 
 // Angle-weighted vertex normals (Thuermer and Wuethrich): the normal field
 // pushes follow, smooth across edges.
-MatrixX3dR vertex_normals(const TriangleMesh& m) {
-  MatrixX3dR N = MatrixX3dR::Zero(m.num_vertices(), 3);
-  for (int f = 0; f < m.num_faces(); ++f) {
-    const Vec3 x[3] = {row(m.V, m.F(f, 0)), row(m.V, m.F(f, 1)), row(m.V, m.F(f, 2))};
-    const Vec3 n = triangle_normal(x[0], x[1], x[2]);
-    if (n.squaredNorm() == 0) continue;
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 a = x[(k + 1) % 3] - x[k], b = x[(k + 2) % 3] - x[k];
-      const double angle = std::atan2(a.cross(b).norm(), a.dot(b));
-      N.row(m.F(f, k)) += angle * n.transpose();
-    }
-  }
-  for (int v = 0; v < N.rows(); ++v) {
-    const double len = N.row(v).norm();
-    if (len > 0) N.row(v) /= len;
-  }
-  return N;
-}
+MatrixX3dR vertex_normals(const TriangleMesh& m) { return tryon::vertex_normals(m.V, m.F, NormalWeighting::Angle); }
 
 // The smooth body normal at a point of face f with barycentrics b.
 Vec3 smooth_normal(const TriangleMesh& m, const MatrixX3dR& N, int f, const Vec3& b) {

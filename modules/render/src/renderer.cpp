@@ -1,6 +1,7 @@
 #include "tryon/render/renderer.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
 
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
@@ -184,10 +185,7 @@ void check_render_options(const RenderOptions& o) {
 
 namespace {
 
-// sRGB transfer functions (IEC 61966-2-1).
-float srgb_to_linear(double c) {
-  return static_cast<float>(c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));
-}
+float srgb_to_linear(double c) { return static_cast<float>(tryon::srgb_to_linear(c)); }
 
 // Linear [0, 1] to an 8-bit sRGB value through a 4096-entry table (the
 // quantisation step of the table is below half an 8-bit step everywhere
@@ -197,7 +195,7 @@ class SrgbEncoder {
   SrgbEncoder() {
     for (int i = 0; i < kSize; ++i) {
       const double c = static_cast<double>(i) / (kSize - 1);
-      const double s = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055;
+      const double s = linear_to_srgb(c);
       table_[static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(std::lround(std::clamp(s, 0.0, 1.0) * 255));
     }
   }
@@ -248,22 +246,9 @@ void vertex_normals(const SceneMesh& m, std::vector<float>& out) {
     }
     return;
   }
-  // Area-weighted face normals (the cross product's length is twice the area);
-  // a serial sum keeps the order fixed.
-  std::vector<double> acc(static_cast<std::size_t>(3 * nv), 0.0);
-  for (Eigen::Index f = 0; f < m.F.rows(); ++f) {
-    const Eigen::Vector3d a = m.V.row(m.F(f, 0)).transpose(), b = m.V.row(m.F(f, 1)).transpose(),
-                          c = m.V.row(m.F(f, 2)).transpose();
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    for (int k = 0; k < 3; ++k)
-      for (int d = 0; d < 3; ++d) acc[static_cast<std::size_t>(3 * m.F(f, k) + d)] += n[d];
-  }
-  for (Eigen::Index i = 0; i < nv; ++i) {
-    const Eigen::Vector3d n(acc[static_cast<std::size_t>(3 * i)], acc[static_cast<std::size_t>(3 * i + 1)],
-                            acc[static_cast<std::size_t>(3 * i + 2)]);
-    const double len = n.norm();
-    for (int k = 0; k < 3; ++k) out[static_cast<std::size_t>(3 * i + k)] = static_cast<float>(len > 0 ? n[k] / len : 0);
-  }
+  const MatrixX3dR N = tryon::vertex_normals(m.V, m.F);  // area-weighted, a serial sum
+  for (Eigen::Index i = 0; i < nv; ++i)
+    for (int k = 0; k < 3; ++k) out[static_cast<std::size_t>(3 * i + k)] = static_cast<float>(N(i, k));
 }
 
 void check_scene_mesh(const SceneMesh& m, std::size_t index) {

@@ -2,6 +2,7 @@
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
+#include "tryon/core/geometry.h"
 
 #include <tiny_gltf.h>
 
@@ -32,22 +33,12 @@ void check_colour(const Eigen::Vector3d& c, const std::string& what) {
   if (!(c.minCoeff() >= 0 && c.maxCoeff() <= 1)) throw InvalidInput(what + ": colour outside [0, 1]");
 }
 
-double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
-
-// Area-weighted vertex normals (the cross product's length is twice the area), serial sum.
-MatrixX3dR vertex_normals(const MatrixX3dR& V, const MatrixX3iR& F) {
-  MatrixX3dR N = MatrixX3dR::Zero(V.rows(), 3);
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    const Eigen::RowVector3d n = (b - a).cross(c - a);
-    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
-  }
-  for (Eigen::Index i = 0; i < N.rows(); ++i) {
-    const double len = N.row(i).norm();
-    // An isolated or fully degenerate vertex gets +y: glTF requires unit normals.
-    if (len > 0) N.row(i) /= len;
-    else N.row(i) = Eigen::RowVector3d(0, 1, 0);
-  }
+// Area-weighted vertex normals; an isolated or fully degenerate vertex gets
+// +y, as glTF requires unit normals.
+MatrixX3dR unit_vertex_normals(const MatrixX3dR& V, const MatrixX3iR& F) {
+  MatrixX3dR N = vertex_normals(V, F);
+  for (Eigen::Index i = 0; i < N.rows(); ++i)
+    if (N.row(i).squaredNorm() == 0) N.row(i) = Eigen::RowVector3d(0, 1, 0);
   return N;
 }
 
@@ -538,7 +529,7 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     const SeamSplit split = split_at_seams(s.body_polygons, s.body_F, s.body_V.rows());
     prim.attributes["POSITION"] =
         b.add_floats(gathered(to_floats(s.body_V), 3, split), 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
-    const MatrixX3dR N = s.body_N.rows() ? s.body_N : vertex_normals(s.body_V, s.body_F);
+    const MatrixX3dR N = s.body_N.rows() ? s.body_N : unit_vertex_normals(s.body_V, s.body_F);
     prim.attributes["NORMAL"] =
         b.add_floats(gathered(unit_floats(N), 3, split), 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     if (!split.uv.empty())
@@ -619,7 +610,7 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     prim.mode = TINYGLTF_MODE_TRIANGLES;
     const SeamSplit split = split_at_seams(ga.polygons, ga.F, ga.V_rest.rows());
     const std::vector<float> base = gathered(to_floats(ga.V_rest), 3, split);
-    const std::vector<float> base_n = gathered(unit_floats(vertex_normals(ga.V_rest, ga.F)), 3, split);
+    const std::vector<float> base_n = gathered(unit_floats(unit_vertex_normals(ga.V_rest, ga.F)), 3, split);
     prim.attributes["POSITION"] = b.add_floats(base, 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, true);
     prim.attributes["NORMAL"] = b.add_floats(base_n, 3, TINYGLTF_TYPE_VEC3, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     if (!split.uv.empty())
@@ -638,7 +629,7 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
       }
       const MatrixX3dR& Vk = ga.V_frames[slot];
       const std::vector<float> pk = gathered(to_floats(Vk), 3, split);
-      const std::vector<float> nk = gathered(unit_floats(vertex_normals(Vk, ga.F)), 3, split);
+      const std::vector<float> nk = gathered(unit_floats(unit_vertex_normals(Vk, ga.F)), 3, split);
       // Displacements are taken between the float values, so base + target
       // reproduces the float frame positions exactly where no rounding occurs.
       std::vector<float> dp(pk.size()), dn(nk.size());

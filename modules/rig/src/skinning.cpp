@@ -102,20 +102,6 @@ std::vector<Eigen::Isometry3d> skinning_transforms_from_local(const motion::Skel
   return T;
 }
 
-MatrixX3dR vertex_normals(const MatrixX3dR& V, const MatrixX3iR& F) {
-  MatrixX3dR N = MatrixX3dR::Zero(V.rows(), 3);
-  for (int f = 0; f < F.rows(); ++f) {
-    const Eigen::RowVector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
-    const Eigen::RowVector3d n = (b - a).cross(c - a);  // |n| = twice the area: area weighting
-    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
-  }
-  for (int v = 0; v < N.rows(); ++v) {
-    const double len = N.row(v).norm();
-    if (len > 0) N.row(v) /= len;
-  }
-  return N;
-}
-
 // ---------------------------------------------------------------- LBS
 
 LinearBlendSkinning::LinearBlendSkinning(const MatrixX3dR& V_rest, const SkinWeights& weights,

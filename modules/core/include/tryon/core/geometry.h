@@ -4,7 +4,13 @@
 // CGAL's exact predicates elsewhere, never with these.
 #include <Eigen/Core>
 
+#include <cmath>
+
 namespace tryon {
+
+/// The sRGB transfer function and its inverse (IEC 61966-2-1), on [0, 1].
+inline double srgb_to_linear(double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); }
+inline double linear_to_srgb(double c) { return c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1 / 2.4) - 0.055; }
 
 /// Area of triangle (a, b, c); 0 for a degenerate triangle.
 double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);

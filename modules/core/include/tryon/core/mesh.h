@@ -106,6 +106,17 @@ MatrixX3iR fan_triangulation(const PolygonFaces& polygons);
 /// For every face of the fan triangulation, the polygon it belongs to.
 std::vector<int> polygon_of_triangle(const PolygonFaces& polygons);
 
+/// How the faces around a vertex weigh in its normal.
+enum class NormalWeighting {
+  Area,   ///< by face area: the sum of the faces' cross products (libigl's PER_VERTEX_NORMALS_WEIGHTING_TYPE_AREA)
+  Angle,  ///< by the face's angle at the vertex (Thuermer and Wuethrich 1998): independent of the triangulation
+};
+
+/// Unit vertex normals of the triangles F over V, summed face by face in
+/// order (so the result does not depend on the thread count); a vertex no
+/// face with area touches gets (0, 0, 0).
+MatrixX3dR vertex_normals(const MatrixX3dR& V, const MatrixX3iR& F, NormalWeighting weighting = NormalWeighting::Area);
+
 /// The unit normal of each of the polygons' normal slots, from the positions
 /// V: the area-weighted sum of the normals of the triangles with a corner in
 /// that slot (so a slot shared across a smooth surface is smooth, and slots

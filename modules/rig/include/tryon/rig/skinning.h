@@ -50,8 +50,6 @@ std::vector<Eigen::Isometry3d> skinning_transforms_from_local(const motion::Skel
                                                               const std::vector<Eigen::Quaterniond>& q_local,
                                                               const Eigen::Vector3d& p_root);
 
-/// Area-weighted unit vertex normals of (V, F), for the rest normals below.
-MatrixX3dR vertex_normals(const MatrixX3dR& V, const MatrixX3iR& F);
 
 class LinearBlendSkinning {
  public:
