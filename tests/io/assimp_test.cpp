@@ -6,6 +6,7 @@
 #include "tryon/io/mesh_io.h"
 #include "tryon/validate/mesh_report.h"
 
+#include <algorithm>
 #include <set>
 
 using namespace tryon;
@@ -145,4 +146,26 @@ TEST_CASE("tryon convert turns a glTF into an OBJ and refuses a broken one with 
   r = test::run_tryon({"convert", bad->string(), (dir / "bad.obj").string()});
   REQUIRE(r.exit_code == 1);
   REQUIRE_FALSE(fs::exists(dir / "bad.obj"));
+}
+
+TEST_CASE("Assimp formats: a MakeHuman character exported as zipped Collada reads as hm08's body", "[io][assimp]") {
+  const auto path = model("Collada/human.zae");
+  if (!path) return;
+  io::MeshReadOptions body_only;
+  body_only.groups = {"human-baseObject"};
+  const TriangleMesh body = io::read_mesh(*path, body_only);
+  // hm08's body group: 13,380 vertices and 13,378 quads (tests/io/mesh_io_test.cpp has base.obj's).
+  REQUIRE(body.num_vertices() == 13380);
+  REQUIRE(body.polygons->num_polygons() == 13378);
+  REQUIRE(body.num_faces() == 26756);
+  REQUIRE(body.polygons->has_uvs());
+  // Every body polygon has the skin material (the table keeps the file's names, the eyes' too).
+  const PolygonLabel& material = body.polygons->material;
+  REQUIRE(std::all_of(material.of_polygon.begin(), material.of_polygon.end(),
+                      [&](int m) { return m >= 0 && material.names[static_cast<std::size_t>(m)] == "DefaultSkin"; }));
+  // In metres, y up: a person's height.
+  REQUIRE(extent(body).y() == Approx(1.6594).epsilon(1e-3));
+  const validate::MeshReport r = validate::analyse_mesh(body, {false});
+  REQUIRE(r.is_closed());
+  REQUIRE(r.genus() == 0);
 }
