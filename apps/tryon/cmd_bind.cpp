@@ -1,8 +1,6 @@
 // tryon bind / tryon deform: coat-to-mesh binding as two separate steps.
 #include "cli_common.h"
 
-#include "tryon/io/assimp_reader.h"
-
 #include "tryon/bind/binding_io.h"
 #include "tryon/bind/garment_binding.h"
 #include "tryon/core/atomic_file.h"
@@ -143,9 +141,7 @@ int run_deform(const DeformCliOptions& o, const GlobalOptions& global) {
       std::vector<fs::path> in_dir;
       for (const auto& e : fs::directory_iterator(b))
         if (e.is_regular_file()) {
-          const std::string ext = io::extension_of(e.path());
-          if (ext == "obj" || ext == "ply" || ext == "off" || ext == "stl" || io::is_assimp_extension(ext))
-            in_dir.push_back(e.path());
+          if (io::is_readable_mesh_extension(io::extension_of(e.path()))) in_dir.push_back(e.path());
         }
       std::sort(in_dir.begin(), in_dir.end());
       inputs.insert(inputs.end(), in_dir.begin(), in_dir.end());

@@ -53,18 +53,24 @@ std::string extension_of(const fs::path& path) {
   return ext;
 }
 
+bool is_readable_mesh_extension(const std::string& extension) {
+  return extension == "obj" || extension == "ply" || extension == "off" || extension == "stl" ||
+         is_assimp_extension(extension);
+}
+
 TriangleMesh read_mesh(const fs::path& path, const MeshReadOptions& options, MeshReadInfo* info) {
   check_read_options(options);
   check_readable_file(path);
   const std::string ext = extension_of(path);
+  if (!is_readable_mesh_extension(ext))
+    throw InvalidInput(path.string() + ": unsupported mesh format '." + ext +
+                       "' (readable: .obj, .ply, .off, .stl, .gltf, .glb, .fbx, .dae, .zae)");
   if (ext == "obj") return read_obj(path, options, info);
   if (is_assimp_extension(ext)) return read_assimp(path, options, info);
-  if (ext == "ply" || ext == "off" || ext == "stl") refuse_groups(path, options, ext);
+  refuse_groups(path, options, ext);  // PLY, OFF and STL have none
   if (ext == "ply") return read_ply(path, options, info);
   if (ext == "off") return read_off(path, options, info);
-  if (ext == "stl") return read_stl(path, options, info);
-  throw InvalidInput(path.string() + ": unsupported mesh format '." + ext +
-                     "' (readable: .obj, .ply, .off, .stl, .gltf, .glb, .fbx, .dae)");
+  return read_stl(path, options, info);
 }
 
 void write_mesh(const fs::path& path, const TriangleMesh& mesh) {

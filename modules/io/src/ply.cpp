@@ -384,13 +384,13 @@ TriangleMesh read_ply(const std::filesystem::path& path, const MeshReadOptions& 
 namespace {
 
 // The faces a PLY is written with: the mesh's polygons where it has them
-// (their corners as PolygonFaces), else its triangles.
-PolygonFaces faces_to_write(const TriangleMesh& mesh) {
-  if (mesh.has_polygons()) return *mesh.polygons;
-  PolygonFaces P;
-  P.start.resize(static_cast<std::size_t>(mesh.num_faces()) + 1);
-  P.vertex.assign(mesh.F.data(), mesh.F.data() + 3 * static_cast<std::size_t>(mesh.num_faces()));
-  for (std::size_t f = 0; f < P.start.size(); ++f) P.start[f] = static_cast<int>(3 * f);
+// (shared, not copied), else its triangles as polygons.
+std::shared_ptr<const PolygonFaces> faces_to_write(const TriangleMesh& mesh) {
+  if (mesh.has_polygons()) return mesh.polygons;
+  auto P = std::make_shared<PolygonFaces>();
+  P->start.resize(static_cast<std::size_t>(mesh.num_faces()) + 1);
+  P->vertex.assign(mesh.F.data(), mesh.F.data() + 3 * static_cast<std::size_t>(mesh.num_faces()));
+  for (std::size_t f = 0; f < P->start.size(); ++f) P->start[f] = static_cast<int>(3 * f);
   return P;
 }
 
@@ -403,7 +403,8 @@ void put(char*& p, T value) {
 }  // namespace
 
 void write_ply(std::ostream& out, const TriangleMesh& mesh) {
-  const PolygonFaces P = faces_to_write(mesh);
+  const std::shared_ptr<const PolygonFaces> faces = faces_to_write(mesh);
+  const PolygonFaces& P = *faces;
   int most_corners = 0;
   for (int f = 0; f < P.num_polygons(); ++f) most_corners = std::max(most_corners, P.corners_of(f));
   // A count of more than 255 needs a wider count type than uchar.

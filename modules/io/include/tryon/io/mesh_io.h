@@ -46,6 +46,9 @@ struct MeshReadInfo {
 TriangleMesh read_mesh(const std::filesystem::path& path, const MeshReadOptions& options = {},
                        MeshReadInfo* info = nullptr);
 
+/// Whether read_mesh reads files of this extension (lower case, no dot).
+bool is_readable_mesh_extension(const std::string& extension);
+
 /// Writes OBJ or PLY (by extension) atomically: a temporary file, then rename.
 /// Coordinates round-trip exactly: OBJ with shortest round-trip decimals
 /// (and its groups), PLY as binary little-endian doubles.

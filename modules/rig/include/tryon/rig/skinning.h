@@ -50,7 +50,6 @@ std::vector<Eigen::Isometry3d> skinning_transforms_from_local(const motion::Skel
                                                               const std::vector<Eigen::Quaterniond>& q_local,
                                                               const Eigen::Vector3d& p_root);
 
-
 class LinearBlendSkinning {
  public:
   /// `V_rest` #V by 3 rest positions (metres), `weights` for that body
