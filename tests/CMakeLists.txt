@@ -3,6 +3,7 @@ include(Catch)
 add_executable(tryon_tests
   support/main.cpp
   support/test_support.cpp
+  support/file_animation.cpp
   core/mesh_test.cpp
   core/geometry_test.cpp
   core/atomic_file_test.cpp
@@ -13,6 +14,7 @@ add_executable(tryon_tests
   core/embree_scene_test.cpp
   io/obj_test.cpp
   io/assimp_test.cpp
+  io/assimp_skin_test.cpp
   io/mesh_io_test.cpp
   io/off_stl_test.cpp
   io/mhclo_test.cpp
@@ -56,6 +58,7 @@ add_executable(tryon_tests
   report/report_html_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/animate_test.cpp
+  pipeline/avatar_test.cpp
   contact/contact_test.cpp
   pipeline/violation_picture_test.cpp
   report/report_checks.cpp
@@ -87,7 +90,7 @@ add_executable(tryon_tests
   fuzz/regression_test.cpp)
 target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tryon_tests PRIVATE
-  Catch2::Catch2 TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
+  Catch2::Catch2 TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF tryon_assimp
   tryon::io tryon::validate tryon::verify tryon::bind tryon::motion tryon::body tryon::reshape
   tryon::rig tryon::refit tryon::contact tryon::render tryon::report tryon::pipeline tryon::batch)
 

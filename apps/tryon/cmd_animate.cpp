@@ -24,7 +24,7 @@ struct AnimateCliOptions {
   std::vector<std::string> body_groups;
   PairScaleOptions scale;
   std::vector<std::string> garments, generated;
-  std::string motion, reshape, skeleton, skinning, mapping, export_frames;
+  std::string motion, reshape, skeleton, skinning, mapping, rig_source, rig_mapping, export_frames;
   bool walk = false, no_refit = false, no_video = false, no_glb = false, no_fail = false, raw = false;
   int first_frame = 0, last_frame = -1, width = 0, height = 0;
   double fps = 0, min_clearance = 0;
@@ -127,7 +127,9 @@ int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
   if (o.given("--last-frame")) c.motion.last_frame = o.last_frame;
   if (o.given("--fps")) c.motion.fps = o.fps;
   if (!o.reshape.empty()) c.reshape = pipeline::read_body_parameters(o.reshape, c.body.mannequin);
+  if (!o.rig_source.empty()) c.rig.source = o.rig_source;
   if (!o.skeleton.empty()) c.rig.skeleton = o.skeleton;
+  if (!o.rig_mapping.empty()) c.rig.mapping = o.rig_mapping;
   if (!o.skinning.empty()) c.rig.skinning = o.skinning;
   if (o.no_refit) c.refit.enabled = false;
   if (o.given("--min-clearance")) c.refit.min_clearance = o.min_clearance;
@@ -172,6 +174,12 @@ Subcommand register_animate(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--fps", o->fps, "Subsample the motion to this rate")->check(number_above_at_most(0, 240));
   cmd->add_option("--reshape", o->reshape, "Body parameters (JSON: height, shoulder_width, chest_girth, waist_girth, "
                                            "hip_girth, arm_length, leg_length; metres)");
+  cmd->add_option("--rig", o->rig_source,
+                  "Where skeleton and skin weights come from: auto (default: a glTF/FBX/Collada body's own rig "
+                  "when it has one, else ours embedded), file (the body's own, required) or embed (ours)")
+      ->check(CLI::IsMember({"auto", "file", "embed"}));
+  cmd->add_option("--rig-mapping", o->rig_mapping,
+                  "Joint mapping override for the body's own skeleton (JSON as for --mapping, naming its joints)");
   cmd->add_option("--skeleton", o->skeleton, "Skeleton file to use instead of embedding one");
   cmd->add_option("--skinning", o->skinning, "lbs (linear blend, default) or dqs (dual quaternion)");
   cmd->add_flag("--no-refit", o->no_refit, "Use the garments as given");

@@ -11,5 +11,6 @@ tryon_module(NAME rig
     src/skin_weights_io.cpp
     src/bone_heat.cpp
     src/skinning.cpp
-  PUBLIC_DEPS tryon::core tryon::motion Eigen3::Eigen
+    src/avatar_rig.cpp
+  PUBLIC_DEPS tryon::core tryon::io tryon::motion Eigen3::Eigen
   PRIVATE_DEPS tryon::validate TBB::tbb)

@@ -12,12 +12,14 @@
 #include <assimp/scene.h>
 
 #include <Eigen/Core>
+#include <Eigen/SVD>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 
 namespace tryon::io {
@@ -74,11 +76,235 @@ Eigen::Matrix4d to_eigen(const aiMatrix4x4& m) {
   return out;
 }
 
+// ---------------------------------------------------------------- skin
+
+using MatrixXiR = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using MatrixXdR = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using Influences = std::vector<std::pair<int, double>>;  // (joint, weight)
+
+// The skeleton and weights of a scene, gathered mesh by mesh as the
+// flattener places them (it knows which of our vertices each file vertex became).
+class SkinCollector {
+ public:
+  SkinCollector(const aiScene& scene, const std::string& name) : name_(name) {
+    std::set<std::string> bone_names;
+    for (unsigned m = 0; m < scene.mNumMeshes; ++m)
+      for (unsigned b = 0; b < scene.mMeshes[m]->mNumBones; ++b) bone_names.insert(scene.mMeshes[m]->mBones[b]->mName.C_Str());
+    if (bone_names.empty()) return;
+    std::vector<const aiNode*> bones;
+    for (const std::string& bone : bone_names) {
+      const aiNode* node = scene.mRootNode->FindNode(bone.c_str());
+      if (!node) throw InvalidInput(name_ + ": bone '" + bone + "' names no node of the scene");
+      bones.push_back(node);
+      is_bone_.insert(node);
+    }
+    // One tree: every node on the way from the bones' lowest common ancestor to each bone.
+    const aiNode* top = bones.front();
+    for (const aiNode* b : bones)
+      while (!is_ancestor_or_self(top, b)) top = top->mParent;
+    std::set<const aiNode*> in_tree;
+    for (const aiNode* b : bones)
+      for (const aiNode* n = b; n != top->mParent; n = n->mParent) in_tree.insert(n);
+    add_joints(*top, -1, in_tree, world_of(*top), 0);
+  }
+
+  bool empty() const { return joints_.empty(); }
+
+  // A placed mesh: `ours[i]` is our vertex for the mesh's file vertex i.
+  void add_mesh(const aiMesh& mesh, const aiNode& node, const Eigen::Matrix4d& world, const std::vector<int>& ours,
+                const std::string& what) {
+    if (empty()) return;
+    if (accumulated_.size() < static_cast<std::size_t>(*std::max_element(ours.begin(), ours.end()) + 1)) {
+      accumulated_.resize(static_cast<std::size_t>(*std::max_element(ours.begin(), ours.end()) + 1));
+      copies_.resize(accumulated_.size(), 0);
+      unbound_.resize(accumulated_.size(), -1);
+    }
+    if (mesh.mNumBones == 0) return add_rigid_mesh(node, ours, what);
+    std::vector<Influences> file(mesh.mNumVertices);
+    for (unsigned b = 0; b < mesh.mNumBones; ++b) {
+      const aiBone& bone = *mesh.mBones[b];
+      const int j = joint_index_.at(bone.mName.C_Str());
+      set_bone_bind(j, world * to_eigen(bone.mOffsetMatrix).inverse(), what);
+      for (unsigned k = 0; k < bone.mNumWeights; ++k) {
+        const aiVertexWeight& w = bone.mWeights[k];
+        if (w.mVertexId >= mesh.mNumVertices)
+          throw InvalidInput(what + ": bone '" + bone.mName.C_Str() + "' weights vertex " + std::to_string(w.mVertexId) +
+                             ", the mesh has " + std::to_string(mesh.mNumVertices));
+        if (!std::isfinite(w.mWeight) || w.mWeight < 0)
+          throw InvalidInput(what + ": bone '" + bone.mName.C_Str() + "' gives vertex " + std::to_string(w.mVertexId) +
+                             " the weight " + std::to_string(w.mWeight) + " (weights are finite and >= 0)");
+        if (w.mWeight > 0) file[w.mVertexId].emplace_back(j, w.mWeight);
+      }
+    }
+    for (unsigned i = 0; i < mesh.mNumVertices; ++i) {
+      Influences& in = file[i];
+      std::sort(in.begin(), in.end());
+      double sum = 0;
+      for (const auto& p : in) sum += p.second;
+      if (!(sum > 0)) throw InvalidInput(what + ": vertex " + std::to_string(i) + " has no skin weight");
+      renormalised_ += std::abs(sum - 1.0) > 1e-3;
+      for (auto& p : in) p.second /= sum;
+      add_copy(ours[i], merged(in));
+    }
+  }
+
+  // The skin on our vertices 0 .. num_vertices - 1, translations scaled by `metres`.
+  MeshSkin take(int num_vertices, double metres) {
+    MeshSkin skin;
+    skin.joints = joints_;
+    for (std::size_t j = 0; j < joints_.size(); ++j) skin.joints[j].bind = rigid(bind_[j], metres, j);
+    accumulated_.resize(static_cast<std::size_t>(num_vertices));
+    copies_.resize(accumulated_.size(), 0);
+    unbound_.resize(accumulated_.size(), -1);
+    std::size_t k = 1;
+    for (Influences& in : accumulated_) {
+      for (auto& p : in) p.second /= std::max(1, copies_[&in - accumulated_.data()]);
+      std::stable_sort(in.begin(), in.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+      k = std::max(k, in.size());
+    }
+    skin.joint = MatrixXiR::Constant(num_vertices, static_cast<Eigen::Index>(k), -1);
+    skin.weight = MatrixXdR::Zero(num_vertices, static_cast<Eigen::Index>(k));
+    for (int v = 0; v < num_vertices; ++v)
+      for (std::size_t s = 0; s < accumulated_[v].size(); ++s) {
+        skin.joint(v, static_cast<Eigen::Index>(s)) = accumulated_[v][s].first;
+        skin.weight(v, static_cast<Eigen::Index>(s)) = accumulated_[v][s].second;
+      }
+    skin.renormalised_vertices = renormalised_;
+    skin.averaged_vertices = averaged_;
+    skin.rigid_vertices = rigid_;
+    return skin;
+  }
+
+  /// Per vertex, -1 or the index into unbound_meshes() of the mesh without
+  /// bones and outside the skeleton that it belongs to.
+  const std::vector<int>& unbound() const { return unbound_; }
+  const std::vector<std::string>& unbound_meshes() const { return unbound_meshes_; }
+
+ private:
+  static bool is_ancestor_or_self(const aiNode* a, const aiNode* n) {
+    for (; n; n = n->mParent)
+      if (n == a) return true;
+    return false;
+  }
+  static Eigen::Matrix4d world_of(const aiNode& node) {
+    Eigen::Matrix4d m = to_eigen(node.mTransformation);
+    for (const aiNode* p = node.mParent; p; p = p->mParent) m = to_eigen(p->mTransformation) * m;
+    return m;
+  }
+
+  void add_joints(const aiNode& node, int parent, const std::set<const aiNode*>& in_tree, const Eigen::Matrix4d& world,
+                  int depth) {
+    if (depth > kMaxNodeDepth) throw InvalidInput(name_ + ": the skeleton is deeper than " + std::to_string(kMaxNodeDepth) + " joints");
+    int self = parent;
+    if (in_tree.count(&node)) {
+      self = static_cast<int>(joints_.size());
+      SkinJoint joint;
+      joint.name = node.mName.C_Str();
+      joint.parent = parent;
+      joint.is_bone = is_bone_.count(&node) > 0;
+      if (!joint_index_.emplace(joint.name, self).second)
+        throw InvalidInput(name_ + ": two joints are named '" + joint.name + "'");
+      joints_.push_back(joint);
+      bind_.push_back(world);
+      bind_set_.push_back(false);
+      node_of_.push_back(&node);
+    }
+    for (unsigned c = 0; c < node.mNumChildren; ++c)
+      add_joints(*node.mChildren[c], self, in_tree, world * to_eigen(node.mChildren[c]->mTransformation), depth + 1);
+  }
+
+  void set_bone_bind(int j, const Eigen::Matrix4d& bind, const std::string& what) {
+    if (!bind.allFinite()) throw InvalidInput(what + ": the inverse bind matrix of bone '" + joints_[j].name + "' is singular");
+    if (!bind_set_[j]) {
+      bind_[j] = bind;
+      bind_set_[j] = true;
+      return;
+    }
+    const double size = 1.0 + bind.block<3, 1>(0, 3).norm();
+    if ((bind - bind_[j]).cwiseAbs().maxCoeff() > 1e-6 * size)
+      throw InvalidInput(what + ": bone '" + joints_[j].name + "' has another bind pose than in an earlier mesh");
+  }
+
+  // A mesh without bones moves with the nearest joint at or above its node.
+  void add_rigid_mesh(const aiNode& node, const std::vector<int>& ours, const std::string& what) {
+    int joint = -1;
+    for (const aiNode* n = &node; n && joint < 0; n = n->mParent) {
+      const auto it = std::find(node_of_.begin(), node_of_.end(), n);
+      if (it != node_of_.end()) joint = static_cast<int>(it - node_of_.begin());
+    }
+    if (joint < 0) {
+      unbound_meshes_.push_back(what);
+      for (int v : ours) unbound_[v] = static_cast<int>(unbound_meshes_.size()) - 1;
+      return;
+    }
+    std::set<int> vertices(ours.begin(), ours.end());
+    rigid_ += static_cast<int>(vertices.size());
+    for (int v : vertices) add_copy(v, {{joint, 1.0}});
+  }
+
+  static Influences merged(const Influences& sorted_by_joint) {
+    Influences out;
+    for (const auto& p : sorted_by_joint) {
+      if (!out.empty() && out.back().first == p.first) out.back().second += p.second;
+      else out.push_back(p);
+    }
+    return out;
+  }
+
+  // One file vertex's influences (sorted by joint) added to our vertex v.
+  void add_copy(int v, const Influences& in) {
+    Influences& acc = accumulated_[v];
+    if (copies_[v] > 0) {
+      bool same = acc.size() == in.size();
+      for (std::size_t s = 0; same && s < in.size(); ++s)
+        same = acc[s].first == in[s].first && std::abs(acc[s].second / copies_[v] - in[s].second) <= 1e-9;
+      if (!same && !counted_average_.count(v)) {
+        ++averaged_;
+        counted_average_.insert(v);
+      }
+      Influences sum = acc;
+      sum.insert(sum.end(), in.begin(), in.end());
+      std::sort(sum.begin(), sum.end());
+      acc = merged(sum);
+    } else {
+      acc = in;
+    }
+    ++copies_[v];
+  }
+
+  // A rotation and translation: the polar factor of the matrix's linear part.
+  Eigen::Isometry3d rigid(const Eigen::Matrix4d& m, double metres, std::size_t j) const {
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m.block<3, 3>(0, 0), Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Vector3d s = svd.singularValues();
+    const Eigen::Matrix3d r = svd.matrixU() * svd.matrixV().transpose();
+    if (!(s.minCoeff() > 0) || s.maxCoeff() > s.minCoeff() * (1 + 1e-4) || r.determinant() < 0)
+      throw InvalidInput(name_ + ": the bind pose of joint '" + joints_[j].name +
+                         "' is not a rotation times a uniform scale (it shears, stretches or mirrors)");
+    Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+    out.linear() = r;
+    out.translation() = metres * m.block<3, 1>(0, 3);
+    return out;
+  }
+
+  std::string name_;
+  std::vector<SkinJoint> joints_;
+  std::vector<Eigen::Matrix4d> bind_;  // file units, as the file gives them
+  std::vector<bool> bind_set_;
+  std::vector<const aiNode*> node_of_;
+  std::map<std::string, int> joint_index_;
+  std::set<const aiNode*> is_bone_;
+  std::vector<Influences> accumulated_;  // per our vertex: sum over its file copies
+  std::vector<int> copies_, unbound_;
+  std::set<int> counted_average_;
+  std::vector<std::string> unbound_meshes_;
+  int renormalised_ = 0, averaged_ = 0, rigid_ = 0;
+};
+
 // The scene's meshes as one mesh, built node by node.
 class SceneFlattener {
  public:
-  SceneFlattener(const aiScene& scene, const std::string& name)
-      : scene_(scene), name_(name),
+  SceneFlattener(const aiScene& scene, const std::string& name, SkinCollector* skin)
+      : scene_(scene), name_(name), skin_(skin),
         colours_are_linear_(extension_of(name) == "gltf" || extension_of(name) == "glb") {
     faces_.start.push_back(0);
     for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
@@ -97,7 +323,7 @@ class SceneFlattener {
         throw InvalidInput(name_ + ": node '" + std::string(node.mName.C_Str()) + "' uses mesh " +
                            std::to_string(node.mMeshes[k]) + ", the file has " + std::to_string(scene_.mNumMeshes));
       const aiMesh& mesh = *scene_.mMeshes[node.mMeshes[k]];
-      add_mesh(mesh, world, group_name(node, mesh));
+      add_mesh(mesh, node, world, group_name(node, mesh));
     }
     for (unsigned c = 0; c < node.mNumChildren; ++c) add_node(*node.mChildren[c], world, depth + 1);
   }
@@ -173,7 +399,7 @@ class SceneFlattener {
     return look;
   }
 
-  void add_mesh(const aiMesh& mesh, const Eigen::Matrix4d& world, const std::string& group) {
+  void add_mesh(const aiMesh& mesh, const aiNode& node, const Eigen::Matrix4d& world, const std::string& group) {
     const std::string what = name_ + ": mesh '" + group + "'";
     const int g = static_cast<int>(group_names_.size());
     group_names_.push_back(group);
@@ -201,6 +427,7 @@ class SceneFlattener {
       }
     }
     file_vertices_ += static_cast<int>(mesh.mNumVertices);
+    if (skin_ && mesh.mNumVertices > 0) skin_->add_mesh(mesh, node, world, ours, what);
     const int material = material_of(mesh);
     for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
       const aiFace& face = mesh.mFaces[f];
@@ -228,6 +455,7 @@ class SceneFlattener {
 
   const aiScene& scene_;
   std::string name_;
+  SkinCollector* skin_;
   bool colours_are_linear_;
   bool any_uvs_ = false, any_normals_ = false;
   std::vector<double> x_, uv_;
@@ -250,13 +478,53 @@ double metres_per_unit(const aiScene& scene, const std::filesystem::path& path) 
   return centimetres / 100.0;
 }
 
+// The vertices select_read_groups keeps (those of the groups' faces, in
+// order; every vertex without groups), so per-vertex data can follow them.
+std::vector<int> kept_vertices(const TriangleMesh& mesh, const std::vector<std::string>& groups) {
+  std::vector<int> kept;
+  if (groups.empty()) {
+    for (int v = 0; v < mesh.num_vertices(); ++v) kept.push_back(v);
+    return kept;
+  }
+  std::vector<char> wanted(mesh.group_names.size(), 0), used(static_cast<std::size_t>(mesh.num_vertices()), 0);
+  for (std::size_t g = 0; g < mesh.group_names.size(); ++g)
+    wanted[g] = std::find(groups.begin(), groups.end(), mesh.group_names[g]) != groups.end();
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (wanted[mesh.face_group[f]])
+      for (int c = 0; c < 3; ++c) used[mesh.F(f, c)] = 1;
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (used[v]) kept.push_back(v);
+  return kept;
+}
+
+// The skin's rows of the kept vertices; each must be moved by a joint.
+void keep_skin_rows(MeshSkin& skin, const std::vector<int>& kept, const SkinCollector& collector,
+                    const std::string& name) {
+  for (int v : kept)
+    if (skin.joint(v, 0) < 0) {
+      const int mesh = collector.unbound()[v];
+      throw InvalidInput(name + ": " + (mesh >= 0 ? collector.unbound_meshes()[mesh] : std::string("a mesh")) +
+                         " has no skin and is not below a joint of the skeleton, so nothing moves its vertices "
+                         "(leave it out with the body's groups)");
+    }
+  MatrixXiR joint(static_cast<Eigen::Index>(kept.size()), skin.joint.cols());
+  MatrixXdR weight(joint.rows(), joint.cols());
+  for (std::size_t i = 0; i < kept.size(); ++i) {
+    joint.row(static_cast<Eigen::Index>(i)) = skin.joint.row(kept[i]);
+    weight.row(static_cast<Eigen::Index>(i)) = skin.weight.row(kept[i]);
+  }
+  skin.joint = std::move(joint);
+  skin.weight = std::move(weight);
+}
+
 }  // namespace
 
 bool is_assimp_extension(const std::string& extension) {
   return extension == "gltf" || extension == "glb" || extension == "fbx" || extension == "dae" || extension == "zae";
 }
 
-TriangleMesh read_assimp(const std::filesystem::path& path, const MeshReadOptions& options, MeshReadInfo* info) {
+TriangleMesh read_assimp(const std::filesystem::path& path, const MeshReadOptions& options, MeshReadInfo* info,
+                         MeshSkin* skin) {
   check_read_options(options);
   const std::string name = path.string();
   const AssimpMessages messages;
@@ -269,12 +537,26 @@ TriangleMesh read_assimp(const std::filesystem::path& path, const MeshReadOption
   if (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)
     throw InvalidInput(name + ": the file is incomplete (Assimp read a scene without its data)");
   if (!scene->mRootNode || scene->mNumMeshes == 0) throw InvalidInput(name + ": no meshes in the file");
-  SceneFlattener flattener(*scene, name);
+  std::optional<SkinCollector> collector;
+  if (skin) collector.emplace(*scene, name);
+  SceneFlattener flattener(*scene, name, collector ? &*collector : nullptr);
   flattener.add_node(*scene->mRootNode, Eigen::Matrix4d::Identity(), 0);
   TriangleMesh mesh = flattener.take(info);
-  mesh.V *= options.scale * metres_per_unit(*scene, path);
+  const double metres = options.scale * metres_per_unit(*scene, path);
+  mesh.V *= metres;
   check_mesh(mesh, name);
-  return select_read_groups(std::move(mesh), options, name);
+  if (!skin) return select_read_groups(std::move(mesh), options, name);
+  *skin = collector->take(mesh.num_vertices(), metres);
+  const std::vector<int> kept = kept_vertices(mesh, options.groups);
+  TriangleMesh selected = select_read_groups(std::move(mesh), options, name);
+  if (!skin->empty()) keep_skin_rows(*skin, kept, *collector, name);
+  return selected;
+}
+
+int MeshSkin::find(const std::string& name) const {
+  for (std::size_t j = 0; j < joints.size(); ++j)
+    if (joints[j].name == name) return static_cast<int>(j);
+  return -1;
 }
 
 }  // namespace tryon::io

@@ -15,6 +15,7 @@
 #include "tryon/core/json_file.h"
 #include "tryon/core/shared_cache.h"
 #include "tryon/core/timing.h"
+#include "tryon/io/assimp_reader.h"
 #include "tryon/io/mesh_io.h"
 #include "tryon/motion/bvh.h"
 #include "tryon/motion/joint_mapping.h"
@@ -28,6 +29,7 @@
 #include "tryon/report/gltf_export.h"
 #include "tryon/report/report_html.h"
 #include "tryon/reshape/measure.h"
+#include "tryon/rig/avatar_rig.h"
 #include "tryon/rig/bone_heat.h"
 #include "tryon/rig/embed_skeleton.h"
 #include "tryon/rig/skin_weights_io.h"
@@ -71,8 +73,34 @@ struct Inputs {
   std::vector<TriangleMesh> garments;  // as made for the template body
   std::vector<std::string> garment_names;
   std::optional<motion::BvhMotion> bvh;  // read with the inputs: a bad file fails before anything is written
+  io::MeshSkin body_skin;                // the body file's own skeleton and weights (rig.source)
+  std::optional<rig::AvatarRig> avatar;  // they, carried onto our skeleton: the rig used
   json files = json::array();
 };
+
+// Whether the body's own rig is to be read: rig.source "file", or "auto"
+// without a skeleton file of ours and with a format that can hold a skin.
+bool wants_body_rig(const PipelineConfig& c) {
+  if (c.rig.source == "embed" || c.body.file.empty()) return false;
+  if (c.rig.source == "file") return true;
+  return c.rig.skeleton.empty() && io::is_assimp_extension(io::extension_of(c.body.file));
+}
+
+// The body file's mesh and, when its rig is wanted, its skin and the rig made of it.
+TriangleMesh read_body(const PipelineConfig& c, const io::MeshReadOptions& ro, Inputs& in) {
+  if (!wants_body_rig(c)) return io::read_mesh(c.body.file, ro);
+  if (!io::is_assimp_extension(io::extension_of(c.body.file)))
+    throw InvalidInput(c.body.file + ": rig.source 'file' needs a body with its own skeleton and skin weights "
+                       "(glTF, FBX or Collada); this format holds none");
+  TriangleMesh body = io::read_assimp(c.body.file, ro, nullptr, &in.body_skin);
+  if (in.body_skin.empty()) {
+    if (c.rig.source == "file") throw InvalidInput(c.body.file + ": rig.source 'file': the file has no skeleton with skin weights");
+    return body;  // auto: ours is embedded
+  }
+  const std::string mapping = c.rig.mapping.empty() ? std::string() : read_file_to_string(c.rig.mapping);
+  in.avatar = rig::avatar_rig(body, in.body_skin, c.body.file, mapping, c.rig.mapping);
+  return body;
+}
 
 // The source frames the motion has, known before any mesh work: a frame
 // range past its end is refused, not clamped.
@@ -126,7 +154,7 @@ Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& temp
     if (c.reshape)
       throw InvalidInput("reshaping a body read from a file needs a reshape model: reshape it with `tryon reshape` "
                          "first and give the result as the body (and the original as refit.template)");
-    in.body = io::read_mesh(c.body.file, ro);
+    in.body = read_body(c, ro, in);
     in.files.push_back(input_file_json("body", c.body.file));
     if (c.refit.template_body.empty()) {
       in.template_body = in.body;
@@ -173,6 +201,7 @@ Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& temp
                                                              : c.garments[g].file);
   if (!c.motion.mapping.empty()) in.files.push_back(input_file_json("joint mapping", c.motion.mapping));
   if (!c.rig.skeleton.empty()) in.files.push_back(input_file_json("skeleton", c.rig.skeleton));
+  if (!c.rig.mapping.empty()) in.files.push_back(input_file_json("avatar joint mapping", c.rig.mapping));
   return in;
 }
 
@@ -184,6 +213,31 @@ struct Rig {
   bool from_cache = false;
   json info;
 };
+
+// The body file's own rig (rig/avatar_rig.h), with what the report says of it.
+Rig own_rig(const rig::AvatarRig& avatar, const io::MeshSkin& skin, const std::string& file) {
+  Rig r;
+  r.skeleton = avatar.skeleton;
+  r.weights = avatar.weights;
+  json mapping = json::object();
+  std::vector<std::string> placed;
+  for (int j = 0; j < r.skeleton.num_joints(); ++j) {
+    const int a = avatar.mapping.source[j];
+    mapping[r.skeleton.joints[j].name] = a >= 0 ? json(avatar.avatar_joint_names[a]) : json(nullptr);
+    if (a < 0) placed.push_back(r.skeleton.joints[j].name);
+  }
+  r.info = {{"skeleton", "the body file's own"},
+            {"file", file},
+            {"joints", r.skeleton.num_joints()},
+            {"file_joints", skin.num_joints()},
+            {"mapping", mapping},
+            {"placed_between_file_joints", placed},
+            {"influences", r.weights.num_influences()},
+            {"weights_renormalised_vertices", skin.renormalised_vertices},
+            {"weights_averaged_vertices", skin.averaged_vertices},
+            {"rigid_vertices", skin.rigid_vertices}};
+  return r;
+}
 
 Rig rig_body(const TriangleMesh& body, const PipelineConfig& c, const std::filesystem::path& cache_dir, json& timings) {
   const rig::BodyFingerprint fp = rig::body_fingerprint(body);
@@ -506,7 +560,8 @@ void check_output_folder(const std::filesystem::path& out_dir, const PipelineCon
   std::error_code ec;
   if (std::filesystem::exists(out_dir, ec) && !std::filesystem::is_directory(out_dir, ec))
     throw InvalidInput(out_dir.string() + ": the output folder exists and is not a folder");
-  std::vector<std::string> inputs = {c.body.file, c.motion.bvh, c.motion.mapping, c.rig.skeleton, c.refit.template_body};
+  std::vector<std::string> inputs = {c.body.file,   c.motion.bvh,           c.motion.mapping,
+                                     c.rig.skeleton, c.rig.mapping, c.refit.template_body};
   for (const GarmentSource& g : c.garments) inputs.push_back(g.file);
   const std::filesystem::path folder = std::filesystem::weakly_canonical(std::filesystem::absolute(out_dir), ec);
   for (const std::string& in : inputs) {
@@ -1002,7 +1057,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
 
   // Rig.
   report_progress(progress, "rig", 0, 0);
-  const Rig rig = rig_body(in.body, c, cache, timings);
+  const Rig rig = in.avatar ? own_rig(*in.avatar, in.body_skin, c.body.file) : rig_body(in.body, c, cache, timings);
   report["rig"] = rig.info;
   timings["rig_from_cache"] = rig.from_cache;  // how the run went, not what it found
 
@@ -1428,14 +1483,26 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       scene.joint_parents.push_back(j.parent);
       scene.joint_positions.push_back(j.position);
     }
+    // The body file's own skeleton when it came with one, posed from ours, with its own weights.
+    const bool own = in.avatar.has_value();
+    if (own) {
+      for (const io::SkinJoint& j : in.body_skin.joints) {
+        scene.own_skeleton.names.push_back(j.name);
+        scene.own_skeleton.parents.push_back(j.parent);
+        scene.own_skeleton.bind.push_back(j.bind);
+      }
+      scene.own_skeleton.follows = in.avatar->our_joint;
+    }
     const int nv = in.body.num_vertices();
+    const auto& joint_of = own ? in.body_skin.joint : rig.weights.joint;
+    const auto& weight_of = own ? in.body_skin.weight : rig.weights.weight;
     scene.skin_joints = report::MatrixX4iR::Zero(nv, 4);
     scene.skin_weights = report::MatrixX4dR::Zero(nv, 4);
     for (int v = 0; v < nv; ++v)
-      for (int s = 0; s < std::min(4, rig.weights.max_influences()); ++s)
-        if (rig.weights.joint(v, s) >= 0) {
-          scene.skin_joints(v, s) = rig.weights.joint(v, s);
-          scene.skin_weights(v, s) = rig.weights.weight(v, s);
+      for (int s = 0; s < std::min<int>(4, static_cast<int>(joint_of.cols())); ++s)
+        if (joint_of(v, s) >= 0) {
+          scene.skin_joints(v, s) = joint_of(v, s);
+          scene.skin_weights(v, s) = weight_of(v, s);
         }
     // Frames at the glb rate, at most glb_max_frames, chosen once by the
     // writer's own rule (report::morph_frame_indices): choosing here too, by

@@ -208,7 +208,9 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
   }
   if (const json* v = root.find("rig")) {
     ObjectReader r = root.child("rig", *v);
+    r.string("source", c.rig.source);
     r.path("skeleton", c.rig.skeleton);
+    r.path("mapping", c.rig.mapping);
     r.string("skinning", c.rig.skinning);
     r.string("contact", c.rig.contact);
     r.number("contact_gap", c.rig.contact_gap);
@@ -283,6 +285,7 @@ PipelineConfig with_absolute_paths(PipelineConfig c) {
   absolute(c.motion.bvh);
   absolute(c.motion.mapping);
   absolute(c.rig.skeleton);
+  absolute(c.rig.mapping);
   absolute(c.refit.template_body);
   return c;
 }
@@ -322,7 +325,9 @@ json config_to_json(const PipelineConfig& c) {
           {"refit",
            {{"enabled", c.refit.enabled}, {"min_clearance", c.refit.min_clearance}, {"template", c.refit.template_body}}},
           {"rig",
-           {{"skeleton", c.rig.skeleton},
+           {{"source", c.rig.source},
+            {"skeleton", c.rig.skeleton},
+            {"mapping", c.rig.mapping},
             {"skinning", c.rig.skinning},
             {"contact", c.rig.contact},
             {"contact_gap", c.rig.contact_gap}}},
@@ -365,6 +370,7 @@ void check_pipeline_inputs(const PipelineConfig& c) {
   existing_file(c.motion.bvh, "/motion/bvh");
   existing_file(c.motion.mapping, "/motion/mapping");
   existing_file(c.rig.skeleton, "/rig/skeleton");
+  existing_file(c.rig.mapping, "/rig/mapping");
   existing_file(c.refit.template_body, "/refit/template");
 }
 
@@ -406,6 +412,13 @@ void check_pipeline_config(const PipelineConfig& c) {
   require(c.refit.template_body.empty() || c.refit.enabled,
           "/refit/template needs /refit/enabled: without the refit, garments made for the template would be worn "
           "unchanged on another body");
+  require(c.rig.source == "auto" || c.rig.source == "file" || c.rig.source == "embed",
+          "/rig/source must be 'auto', 'file' or 'embed'");
+  require(c.rig.source != "file" || !c.body.file.empty(), "/rig/source 'file' needs a body file (/body/file) with a skin");
+  require(c.rig.source != "file" || c.rig.skeleton.empty(),
+          "/rig/source 'file' takes the body file's skeleton: /rig/skeleton must be empty");
+  require(c.rig.mapping.empty() || c.rig.source != "embed",
+          "/rig/mapping maps the body file's own skeleton: it needs /rig/source 'auto' or 'file'");
   require(c.rig.skinning == "lbs" || c.rig.skinning == "dqs", "/rig/skinning must be 'lbs' or 'dqs'");
   require(c.rig.contact == "resolve" || c.rig.contact == "off", "/rig/contact must be 'resolve' or 'off'");
   require(c.rig.contact_gap >= 0 && c.rig.contact_gap <= 0.05, "/rig/contact_gap must be in [0, 0.05] m");

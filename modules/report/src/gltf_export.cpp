@@ -320,6 +320,120 @@ class MaterialTable {
 
 Eigen::Quaterniond normalised(const Eigen::Quaterniond& q) { return q.normalized(); }
 
+void check_own_skeleton(const AnimationScene::OwnSkeleton& o, std::size_t our_joints) {
+  const std::size_t na = o.names.size();
+  if (na > 65535) throw InvalidInput("animation scene: " + std::to_string(na) + " own joints, at most 65535");
+  if (o.parents.size() != na || o.bind.size() != na || o.follows.size() != na)
+    throw InvalidInput("animation scene: own skeleton: " + std::to_string(na) + " names, " + std::to_string(o.parents.size()) +
+                       " parents, " + std::to_string(o.bind.size()) + " bind frames, " + std::to_string(o.follows.size()) +
+                       " followed joints");
+  std::set<std::string> names;
+  for (std::size_t a = 0; a < na; ++a) {
+    const std::string what = "animation scene: own joint " + std::to_string(a) + " (" + o.names[a] + ")";
+    if (o.names[a].empty() || !names.insert(o.names[a]).second) throw InvalidInput(what + ": empty or repeated name");
+    if ((a == 0) != (o.parents[a] == -1) || o.parents[a] >= static_cast<int>(a) || o.parents[a] < -1)
+      throw InvalidInput(what + ": parent " + std::to_string(o.parents[a]) +
+                         " (one root, joint 0; parents before their children)");
+    if (o.follows[a] < 0 || o.follows[a] >= static_cast<int>(our_joints))
+      throw InvalidInput(what + ": follows joint " + std::to_string(o.follows[a]) + ", the skeleton has " +
+                         std::to_string(our_joints));
+    const Eigen::Matrix3d r = o.bind[a].linear();
+    if (!o.bind[a].matrix().allFinite() || (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
+        r.determinant() < 0)
+      throw InvalidInput(what + ": the bind frame is not a finite rotation and translation");
+  }
+}
+
+// The joints as the file holds them: names, tree, world bind frames and,
+// per frame, each node's rotation and translation relative to its parent.
+struct WrittenSkeleton {
+  std::vector<std::string> names;
+  std::vector<int> parents;
+  std::vector<Eigen::Isometry3d> bind;
+  std::vector<std::vector<Eigen::Quaterniond>> rotation;  // [frame][joint]
+  std::vector<std::vector<Eigen::Vector3d>> translation;
+  int size() const { return static_cast<int>(names.size()); }
+};
+
+// Ours: bind orientations identity, so a node's rotation is the joint's local
+// rotation and its translation its bind offset (the root's: its position).
+WrittenSkeleton our_skeleton(const AnimationScene& s, int num_frames) {
+  WrittenSkeleton w;
+  w.names = s.joint_names;
+  w.parents = s.joint_parents;
+  const std::size_t nj = s.joint_names.size();
+  for (std::size_t j = 0; j < nj; ++j) w.bind.push_back(Eigen::Isometry3d(Eigen::Translation3d(s.joint_positions[j])));
+  for (int f = 0; f < num_frames; ++f) {
+    const std::size_t fi = static_cast<std::size_t>(f);
+    w.rotation.push_back(s.joint_rotations[fi]);
+    std::vector<Eigen::Vector3d> t(nj);
+    for (std::size_t j = 0; j < nj; ++j) {
+      const int p = s.joint_parents[j];
+      t[j] = p < 0 ? s.root_translations[fi] : Eigen::Vector3d(s.joint_positions[j] - s.joint_positions[static_cast<std::size_t>(p)]);
+    }
+    w.translation.push_back(std::move(t));
+  }
+  return w;
+}
+
+// The body's own: joint a's world frame is T_{follows[a]} * bind[a], T our
+// joints' moves from their bind poses (forward kinematics of the local rotations).
+WrittenSkeleton own_skeleton(const AnimationScene& s, int num_frames) {
+  const AnimationScene::OwnSkeleton& o = s.own_skeleton;
+  WrittenSkeleton w;
+  w.names = o.names;
+  w.parents = o.parents;
+  w.bind = o.bind;
+  const std::size_t nj = s.joint_names.size(), na = o.names.size();
+  std::vector<Eigen::Quaterniond> q(nj);
+  std::vector<Eigen::Vector3d> p(nj);
+  std::vector<Eigen::Isometry3d> T(nj), G(na);
+  for (int f = 0; f < num_frames; ++f) {
+    const std::size_t fi = static_cast<std::size_t>(f);
+    for (std::size_t j = 0; j < nj; ++j) {
+      const int parent = s.joint_parents[j];
+      const Eigen::Quaterniond local = normalised(s.joint_rotations[fi][j]);
+      if (parent < 0) {
+        q[j] = local;
+        p[j] = s.root_translations[fi];
+      } else {
+        const std::size_t pj = static_cast<std::size_t>(parent);
+        q[j] = (q[pj] * local).normalized();
+        p[j] = p[pj] + q[pj] * (s.joint_positions[j] - s.joint_positions[pj]);
+      }
+      T[j] = Eigen::Translation3d(p[j]) * q[j] * Eigen::Translation3d(-s.joint_positions[j]);
+    }
+    std::vector<Eigen::Quaterniond> rotation(na);
+    std::vector<Eigen::Vector3d> translation(na);
+    for (std::size_t a = 0; a < na; ++a) {
+      G[a] = T[static_cast<std::size_t>(o.follows[a])] * o.bind[a];
+      const Eigen::Isometry3d local = o.parents[a] < 0 ? G[a] : G[static_cast<std::size_t>(o.parents[a])].inverse() * G[a];
+      rotation[a] = Eigen::Quaterniond(local.linear()).normalized();
+      translation[a] = local.translation();
+    }
+    w.rotation.push_back(std::move(rotation));
+    w.translation.push_back(std::move(translation));
+  }
+  return w;
+}
+
+// Joint j's bind offset from its parent (node transform at bind).
+Eigen::Isometry3d bind_local(const WrittenSkeleton& w, int j) {
+  const int p = w.parents[static_cast<std::size_t>(j)];
+  return p < 0 ? w.bind[static_cast<std::size_t>(j)]
+               : Eigen::Isometry3d(w.bind[static_cast<std::size_t>(p)].inverse() * w.bind[static_cast<std::size_t>(j)]);
+}
+
+// Whether joint j's translation differs from its bind offset in some frame
+// (then it needs a channel; ours only at the root).
+bool translation_moves(const WrittenSkeleton& w, int j) {
+  if (w.parents[static_cast<std::size_t>(j)] < 0) return true;
+  const Eigen::Vector3d bind = bind_local(w, j).translation();
+  for (const auto& frame : w.translation)
+    if ((frame[static_cast<std::size_t>(j)] - bind).norm() > 1e-9 * (1.0 + bind.norm())) return true;
+  return false;
+}
+
 }  // namespace
 
 void top4_influences(const Eigen::MatrixXd& W, MatrixX4iR& joints, MatrixX4dR& weights) {
@@ -383,6 +497,8 @@ void check_animation_scene(const AnimationScene& s) {
   if (roots != 1 || s.joint_parents[0] != -1)
     throw InvalidInput("animation scene: the skeleton needs exactly one root, joint 0 (found " + std::to_string(roots) + ")");
 
+  const std::size_t written_joints = s.own_skeleton.empty() ? nj : s.own_skeleton.names.size();
+  if (!s.own_skeleton.empty()) check_own_skeleton(s.own_skeleton, nj);
   if (s.skin_joints.rows() != nv || s.skin_weights.rows() != nv)
     throw InvalidInput("animation scene: skin_joints has " + std::to_string(s.skin_joints.rows()) +
                        " rows, skin_weights " + std::to_string(s.skin_weights.rows()) + ", body has " +
@@ -392,9 +508,9 @@ void check_animation_scene(const AnimationScene& s) {
     for (int k = 0; k < 4; ++k) {
       const double w = s.skin_weights(i, k);
       if (!(w >= 0 && std::isfinite(w))) throw InvalidInput("animation scene: " + row_name("skin_weights", i) + " has weight " + std::to_string(w));
-      if (w > 0 && (s.skin_joints(i, k) < 0 || s.skin_joints(i, k) >= static_cast<int>(nj)))
+      if (w > 0 && (s.skin_joints(i, k) < 0 || s.skin_joints(i, k) >= static_cast<int>(written_joints)))
         throw InvalidInput("animation scene: " + row_name("skin_joints", i) + " uses joint " +
-                           std::to_string(s.skin_joints(i, k)) + ", skeleton has " + std::to_string(nj));
+                           std::to_string(s.skin_joints(i, k)) + ", skeleton has " + std::to_string(written_joints));
       sum += w;
     }
     if (!(sum > 0)) throw InvalidInput("animation scene: " + row_name("skin_weights", i) + " sums to 0");
@@ -501,7 +617,9 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
   const int last_frame = sampled.back();
   const int num_frames = last_frame + 1;
   const double t0 = s.frame_times[0];
-  const int nj = static_cast<int>(s.joint_names.size());
+  // The skeleton written: ours, or the body's own posed from ours.
+  const WrittenSkeleton w = s.own_skeleton.empty() ? our_skeleton(s, num_frames) : own_skeleton(s, num_frames);
+  const int nj = w.size();
 
   tinygltf::Model model;
   model.asset.version = "2.0";
@@ -512,11 +630,12 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
   model.nodes.resize(static_cast<std::size_t>(nj));
   for (int j = 0; j < nj; ++j) {
     tinygltf::Node& n = model.nodes[static_cast<std::size_t>(j)];
-    n.name = s.joint_names[static_cast<std::size_t>(j)];
-    const int p = s.joint_parents[static_cast<std::size_t>(j)];
-    const Eigen::Vector3d offset = s.joint_positions[static_cast<std::size_t>(j)] -
-                                   (p < 0 ? Eigen::Vector3d::Zero() : s.joint_positions[static_cast<std::size_t>(p)]);
-    n.translation = {offset.x(), offset.y(), offset.z()};
+    n.name = w.names[static_cast<std::size_t>(j)];
+    const Eigen::Isometry3d bind = bind_local(w, j);
+    n.translation = {bind.translation().x(), bind.translation().y(), bind.translation().z()};
+    const Eigen::Quaterniond r(bind.linear());
+    if (!bind.linear().isIdentity(0.0)) n.rotation = {r.x(), r.y(), r.z(), r.w()};
+    const int p = w.parents[static_cast<std::size_t>(j)];
     if (p >= 0) model.nodes[static_cast<std::size_t>(p)].children.push_back(j);
   }
 
@@ -578,13 +697,13 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     mesh.primitives = materials.primitives(prim, split, s.body_polygons.get(), "skin", s.body_colour, false);
     model.meshes.push_back(mesh);
 
-    // Inverse bind matrices: bind orientations are identity, so each is the
-    // translation by -bind position (column-major 4x4).
+    // Inverse bind matrices (column-major 4x4): ours are translations by
+    // -bind position, since every bind orientation of ours is the identity.
     std::vector<float> ibm(static_cast<std::size_t>(16 * nj), 0.0f);
     for (int j = 0; j < nj; ++j) {
-      float* m = ibm.data() + 16 * j;
-      m[0] = m[5] = m[10] = m[15] = 1.0f;
-      for (int k = 0; k < 3; ++k) m[12 + k] = static_cast<float>(-s.joint_positions[static_cast<std::size_t>(j)][k]);
+      const Eigen::Matrix4d inverse = w.bind[static_cast<std::size_t>(j)].inverse().matrix();
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) ibm[static_cast<std::size_t>(16 * j + 4 * c + r)] = static_cast<float>(inverse(r, c));
     }
     tinygltf::Skin skin;
     skin.name = "skeleton";
@@ -679,18 +798,22 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
       channel.target_path = path;
       anim.channels.push_back(channel);
     };
-    std::vector<float> root(static_cast<std::size_t>(3 * num_frames));
-    for (int f = 0; f < num_frames; ++f)
-      for (int k = 0; k < 3; ++k)
-        root[static_cast<std::size_t>(3 * f + k)] = static_cast<float>(s.root_translations[static_cast<std::size_t>(f)][k]);
-    add_channel(0, "translation", b.add_floats(root, 3, TINYGLTF_TYPE_VEC3, -1, false), "LINEAR", input);
+    for (int j = 0; j < nj; ++j) {
+      if (!translation_moves(w, j)) continue;
+      std::vector<float> t(static_cast<std::size_t>(3 * num_frames));
+      for (int f = 0; f < num_frames; ++f)
+        for (int k = 0; k < 3; ++k)
+          t[static_cast<std::size_t>(3 * f + k)] =
+              static_cast<float>(w.translation[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)][k]);
+      add_channel(j, "translation", b.add_floats(t, 3, TINYGLTF_TYPE_VEC3, -1, false), "LINEAR", input);
+    }
     for (int j = 0; j < nj; ++j) {
       // glTF order x, y, z, w; consecutive keys on one hemisphere so
       // interpolation takes the short way.
       std::vector<float> q(static_cast<std::size_t>(4 * num_frames));
       Eigen::Quaterniond previous = Eigen::Quaterniond::Identity();
       for (int f = 0; f < num_frames; ++f) {
-        Eigen::Quaterniond r = normalised(s.joint_rotations[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)]);
+        Eigen::Quaterniond r = normalised(w.rotation[static_cast<std::size_t>(f)][static_cast<std::size_t>(j)]);
         if ((f > 0 && r.dot(previous) < 0) || (f == 0 && r.w() < 0)) r.coeffs() = -r.coeffs();
         previous = r;
         Eigen::Vector4f c(static_cast<float>(r.x()), static_cast<float>(r.y()), static_cast<float>(r.z()), static_cast<float>(r.w()));

@@ -14,7 +14,8 @@
 //    "motion": {"bvh": "", "walk": {"duration_s": 4, ...}, "first_frame": 0, "last_frame": -1,
 //               "fps": 30, "rest_alignment": "absolute", "mapping": ""},
 //    "refit": {"enabled": true, "min_clearance": 0.002, "template": ""},
-//    "rig": {"skeleton": "", "skinning": "lbs", "contact": "resolve", "contact_gap": 0.01},
+//    "rig": {"source": "auto", "skeleton": "", "mapping": "", "skinning": "lbs", "contact": "resolve",
+//            "contact_gap": 0.01},
 //    "bind": {"max_triangles": 8, "max_distance": 0.05},
 //    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
 //               "contact_response": "on", "response_clearance": 0.001,
@@ -86,7 +87,16 @@ struct RefitSettings {
 };
 
 struct RigSettings {
+  /// Where the skeleton and skin weights come from: "auto" (default: the body
+  /// file's own rig when it has one, a glTF or FBX with a skin, see
+  /// rig/avatar_rig.h; else embedded), "file" (the body file's own rig, refused
+  /// if it has none) or "embed" (ours embedded and bone-heat weights, whatever
+  /// the file holds).
+  std::string source = "auto";
   std::string skeleton;  ///< skeleton file to use instead of embedding; empty = embed
+  /// The body's own rig: a joint mapping override file (motion/joint_mapping.h's
+  /// format, naming the avatar's joints), optional.
+  std::string mapping;
   std::string skinning = "lbs";  ///< "lbs" (linear blend) or "dqs" (dual quaternion)
   /// Body self-contact after skinning (contact/body_contact.h): "resolve"
   /// (parts pushed to a shared contact surface, then proven free of

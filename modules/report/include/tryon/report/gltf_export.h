@@ -7,6 +7,11 @@
 //     node's translation its bind offset from the parent (the root's: its bind
 //     position), rotation identity at bind; inverse bind matrices are pure
 //     translations because every bind orientation is the identity;
+//   - or, for a body rigged in its own file (rig/avatar_rig.h), that file's
+//     skeleton instead: its joint names, tree and bind frames (inverse bind
+//     matrices their inverses), each joint posed as the joint of ours it
+//     follows, with a translation channel wherever its offset from its parent
+//     changes;
 //   - one animation: per joint a rotation channel (LINEAR, all frames), the
 //     root's translation channel (LINEAR), and per garment a "weights"
 //     channel (STEP) that shows morph target k during sampled frame k;
@@ -65,6 +70,19 @@ struct AnimationScene {
   std::vector<std::string> joint_names;           ///< #J unique names
   std::vector<int> joint_parents;                 ///< #J parent indices, -1 for the root
   std::vector<Eigen::Vector3d> joint_positions;   ///< #J bind positions, world frame (bind orientations are identity)
+
+  /// Empty, or the skeleton written instead of the one above: the body's own
+  /// (rig/avatar_rig.h). Joint a's posed frame is T_{follows[a]} * bind[a], with
+  /// T_j the move of joint j of the skeleton above from its bind pose (its posed
+  /// world frame times the translation by -bind position); skin_joints index
+  /// these joints. Parents come before their children; exactly one root, joint 0.
+  struct OwnSkeleton {
+    std::vector<std::string> names;       ///< #A unique names
+    std::vector<int> parents;             ///< #A parent indices, -1 for the root
+    std::vector<Eigen::Isometry3d> bind;  ///< #A bind frames, world (rigid)
+    std::vector<int> follows;             ///< #A joints of the skeleton above
+    bool empty() const { return names.empty(); }
+  } own_skeleton;
 
   // Linear-blend skinning data: the (up to) 4 most influential joints per vertex.
   MatrixX4iR skin_joints;   ///< #V by 4 joint indices (any index where the weight is 0)
