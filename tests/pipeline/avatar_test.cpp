@@ -320,3 +320,161 @@ TEST_CASE("Own rig: asking for a body's own rig where it has none, or mapping on
   CHECK(r.exit_code == 1);
   CHECK_THAT(r.output, Catch::Contains("has no skeleton with skin weights"));
 }
+
+namespace {
+
+// MakeHuman's default rig (rigs/default.mhskel: bones with head joints given as
+// base-mesh vertex lists, parents; rigs/default_weights.mhw: per bone
+// [vertex, weight] lists on base.obj), on hm08's body group, written as a
+// rigged glb as a character tool exports it: the artist's 163 bones and
+// weights (the strongest 4 per vertex), texture coordinates and seams.
+struct MakeHumanAvatar {
+  fs::path glb;
+  int bones = 0;
+};
+
+std::optional<MakeHumanAvatar> makehuman_avatar() {
+  static test::ScratchDir dir;
+  const auto base = test::find_data("makehuman/base.obj");
+  const auto skel = test::find_data("makehuman/rigs/default.mhskel");
+  const auto mhw = test::find_data("makehuman/rigs/default_weights.mhw");
+  if (!base || !skel || !mhw) return std::nullopt;
+  static const MakeHumanAvatar made = [&] {
+    io::MeshReadOptions ro;
+    ro.scale = 0.1;  // decimetres
+    const TriangleMesh full = io::read_mesh(*base, ro);
+    ro.groups = {"body"};
+    const TriangleMesh body = io::read_mesh(*base, ro);
+    // base.obj vertex -> body vertex (select_groups keeps the body faces' vertices in order).
+    const int body_group = static_cast<int>(std::find(full.group_names.begin(), full.group_names.end(), "body") -
+                                            full.group_names.begin());
+    std::vector<int> used(static_cast<std::size_t>(full.num_vertices()), 0), body_of(used.size(), -1);
+    for (int f = 0; f < full.num_faces(); ++f)
+      if (full.face_group[f] == body_group)
+        for (int c = 0; c < 3; ++c) used[full.F(f, c)] = 1;
+    for (int v = 0, next = 0; v < full.num_vertices(); ++v)
+      if (used[v]) body_of[v] = next++;
+
+    const json rig = test::read_json(*skel);
+    const json weights = test::read_json(*mhw).at("weights");
+    // Bones parents first.
+    std::vector<std::string> order;
+    std::map<std::string, int> index;
+    while (order.size() < rig.at("bones").size())
+      for (const auto& [name, bone] : rig.at("bones").items())
+        if (!index.count(name) && (bone.at("parent").is_null() || index.count(bone.at("parent").get<std::string>()))) {
+          index[name] = static_cast<int>(order.size());
+          order.push_back(name);
+        }
+    report::AnimationScene s;
+    s.body_V = body.V;
+    s.body_F = body.F;
+    s.body_polygons = body.polygons;
+    s.joint_names = {"root"};
+    s.joint_parents = {-1};
+    s.joint_positions = {Eigen::Vector3d::Zero()};
+    s.frame_times = {0.0};
+    s.joint_rotations = {{Eigen::Quaterniond::Identity()}};
+    s.root_translations = {Eigen::Vector3d::Zero()};
+    std::vector<std::vector<std::pair<double, int>>> influences(static_cast<std::size_t>(body.num_vertices()));
+    for (const std::string& name : order) {
+      const json& bone = rig.at("bones").at(name);
+      Eigen::Vector3d head = Eigen::Vector3d::Zero();
+      const json& vertices = rig.at("joints").at(bone.at("head").get<std::string>());
+      for (int v : vertices) head += full.V.row(v).transpose() / static_cast<double>(vertices.size());
+      s.own_skeleton.names.push_back(name);
+      s.own_skeleton.parents.push_back(bone.at("parent").is_null() ? -1 : index.at(bone.at("parent").get<std::string>()));
+      s.own_skeleton.bind.push_back(Eigen::Isometry3d(Eigen::Translation3d(head)));
+      s.own_skeleton.follows.push_back(0);
+      if (weights.contains(name))
+        for (const json& vw : weights.at(name))
+          if (body_of[vw.at(0).get<int>()] >= 0)
+            influences[static_cast<std::size_t>(body_of[vw.at(0).get<int>()])].push_back({vw.at(1).get<double>(), index.at(name)});
+    }
+    s.skin_joints = report::MatrixX4iR::Zero(body.num_vertices(), 4);
+    s.skin_weights = report::MatrixX4dR::Zero(body.num_vertices(), 4);
+    for (int v = 0; v < body.num_vertices(); ++v) {
+      auto& in = influences[static_cast<std::size_t>(v)];
+      std::sort(in.begin(), in.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (std::size_t k = 0; k < std::min<std::size_t>(4, in.size()); ++k) {
+        s.skin_joints(v, static_cast<Eigen::Index>(k)) = in[k].second;
+        s.skin_weights(v, static_cast<Eigen::Index>(k)) = in[k].first;
+      }
+    }
+    MakeHumanAvatar a;
+    a.glb = dir / "makehuman_default_rig.glb";
+    report::write_animation_glb(a.glb, s);
+    a.bones = static_cast<int>(order.size());
+    return a;
+  }();
+  return made;
+}
+
+}  // namespace
+
+TEST_CASE("Own rig: MakeHuman's default rig (163 bones, artist weights) maps onto ours where our MakeHuman skeleton puts it",
+          "[pipeline][avatar][makehuman]") {
+  const auto mh = makehuman_avatar();
+  if (!mh) return;
+  TRYON_REQUIRE_DATA(base, "makehuman/base.obj");
+  io::MeshSkin skin;
+  const TriangleMesh body = io::read_assimp(mh->glb, {}, nullptr, &skin);
+  REQUIRE(skin.num_joints() == mh->bones);
+  REQUIRE(body.num_vertices() == test::makehuman_body()->num_vertices());  // seams welded back
+  const rig::AvatarRig r = rig::avatar_rig(body, skin, mh->glb.string());
+  const std::map<std::string, std::string> expected = {
+      {"pelvis", "root"},        {"spine_1", "spine03"},      {"spine_2", "spine02"},    {"spine_3", "spine01"},
+      {"neck", "neck01"},        {"head", "head"},            {"l_shoulder", "upperarm01.L"},
+      {"l_elbow", "lowerarm01.L"}, {"l_wrist", "wrist.L"},    {"l_hip", "upperleg01.L"}, {"l_knee", "lowerleg01.L"},
+      {"l_ankle", "foot.L"},     {"l_toe", "toe3-1.L"},       {"r_shoulder", "upperarm01.R"},
+      {"r_elbow", "lowerarm01.R"}, {"r_wrist", "wrist.R"},    {"r_hip", "upperleg01.R"}, {"r_knee", "lowerleg01.R"},
+      {"r_ankle", "foot.R"},     {"r_toe", "toe3-1.R"}};
+  // Our skeleton made from the base mesh's joint groups (data/skeleton/makehuman_joints.json).
+  const motion::Skeleton ours = motion::skeleton_from_makehuman(base);
+  for (int j = 0; j < r.skeleton.num_joints(); ++j) {
+    const std::string& name = r.skeleton.joints[j].name;
+    INFO(name);
+    REQUIRE(r.mapping.source[j] >= 0);
+    CHECK(skin.joints[r.mapping.source[j]].name == expected.at(name));
+    // The rig's joint heads are the base mesh's joint cubes: the same points,
+    // to float precision; but MakeHuman's root bone, the pelvis by the
+    // mapping (the hips' and neck's common ancestor, as for MakeHuman's BVH
+    // files), starts 9 cm behind the hips' centre, where its tail and our
+    // MakeHuman skeleton's pelvis are.
+    const Eigen::Vector3d at = ours.joints[ours.find(name)].position;
+    if (name == "pelvis") CHECK((r.skeleton.joints[j].position - at).norm() == Approx(0.092).margin(0.001));
+    else CHECK((r.skeleton.joints[j].position - at).norm() < 1e-3);
+  }
+  // Every artist weight went somewhere: the face's bones to the head, the fingers to the wrists.
+  CHECK(r.our_joint[skin.find("finger2-3.L")] == r.skeleton.find("l_wrist"));
+  CHECK(r.our_joint[skin.find("clavicle.R")] == r.skeleton.find("spine_3"));
+  CHECK(r.our_joint[skin.find("jaw")] == r.skeleton.find("head"));
+  CHECK(r.our_joint[skin.find("pelvis.L")] == r.skeleton.find("pelvis"));
+}
+
+TEST_CASE("Own rig: tryon animate drives MakeHuman's default rig under a MakeHuman garment and CMU motion",
+          "[pipeline][avatar][makehuman]") {
+  const auto mh = makehuman_avatar();
+  if (!mh) return;
+  TRYON_REQUIRE_DATA(bvh, "bvh/cmu_131_01.bvh");
+  TRYON_REQUIRE_DATA(clothes, "makehuman/clothes");
+  test::ScratchDir dir;
+  const fs::path garment = dir / "male_casualsuit01.obj";
+  test::place_makehuman_garment("male_casualsuit01", garment, 0.1);
+  const fs::path out = dir / "out";
+  const test::CommandResult r =
+      test::run_tryon({"animate", "--body", mh->glb.string(), "--garment", garment.string(), "--motion", bvh.string(),
+                       "--last-frame", "240", "--fps", "10", "--raw", "--no-video", "--out", out.string()});
+  INFO(r.output);
+  REQUIRE((r.exit_code == 0 || r.exit_code == 3));
+  const json report = test::read_json(out / "report.json");
+  CHECK(report.at("rig").at("skeleton") == "the body file's own");
+  CHECK(report.at("rig").at("file_joints") == mh->bones);
+  CHECK(report.at("rig").at("mapping").at("l_elbow") == "lowerarm01.L");
+  const json& v = report.at("verdict");
+  INFO(v.dump());
+  CHECK(v.at("rest_pose")[0].at("status") == "clean");
+  // Every frame verified. Clean or not is issue 18's (this garment on this
+  // motion penetrates under our embedded rig as well: 0 of 21 frames clean raw).
+  CHECK(v.at("frames_verified") == 21);
+}
