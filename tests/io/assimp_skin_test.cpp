@@ -5,9 +5,14 @@
 #include "support/file_animation.h"
 #include "support/test_support.h"
 
+#include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 #include "tryon/io/assimp_reader.h"
 #include "tryon/rig/skinning.h"
+
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/scene.h>
 
 #include <Eigen/SVD>
 
@@ -139,4 +144,51 @@ TEST_CASE("Rigged files: joints, bind frames and weights as the file gives them"
   io::MeshSkin none;
   io::read_assimp(*box, {}, nullptr, &none);
   REQUIRE(none.empty());
+}
+
+TEST_CASE("FBX axis settings: a Z-up file is turned y up, its skeleton too; left-handed and repeated axes are refused",
+          "[io][assimp][skin]") {
+  const auto path = model("FBX/huesitos.fbx");
+  if (!path) return;
+  // The file as ASCII FBX (Assimp's exporter), then relabelled: the same numbers, said to be Z up with the front at -y.
+  test::ScratchDir dir;
+  {
+    Assimp::Importer importer;
+    const aiScene* scene = importer.ReadFile(path->string(), 0);
+    REQUIRE(scene);
+    Assimp::Exporter exporter;
+    REQUIRE(exporter.Export(scene, "fbxa", (dir / "y_up.fbx").string()) == AI_SUCCESS);
+  }
+  const std::string y_up = read_file_to_string(dir / "y_up.fbx");
+  auto relabelled = [&](const std::string& name, const std::map<std::string, int>& settings) {
+    std::string text = y_up;
+    for (const auto& [key, value] : settings) {
+      const std::string line = "P: \"" + key + "\", \"int\", \"Integer\", \"\", ";
+      const std::size_t at = text.find(line);
+      REQUIRE(at != std::string::npos);
+      const std::size_t end = text.find('\n', at);
+      text.replace(at, end - at, line + std::to_string(value));
+    }
+    test::write_text(dir / name, text);
+    return dir / name;
+  };
+  io::MeshSkin skin_y, skin_z;
+  const TriangleMesh a = io::read_assimp(dir / "y_up.fbx", {}, nullptr, &skin_y);
+  const TriangleMesh b = io::read_assimp(relabelled("z_up.fbx", {{"UpAxis", 2}, {"FrontAxis", 1}, {"FrontAxisSign", -1}}),
+                                         {}, nullptr, &skin_z);
+  // Side +x, up +z, front -y: ours = (x, z, -y), exactly.
+  Eigen::Matrix3d R;
+  R << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+  REQUIRE(a.num_vertices() == b.num_vertices());
+  REQUIRE(b.V == (a.V * R.transpose()).eval());
+  REQUIRE(b.F == a.F);
+  REQUIRE(skin_z.num_joints() == skin_y.num_joints());
+  for (int j = 0; j < skin_y.num_joints(); ++j) {
+    REQUIRE((skin_z.joints[j].bind.translation() - R * skin_y.joints[j].bind.translation()).norm() < 1e-12);
+    REQUIRE((skin_z.joints[j].bind.linear() - R * skin_y.joints[j].bind.linear()).norm() < 1e-9);
+  }
+  REQUIRE(skin_z.joint == skin_y.joint);
+
+  CHECK_THROWS_WITH(io::read_mesh(relabelled("left.fbx", {{"CoordAxisSign", -1}})), Catch::Contains("left-handed"));
+  CHECK_THROWS_WITH(io::read_mesh(relabelled("same.fbx", {{"FrontAxis", 1}})), Catch::Contains("three different axes"));
 }

@@ -86,7 +86,8 @@ using Influences = std::vector<std::pair<int, double>>;  // (joint, weight)
 // flattener places them (it knows which of our vertices each file vertex became).
 class SkinCollector {
  public:
-  SkinCollector(const aiScene& scene, const std::string& name) : name_(name) {
+  // `axes`: the file's axes to ours, applied above the scene's root.
+  SkinCollector(const aiScene& scene, const std::string& name, const Eigen::Matrix4d& axes) : name_(name), axes_(axes) {
     std::set<std::string> bone_names;
     for (unsigned m = 0; m < scene.mNumMeshes; ++m)
       for (unsigned b = 0; b < scene.mMeshes[m]->mNumBones; ++b) bone_names.insert(scene.mMeshes[m]->mBones[b]->mName.C_Str());
@@ -186,10 +187,10 @@ class SkinCollector {
       if (n == a) return true;
     return false;
   }
-  static Eigen::Matrix4d world_of(const aiNode& node) {
+  Eigen::Matrix4d world_of(const aiNode& node) const {
     Eigen::Matrix4d m = to_eigen(node.mTransformation);
     for (const aiNode* p = node.mParent; p; p = p->mParent) m = to_eigen(p->mTransformation) * m;
-    return m;
+    return axes_ * m;
   }
 
   void add_joints(const aiNode& node, int parent, const std::set<const aiNode*>& in_tree, const Eigen::Matrix4d& world,
@@ -287,6 +288,7 @@ class SkinCollector {
   }
 
   std::string name_;
+  Eigen::Matrix4d axes_;
   std::vector<SkinJoint> joints_;
   std::vector<Eigen::Matrix4d> bind_;  // file units, as the file gives them
   std::vector<bool> bind_set_;
@@ -478,6 +480,34 @@ double metres_per_unit(const aiScene& scene, const std::filesystem::path& path) 
   return centimetres / 100.0;
 }
 
+// FBX says which of its axes is up, which is the front and which the side
+// (UpAxis, FrontAxis, CoordAxis: 0 x, 1 y, 2 z, each with a sign), which
+// Assimp 5.2 reports but does not apply. Ours are y up, +z front, +x side, as
+// FBX's default (the identity here): the rotation whose rows are the file's
+// side, up and front directions takes the file's coordinates into ours. Other
+// formats: the identity (glTF is y up; Assimp turns Collada's Z_UP itself).
+Eigen::Matrix4d axes_to_ours(const aiScene& scene, const std::filesystem::path& path) {
+  Eigen::Matrix4d out = Eigen::Matrix4d::Identity();
+  if (extension_of(path) != "fbx" || !scene.mMetaData) return out;
+  const char* keys[3][2] = {{"CoordAxis", "CoordAxisSign"}, {"UpAxis", "UpAxisSign"}, {"FrontAxis", "FrontAxisSign"}};
+  const int defaults[3] = {0, 1, 2};
+  std::set<int> used;
+  for (int row = 0; row < 3; ++row) {
+    int axis = defaults[row], sign = 1;
+    scene.mMetaData->Get(keys[row][0], axis);
+    scene.mMetaData->Get(keys[row][1], sign);
+    if (axis < 0 || axis > 2 || (sign != 1 && sign != -1) || !used.insert(axis).second)
+      throw InvalidInput(path.string() + ": the FBX axis settings (" + keys[row][0] + " " + std::to_string(axis) + ", " +
+                         keys[row][1] + " " + std::to_string(sign) + ") do not name three different axes");
+    out.row(row).setZero();
+    out(row, axis) = sign;
+  }
+  if (out.block<3, 3>(0, 0).determinant() < 0)
+    throw InvalidInput(path.string() + ": the FBX axis settings are left-handed (a mirror of ours); export the file "
+                       "right-handed (y up, +z front, +x side)");
+  return out;
+}
+
 // The vertices select_read_groups keeps (those of the groups' faces, in
 // order; every vertex without groups), so per-vertex data can follow them.
 std::vector<int> kept_vertices(const TriangleMesh& mesh, const std::vector<std::string>& groups) {
@@ -537,10 +567,11 @@ TriangleMesh read_assimp(const std::filesystem::path& path, const MeshReadOption
   if (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)
     throw InvalidInput(name + ": the file is incomplete (Assimp read a scene without its data)");
   if (!scene->mRootNode || scene->mNumMeshes == 0) throw InvalidInput(name + ": no meshes in the file");
+  const Eigen::Matrix4d axes = axes_to_ours(*scene, path);
   std::optional<SkinCollector> collector;
-  if (skin) collector.emplace(*scene, name);
+  if (skin) collector.emplace(*scene, name, axes);
   SceneFlattener flattener(*scene, name, collector ? &*collector : nullptr);
-  flattener.add_node(*scene->mRootNode, Eigen::Matrix4d::Identity(), 0);
+  flattener.add_node(*scene->mRootNode, axes, 0);
   TriangleMesh mesh = flattener.take(info);
   const double metres = options.scale * metres_per_unit(*scene, path);
   mesh.V *= metres;

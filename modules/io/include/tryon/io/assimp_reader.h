@@ -14,8 +14,9 @@
 // name) are kept as the mesh's PolygonFaces, so an OBJ written from it has
 // them. Units: metres: glTF's own; FBX's UnitScaleFactor (centimetres per
 // unit; 1, the centimetre, where absent) applied; Collada's <unit> (Assimp
-// applies it). Axes as the file has them (Assimp turns Collada's Z_UP to y
-// up; FBX's axis settings are not applied). Lines and points are not
+// applies it). Axes: ours, y up, +z front, +x side: glTF's own; Collada's
+// Z_UP turned by Assimp; FBX's UpAxis, FrontAxis and CoordAxis applied by us
+// (a left-handed FBX is refused). Lines and points are not
 // surfaces: counted in MeshReadInfo::lines_and_points_skipped. Errors
 // (Assimp's own messages, a warning of Assimp's that it dropped part of the
 // file, an incomplete scene, no triangles, a non-finite coordinate) are
