@@ -1,13 +1,18 @@
 // glTF, FBX and Collada through Assimp: Debian's assimp-testmodels read with
 // the right counts, sizes and texture coordinates, the broken ones refused.
+#include "report/animation_fixture.h"
+#include "report/report_checks.h"
 #include "support/test_support.h"
 
 #include "tryon/core/errors.h"
 #include "tryon/io/mesh_io.h"
+#include "tryon/report/gltf_export.h"
 #include "tryon/validate/mesh_report.h"
 
 #include <algorithm>
 #include <set>
+
+#include <tiny_gltf.h>
 
 using namespace tryon;
 namespace fs = std::filesystem;
@@ -168,4 +173,45 @@ TEST_CASE("Assimp formats: a MakeHuman character exported as zipped Collada read
   const validate::MeshReport r = validate::analyse_mesh(body, {false});
   REQUIRE(r.is_closed());
   REQUIRE(r.genus() == 0);
+}
+
+TEST_CASE("Assimp formats: embedded textures are kept and embedded again in animation.glb", "[io][assimp]") {
+  struct Case {
+    const char* file;
+    std::size_t bytes;  // the image as the file embeds it
+  };
+  for (const Case& c : {Case{"glTF2/BoxTextured-glTF-Binary/BoxTextured.glb", 2433},
+                        Case{"glTF2/BoxTextured-glTF-Embedded/BoxTextured.gltf", 2433},
+                        Case{"FBX/embedded_ascii/box.FBX", 439176}}) {
+    INFO(c.file);
+    const auto path = model(c.file);
+    if (!path) return;
+    const TriangleMesh box = io::read_mesh(*path);
+    REQUIRE(box.has_polygons());
+    REQUIRE(box.polygons->material_looks.size() == 1);
+    const MaterialLook& look = box.polygons->material_looks[0];
+    REQUIRE(look.texture_bytes);
+    REQUIRE(look.texture_bytes->size() == c.bytes);
+    REQUIRE(look.texture_bytes->compare(0, 8, "\x89PNG\r\n\x1a\n") == 0);
+    REQUIRE(look.texture.rfind(path->string(), 0) == 0);  // named after the file that holds it
+
+    // Worn as a garment: the same bytes end up in the glb, once.
+    report::AnimationScene s = test::make_sphere_animation();
+    report::AnimatedGarment& g = s.garments[0];
+    g.V_rest = box.V / extent(box).maxCoeff();
+    g.F = box.F;
+    g.polygons = box.polygons;
+    for (MatrixX3dR& V : g.V_frames) V = g.V_rest;
+    report::GlbSummary summary;
+    const std::string glb = report::animation_glb(s, {}, &summary);
+    REQUIRE(summary.textures_embedded == std::vector<std::string>{look.texture});
+    REQUIRE(summary.textures_not_embedded.empty());
+    tinygltf::Model m;
+    test::load_glb(glb, m);
+    REQUIRE(m.images.size() == 1);
+    const tinygltf::BufferView& view = m.bufferViews.at(static_cast<std::size_t>(m.images[0].bufferView));
+    REQUIRE(m.images[0].mimeType == "image/png");
+    REQUIRE(std::string(reinterpret_cast<const char*>(m.buffers[0].data.data()) + view.byteOffset, view.byteLength) ==
+            *look.texture_bytes);
+  }
 }

@@ -378,8 +378,10 @@ class SceneFlattener {
     return static_cast<int>(faces_.material.names.size()) - 1;
   }
 
-  // The material's diffuse (glTF: base) colour and texture file. glTF's
-  // colours are linear, ours sRGB. An embedded texture ("*0") is not kept.
+  // The material's diffuse (glTF: base) colour and texture: a file beside
+  // the scene, or the image the file embeds (glb's "*0", FBX's by name),
+  // whose bytes are kept as the file has them (Assimp's uncompressed texels
+  // are kept empty: no image format of glTF's). glTF's colours are linear, ours sRGB.
   MaterialLook look_of(const aiMaterial& material) const {
     MaterialLook look;
     aiColor4D colour;
@@ -393,9 +395,15 @@ class SceneFlattener {
     }
     aiString file;
     for (const aiTextureType type : {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE}) {
-      if (material.GetTexture(type, 0, &file) != aiReturn_SUCCESS || file.length == 0 || file.C_Str()[0] == '*')
-        continue;
-      look.texture = internal::resolved_beside(file.C_Str(), std::filesystem::path(name_).parent_path());
+      if (material.GetTexture(type, 0, &file) != aiReturn_SUCCESS || file.length == 0) continue;
+      if (const aiTexture* embedded = scene_.GetEmbeddedTexture(file.C_Str())) {
+        look.texture = name_ + " " + file.C_Str();
+        look.texture_bytes = std::make_shared<const std::string>(
+            embedded->mHeight == 0 ? std::string(reinterpret_cast<const char*>(embedded->pcData), embedded->mWidth)
+                                   : std::string());
+      } else if (file.C_Str()[0] != '*') {
+        look.texture = internal::resolved_beside(file.C_Str(), std::filesystem::path(name_).parent_path());
+      }
       break;
     }
     return look;

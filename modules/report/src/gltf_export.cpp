@@ -264,7 +264,7 @@ class MaterialTable {
     if (!look.texture.empty()) {
       if (!has_uvs) {
         summary_.textures_not_embedded.push_back(look.texture + " (material " + name + "): the mesh has no texture coordinates");
-      } else if (const int texture = texture_of(look.texture, name); texture >= 0) {
+      } else if (const int texture = texture_of(look, name); texture >= 0) {
         // The texture multiplies the base colour factor (glTF 2.0, 3.9.2): white shows it as it is.
         model_.materials[static_cast<std::size_t>(index)].pbrMetallicRoughness.baseColorFactor = {1.0, 1.0, 1.0, 1.0};
         model_.materials[static_cast<std::size_t>(index)].pbrMetallicRoughness.baseColorTexture.index = texture;
@@ -273,14 +273,16 @@ class MaterialTable {
     return materials_[key] = index;
   }
 
-  // The glTF texture of an image file, embedded on first use; -1 (and said
-  // in the summary) where it cannot be read or is neither PNG nor JPEG.
-  int texture_of(const std::string& path, const std::string& material) {
+  // The glTF texture of a look's image (its file, or the bytes its file
+  // embeds), embedded on first use; -1 (and said in the summary) where it
+  // cannot be read or is neither PNG nor JPEG.
+  int texture_of(const MaterialLook& look, const std::string& material) {
+    const std::string& path = look.texture;
     const auto it = textures_.find(path);
     if (it != textures_.end()) return it->second;
     std::string bytes;
     try {
-      bytes = read_file_to_string(path);
+      bytes = look.texture_bytes ? *look.texture_bytes : read_file_to_string(path);
     } catch (const std::exception& e) {
       summary_.textures_not_embedded.push_back(path + " (material " + material + "): " + e.what());
       return textures_[path] = -1;

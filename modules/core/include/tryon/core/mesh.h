@@ -37,6 +37,9 @@ struct MaterialLook {
   bool has_colour = false;
   Eigen::Vector3d colour{0.8, 0.8, 0.8};  ///< sRGB diffuse colour in [0, 1]
   std::string texture;                     ///< the base colour image's path (resolved), or empty
+  /// The image's bytes where the file embeds it (glb, FBX; `texture` then
+  /// names it, e.g. "avatar.glb *0"), else null. Shared: copies cost nothing.
+  std::shared_ptr<const std::string> texture_bytes;
 };
 
 /// The faces as the file gave them, kept beside the triangles that geometry
