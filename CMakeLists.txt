@@ -13,6 +13,11 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TRYON_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(TRYON_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(TRYON_BUILD_PYTHON "Build the Python package (pybind11; skipped with a message when pybind11 is missing)" ON)
+# The Python module links the modules' static libraries into a shared object.
+if(TRYON_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 set(TRYON_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Third-party data (MakeHuman, CMU BVH); the TRYON_DATA_DIR environment variable overrides it at run time")
 
@@ -43,6 +48,9 @@ if(TRYON_BUILD_TESTS)
 endif()
 if(TRYON_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(TRYON_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 if(TRYON_FUZZ_TARGETS)
   add_subdirectory(tests/fuzz/targets fuzz_targets)

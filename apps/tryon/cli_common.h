@@ -97,7 +97,6 @@ struct GlobalOptions {
 void log_info(const GlobalOptions& global, const std::string& message);
 void log_warning(const std::string& message);
 
-nlohmann::json mesh_report_to_json(const validate::MeshReport& report);
 nlohmann::json read_info_to_json(const io::MeshReadInfo& info);
 
 /// A subcommand and the function that runs it once the command line is parsed

@@ -87,6 +87,7 @@ int run_animate(const AnimateCliOptions& o, const GlobalOptions& global) {
   paths.input("--refit-template", o.refit_template);
   for (const std::string& g : o.garments) paths.input("--garment", g);
   paths.input("--reshape", o.reshape).input("--skeleton", o.skeleton).input("--mapping", o.mapping);
+  paths.input("--rig-mapping", o.rig_mapping);
   paths.output_folder("--out", o.out).output_folder("--cache", o.cache);
   // The files the run writes into --out may not be inputs either.
   for (const std::string& name : pipeline::output_file_names())

@@ -183,7 +183,7 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
                    {"holes_filled", holes.holes_filled},
                    {"vertices_added", holes.vertices_added},
                    {"faces_added", holes.faces_added},
-                   {"report", mesh_report_to_json(repaired_report)}};
+                   {"report", validate::mesh_report_to_json(repaired_report)}};
   }
 
   const double read_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
@@ -194,7 +194,7 @@ int run_info(const InfoOptions& o, const GlobalOptions& global) {
                         {"scale", o.input.scale},
                         {"source", read_info_to_json(read_info)},
                         {"kept", kept_faces_to_json(mesh)},
-                        {"report", mesh_report_to_json(report)},
+                        {"report", validate::mesh_report_to_json(report)},
                         {"timings_ms", {{"read", read_ms}, {"analyse", analyse_ms}}}};
     if (!o.repair_out.empty()) j["repair"] = repair_json;
     std::cout << j.dump(2) << "\n";

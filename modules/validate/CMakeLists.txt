@@ -4,5 +4,5 @@ tryon_module(NAME validate
     src/intersections.cpp
     src/vertex_stars.cpp
     src/repair.cpp
-  PUBLIC_DEPS tryon::core
+  PUBLIC_DEPS tryon::core nlohmann_json::nlohmann_json
   PRIVATE_DEPS TBB::tbb TBB::tbbmalloc)

@@ -18,7 +18,9 @@ std::string frame_name(const ReportContext& c, std::size_t i) {
 
 nlohmann::json vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-nlohmann::json frame_to_json(const FrameReport& r, const std::string& name, int max_listed) {
+}  // namespace
+
+nlohmann::json frame_report_to_json(const FrameReport& r, const std::string& name, int max_listed) {
   using nlohmann::json;
   json pairs = json::array();
   for (std::size_t i = 0; i < r.intersecting_pairs.size() && static_cast<int>(i) < max_listed; ++i)
@@ -76,6 +78,8 @@ nlohmann::json frame_to_json(const FrameReport& r, const std::string& name, int 
   }
   return j;
 }
+
+namespace {
 
 std::string xml_escape(const std::string& s) {
   std::string out;
@@ -168,7 +172,7 @@ std::string report_to_json(const std::vector<FrameReport>& frames, const ReportC
   nlohmann::json records = nlohmann::json::array();
   int clean = 0, penetrating = 0, too_close = 0, undecided = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    records.push_back(frame_to_json(frames[i], frame_name(c, i), c.max_listed));
+    records.push_back(frame_report_to_json(frames[i], frame_name(c, i), c.max_listed));
     switch (frames[i].status) {
       case FrameStatus::Clean: ++clean; break;
       case FrameStatus::Penetrating: ++penetrating; break;

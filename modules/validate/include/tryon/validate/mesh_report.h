@@ -4,6 +4,8 @@
 // elements that break it, so a report can say where the problem is.
 #include "tryon/core/mesh.h"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <array>
 #include <vector>
 
@@ -73,5 +75,9 @@ struct MeshAnalysisOptions {
 /// Analyses `mesh`. Linear time and memory except the self-intersection test.
 /// @pre check_mesh(mesh) passes (indices in range)
 MeshReport analyse_mesh(const TriangleMesh& mesh, const MeshAnalysisOptions& options = {});
+
+/// The report as `tryon info --json` prints it (docs/validate.md); the
+/// Python package's mesh_report gives the same dictionary.
+nlohmann::json mesh_report_to_json(const MeshReport& report);
 
 }  // namespace tryon::validate

@@ -29,6 +29,10 @@ struct IntervalRecord {
   IntervalReport report;
 };
 
+/// One frame as a JSON record (docs/verify.md; `tryon verify --json`'s
+/// "frames" entries), at most `max_listed` pairs and inside vertices listed.
+nlohmann::json frame_report_to_json(const FrameReport& report, const std::string& name, int max_listed = 200);
+
 /// One interval as a JSON record (docs/verify.md).
 nlohmann::json interval_to_json(const IntervalRecord& interval);
 

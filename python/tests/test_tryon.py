@@ -1,0 +1,220 @@
+"""The Python package against the command line (issue 27): the same inputs
+give the same answers, bit for bit where the command line writes exact
+numbers; arrays have the documented dtypes and shapes and own their memory;
+bad input raises tryon.InvalidInput with the command line's message.
+
+Run by ctest (PYTHONPATH=<build>/python, TRYON_CLI=<build>/apps/tryon/tryon).
+"""
+import json
+import os
+import subprocess
+import threading
+
+import numpy as np
+import pytest
+
+import tryon
+
+CLI = os.environ.get("TRYON_CLI", "tryon")
+
+
+def run_cli(*args, check=True):
+    r = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True)
+    if check and r.returncode not in (0, 3):
+        raise AssertionError(f"tryon {' '.join(map(str, args))} exited {r.returncode}: {r.stderr}")
+    return r
+
+
+@pytest.fixture(scope="session")
+def dressed(tmp_path_factory):
+    """The generated mannequin and suit (small), as files and arrays."""
+    d = tmp_path_factory.mktemp("dressed")
+    run_cli("-q", "generate", "--body", d / "body.obj", "--garment", "suit", "--garment-out", d / "suit.obj",
+            "--faces", 4000, "--garment-faces", 3000)
+    V, F = tryon.read_mesh(str(d / "body.obj"))
+    GV, GF = tryon.read_mesh(str(d / "suit.obj"))
+    return {"dir": d, "V": V, "F": F, "GV": GV, "GF": GF}
+
+
+def shrunk_garment(dressed, d):
+    """The suit pulled 2 cm towards the body's axis: it penetrates."""
+    GV = dressed["GV"].copy()
+    axis = dressed["V"].mean(axis=0)
+    radial = GV - axis
+    radial[:, 1] = 0
+    GV -= 0.02 * radial / np.linalg.norm(radial, axis=1, keepdims=True)
+    path = d / "shrunk.obj"
+    tryon.write_mesh(str(path), GV, dressed["GF"])
+    return GV, path
+
+
+def test_read_mesh_gives_float64_positions_and_int32_faces_owning_their_memory(dressed):
+    V, F = dressed["V"], dressed["F"]
+    assert V.dtype == np.float64 and V.ndim == 2 and V.shape[1] == 3
+    assert F.dtype == np.int32 and F.ndim == 2 and F.shape[1] == 3
+    assert V.flags["C_CONTIGUOUS"] and F.flags["C_CONTIGUOUS"]
+    # Handed over from C++ without a copy: numpy does not own it, a capsule does.
+    assert not V.flags["OWNDATA"] and V.base is not None
+    info = json.loads(run_cli("info", dressed["dir"] / "body.obj", "--json").stdout)
+    assert V.shape[0] == info["report"]["vertices"] and F.shape[0] == info["report"]["faces"]
+
+
+def test_write_mesh_round_trips_exactly(dressed, tmp_path):
+    tryon.write_mesh(str(tmp_path / "copy.obj"), dressed["V"], dressed["F"])
+    V, F = tryon.read_mesh(str(tmp_path / "copy.obj"))
+    assert np.array_equal(V, dressed["V"]) and np.array_equal(F, dressed["F"])
+    # Any integer dtype and layout is accepted, converted once.
+    tryon.write_mesh(str(tmp_path / "copy2.obj"), np.asfortranarray(dressed["V"]), dressed["F"].astype(np.int64))
+    assert np.array_equal(tryon.read_mesh(str(tmp_path / "copy2.obj"))[0], dressed["V"])
+
+
+def test_mesh_report_is_tryon_info_report(dressed):
+    info = json.loads(run_cli("info", dressed["dir"] / "body.obj", "--json").stdout)
+    assert tryon.mesh_report(dressed["V"], dressed["F"]) == info["report"]
+    assert tryon.mesh_report(dressed["V"], dressed["F"])["closed"] is True
+
+
+def without_timings(frame):
+    frame = dict(frame)
+    frame.pop("timings_ms", None)
+    frame.pop("frame", None)  # the frame's name: "rest" on the command line
+    return frame
+
+
+@pytest.mark.parametrize("case", ["clean", "penetrating"])
+def test_verify_gives_tryon_verify_frame(dressed, tmp_path, case):
+    d = dressed["dir"]
+    if case == "clean":
+        GV, path = dressed["GV"], d / "suit.obj"
+    else:
+        GV, path = shrunk_garment(dressed, tmp_path)
+    r = tryon.verify(dressed["V"], dressed["F"], GV, dressed["GF"])
+    run_cli("-q", "verify", "--body", d / "body.obj", "--garment", path, "--report", tmp_path / "r.json")
+    cli = json.loads((tmp_path / "r.json").read_text())["frames"][0]
+    assert without_timings(r.to_dict()) == without_timings(cli)
+    assert r.status == cli["status"]
+    assert r.clean == (case == "clean")
+    if case == "penetrating":
+        assert r.status == "penetrating"
+        assert r.inside_vertices.dtype == np.int32 and r.inside_vertices.size > 0
+        assert r.depths.dtype == np.float64 and r.depths.shape == r.inside_vertices.shape
+        assert np.all(r.depths >= 0)
+        assert r.intersecting_pairs.ndim == 2 and r.intersecting_pairs.shape[1] == 2
+        assert r.intersecting_pairs.shape[0] == cli["counts"]["intersecting_pairs"] > 0
+        assert r.inside_vertices.size == cli["counts"]["inside_vertices"]
+    else:
+        assert r.inside_vertices.size == 0 and r.intersecting_pairs.shape == (0, 2)
+        assert r.min_clearance > 0
+
+
+def test_sequence_verifier_agrees_with_verify_frame_by_frame(dressed, tmp_path):
+    GV_bad, _ = shrunk_garment(dressed, tmp_path)
+    seq = tryon.SequenceVerifier(dressed["V"], dressed["F"], dressed["GV"], dressed["GF"])
+    for GV in (dressed["GV"], GV_bad, dressed["GV"]):
+        a = seq.verify(dressed["V"], GV)
+        b = tryon.verify(dressed["V"], dressed["F"], GV, dressed["GF"])
+        assert a.status == b.status
+        assert np.array_equal(a.inside_vertices, b.inside_vertices)
+        assert np.array_equal(a.intersecting_pairs, b.intersecting_pairs)
+
+
+def test_bind_and_deform_give_tryon_deform_output(dressed, tmp_path):
+    d = dressed["dir"]
+    moved = dressed["V"] * np.array([1.03, 0.98, 1.05])  # a deformed body of the same faces
+    tryon.write_mesh(str(tmp_path / "moved.obj"), moved, dressed["F"])
+    for backend in ("aabb", "grid", "brute"):
+        b = tryon.bind(dressed["V"], dressed["F"], dressed["GV"], m=8, backend=backend)
+        run_cli("-q", "bind", "--body", d / "body.obj", "--garment", d / "suit.obj", "--backend", backend,
+                "-o", tmp_path / f"{backend}.bind")
+        run_cli("-q", "deform", "--binding", tmp_path / f"{backend}.bind", "--body", tmp_path / "moved.obj",
+                "-o", tmp_path / f"{backend}.obj")
+        cli, _ = tryon.read_mesh(str(tmp_path / f"{backend}.obj"))
+        assert np.array_equal(b.deform(moved), cli), backend
+        # The rest body gives the garment back (equation 1 at rest).
+        assert np.abs(b.deform(dressed["V"]) - dressed["GV"]).max() < 1e-9
+        n = dressed["GV"].shape[0]
+        assert b.offsets.shape == (n + 1,) and b.offsets[0] == 0
+        terms = b.offsets[-1]
+        assert b.triangles.shape == (terms,) and b.weights.shape == (terms,) and b.barycentrics.shape == (terms, 3)
+        sums = np.add.reduceat(b.weights, b.offsets[:-1])
+        assert np.allclose(sums, 1.0)
+        assert b.backend == backend
+
+
+def test_nearest_triangles_backends_agree_bit_for_bit(dressed):
+    rng = np.random.default_rng(7)
+    lo, hi = dressed["V"].min(axis=0), dressed["V"].max(axis=0)
+    points = rng.uniform(lo - 0.05, hi + 0.05, size=(2000, 3))
+    results = {b: tryon.nearest_triangles(b, dressed["V"], dressed["F"], points, m=6, max_distance=0.1)
+               for b in ("aabb", "grid", "brute")}
+    faces, distances, build_ms, query_ms = results["brute"]
+    assert faces.shape == (2000, 6) and faces.dtype == np.int32 and distances.dtype == np.float64
+    assert build_ms >= 0 and query_ms > 0
+    assert np.any(faces == -1) and np.all(np.isinf(distances[faces == -1]))
+    found = np.isfinite(distances)
+    assert np.all(np.diff(np.where(found, distances, 1e300), axis=1)[found[:, 1:]] >= 0)  # sorted
+    for b in ("aabb", "grid"):
+        assert np.array_equal(results[b][0], faces), b
+        assert np.array_equal(results[b][1], distances), b
+
+
+def test_threads_run_while_the_work_runs(dressed):
+    # The GIL is released during the work: calls from several threads all finish and agree.
+    out = [None] * 4
+
+    def work(i):
+        out[i] = tryon.verify(dressed["V"], dressed["F"], dressed["GV"], dressed["GF"]).status
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert out == ["clean"] * 4
+
+
+def test_bad_input_raises_invalid_input_with_the_message(dressed, tmp_path):
+    V, F = dressed["V"], dressed["F"]
+    with pytest.raises(tryon.InvalidInput, match=r"shape \(n, 3\)"):
+        tryon.verify(V[:, :2], F, dressed["GV"], dressed["GF"])
+    bad = F.copy()
+    bad[5, 1] = V.shape[0] + 10
+    with pytest.raises(tryon.InvalidInput, match="vertex"):
+        tryon.mesh_report(V, bad)
+    nan = V.copy()
+    nan[3, 0] = np.nan
+    with pytest.raises(tryon.InvalidInput, match="row 3 is not finite"):
+        tryon.verify(nan, F, dressed["GV"], dressed["GF"])
+    with pytest.raises(tryon.InvalidInput, match="integer"):
+        tryon.mesh_report(V, F.astype(np.float64))
+    with pytest.raises(tryon.InvalidInput, match="backend"):
+        tryon.bind(V, F, dressed["GV"], backend="octree")
+    with pytest.raises(tryon.InvalidInput):
+        tryon.bind(V, F, dressed["GV"], m=0)
+    # A garment in centimetres on a body in metres is never clean: Undecided, "units?".
+    r = tryon.verify(V, F, dressed["GV"] * 100, dressed["GF"])
+    assert r.status == "undecided" and "unit" in r.reason
+    with pytest.raises(tryon.Error):
+        tryon.read_mesh(str(tmp_path / "missing.obj"))
+    (tmp_path / "broken.obj").write_text("v 0 0 0\nf 1 2 3\n")
+    with pytest.raises(tryon.InvalidInput, match="broken.obj"):
+        tryon.read_mesh(str(tmp_path / "broken.obj"))
+    assert issubclass(tryon.InvalidInput, tryon.Error)
+
+
+def test_the_documented_example_runs(capsys):
+    # docs/python.md's worked example, at small sizes, with the MakeHuman part when the data is there.
+    import importlib.util
+    here = os.path.dirname(__file__)
+    spec = importlib.util.spec_from_file_location("compare_backends",
+                                                  os.path.join(here, "..", "examples", "compare_backends.py"))
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    data = os.environ.get("TRYON_DATA_DIR") or os.environ.get("TRYON_DEFAULT_DATA_DIR")
+    rows = example.main(CLI, data, sizes=(2000, 4000))
+    assert {r["backend"] for r in rows} == {"grid", "aabb"}
+    assert all(r["query_ms"] > 0 for r in rows)
+    out = capsys.readouterr().out
+    assert "backend" in out
+    if data and os.path.exists(os.path.join(data, "makehuman", "base.obj")):
+        assert "MakeHuman body breathing" in out

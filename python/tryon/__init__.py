@@ -1,0 +1,61 @@
+"""tryon: virtual try-on geometry with exact answers, from Python.
+
+numpy in, numpy out: positions are float64 arrays of shape (n, 3) in metres,
+faces int32 arrays of shape (n, 3). Every function computes what the
+command line computes, with the same code (docs/python.md):
+
+    V, F = tryon.read_mesh("base.obj", groups=["body"], scale=0.1)
+    report = tryon.mesh_report(V, F)                # tryon info --json's "report"
+    r = tryon.verify(V, F, GV, GF)                  # tryon verify: status, lists as arrays
+    b = tryon.bind(V, F, GV, m=8, backend="grid")   # coat-to-mesh binding
+    GV2 = b.deform(V2)                              # the garment on a deformed body
+    faces, dist, build_ms, query_ms = tryon.nearest_triangles("aabb", V, F, points, m=8)
+
+Errors are exceptions with the command line's messages: tryon.InvalidInput
+(bad input; a ValueError-like error of the caller's), tryon.IoError (a file
+that cannot be read or written), both tryon.Error.
+"""
+import json as _json
+
+from ._tryon import (  # noqa: F401
+    Binding,
+    Error,
+    InvalidInput,
+    IoError,
+    SequenceVerifier,
+    VerifyResult,
+    bind,
+    nearest_triangles,
+    read_mesh,
+    verify,
+    write_mesh,
+)
+from . import _tryon
+
+__all__ = [
+    "Binding", "Error", "InvalidInput", "IoError", "SequenceVerifier", "VerifyResult",
+    "animate", "bind", "mesh_report", "nearest_triangles", "read_mesh", "verify", "write_mesh",
+]
+
+
+def mesh_report(V, F, self_intersections=True):
+    """The mesh's validation report as a dict: what `tryon info --json` gives
+    under "report" (closed, manifold, oriented, outward, genus, components,
+    boundary loops, non-manifold and degenerate elements, self-intersecting
+    face pairs when `self_intersections`)."""
+    return _json.loads(_tryon.mesh_report_json(V, F, self_intersections))
+
+
+def _result_to_dict(self, name="frame 0", max_listed=200):
+    """The frame's record as `tryon verify --json` writes it under "frames"."""
+    return _json.loads(self.to_json(name, max_listed))
+
+
+VerifyResult.to_dict = _result_to_dict
+
+
+def animate(config, out_dir):
+    """Runs `tryon animate` with the configuration `config` (a dict in the
+    JSON form of docs/pipeline.md; relative paths are taken from the current
+    folder) into the folder `out_dir`, and returns report.json as a dict."""
+    return _json.loads(_tryon.animate_json(_json.dumps(config), str(out_dir)))
