@@ -25,7 +25,8 @@ set(TRYON_PYTHON_PACKAGE_DIR "${CMAKE_BINARY_DIR}/python/tryon")
 pybind11_add_module(tryon_python MODULE src/tryon_module.cpp)
 set_target_properties(tryon_python PROPERTIES OUTPUT_NAME _tryon LIBRARY_OUTPUT_DIRECTORY "${TRYON_PYTHON_PACKAGE_DIR}")
 target_link_libraries(tryon_python PRIVATE
-  tryon::io tryon::validate tryon::verify tryon::bind tryon::spatial tryon::pipeline nlohmann_json::nlohmann_json TBB::tbb)
+  tryon::io tryon::validate tryon::verify tryon::bind tryon::spatial tryon::rig tryon::pipeline nlohmann_json::nlohmann_json
+  TBB::tbb)
 tryon_warnings(tryon_python)
 add_custom_command(TARGET tryon_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/tryon/__init__.py"

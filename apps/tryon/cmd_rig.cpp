@@ -167,8 +167,7 @@ int run_pose(const PoseCliOptions& o, const GlobalOptions& global) {
     if (j < 0) throw InvalidInput("--rotate '" + text + "': no joint '" + name + "' in the skeleton");
     if (seen[j]) throw InvalidInput("--rotate: joint '" + name + "' given twice");
     seen[j] = true;
-    q[j] = motion::axis_rotation_degrees(motion::Axis::Z, a.z()) * motion::axis_rotation_degrees(motion::Axis::Y, a.y()) *
-           motion::axis_rotation_degrees(motion::Axis::X, a.x());
+    q[j] = rig::local_rotation_degrees(a);
   }
   const auto T = rig::skinning_transforms_from_local(skeleton, q, skeleton.joints[0].position);
   TriangleMesh posed = body;

@@ -11,6 +11,9 @@
 #include "tryon/io/mesh_io.h"
 #include "tryon/pipeline/animate.h"
 #include "tryon/pipeline/pipeline_config.h"
+#include "tryon/rig/bone_heat.h"
+#include "tryon/rig/embed_skeleton.h"
+#include "tryon/rig/skinning.h"
 #include "tryon/spatial/nearest_triangles.h"
 #include "tryon/validate/mesh_report.h"
 #include "tryon/verify/frame_verifier.h"
@@ -270,6 +273,68 @@ py::tuple nearest_triangles(const std::string& backend, const py::array& V, cons
   return py::make_tuple(to_numpy(std::move(faces_out)), to_numpy(std::move(distances)), build_ms, query_ms);
 }
 
+// ---------------------------------------------------------------- rig
+
+// A body's rig: our skeleton embedded in it and bone-heat weights (tryon rig).
+struct Rig {
+  motion::Skeleton skeleton;
+  rig::SkinWeights weights;
+  double penalty = 0;
+  std::vector<std::string> messages;
+
+  py::array positions() const {
+    MatrixX3dR P(skeleton.num_joints(), 3);
+    for (int j = 0; j < skeleton.num_joints(); ++j) P.row(j) = skeleton.joints[j].position.transpose();
+    return to_numpy(std::move(P));
+  }
+  std::vector<std::string> joint_names() const { return weights.joint_names; }
+  std::vector<int> parents() const {
+    std::vector<int> p;
+    for (const auto& j : skeleton.joints) p.push_back(j.parent);
+    return p;
+  }
+};
+
+Rig rig_body(const py::array& V, const py::array& F, double heat, int max_influences, double min_weight) {
+  const TriangleMesh body = mesh_of(V, F, "body");
+  rig::BoneHeatOptions o;
+  o.heat = heat;
+  o.max_influences = max_influences;
+  o.min_weight = min_weight;
+  Rig r;
+  py::gil_scoped_release released;
+  rig::EmbedResult e = rig::embed_skeleton(body);
+  r.skeleton = std::move(e.skeleton);
+  r.penalty = e.penalty;
+  r.messages = std::move(e.messages);
+  r.weights = rig::bone_heat_weights(body, r.skeleton, o);
+  return r;
+}
+
+// The body posed by local rotations in degrees (tryon pose --rotate), LBS or DQS.
+py::array skin_body(const Rig& rig, const py::array& V, const py::array& F, const py::dict& rotations, bool dqs) {
+  const TriangleMesh body = mesh_of(V, F, "body");
+  rig::check_body_matches(rig.weights, body, "the body");
+  std::vector<Eigen::Quaterniond> q(rig.skeleton.joints.size(), Eigen::Quaterniond::Identity());
+  for (const auto& [key, value] : rotations) {
+    const std::string name = py::str(key);
+    const int j = rig.skeleton.find(name);
+    if (j < 0) throw InvalidInput("rotations: no joint '" + name + "' in the skeleton");
+    const auto a = value.cast<std::vector<double>>();
+    if (a.size() != 3 || !std::isfinite(a[0]) || !std::isfinite(a[1]) || !std::isfinite(a[2]))
+      throw InvalidInput("rotations['" + name + "'] must be three finite angles in degrees (about x, y, z)");
+    q[j] = rig::local_rotation_degrees(Eigen::Vector3d(a[0], a[1], a[2]));
+  }
+  MatrixX3dR posed(body.num_vertices(), 3);
+  {
+    py::gil_scoped_release released;
+    const auto T = rig::skinning_transforms_from_local(rig.skeleton, q, rig.skeleton.joints[0].position);
+    if (dqs) rig::DualQuaternionSkinning(body.V, rig.weights).apply(T, posed);
+    else rig::LinearBlendSkinning(body.V, rig.weights).apply(T, posed);
+  }
+  return to_numpy(std::move(posed));
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_tryon, m) {
@@ -380,6 +445,22 @@ PYBIND11_MODULE(_tryon, m) {
         py::arg("max_distance") = 0.05, py::arg("grid_stride") = 0.0);
   m.def("nearest_triangles", &nearest_triangles, py::arg("backend"), py::arg("V"), py::arg("F"), py::arg("points"),
         py::arg("m") = 8, py::arg("max_distance") = std::numeric_limits<double>::infinity(), py::arg("grid_stride") = 0.0);
+
+  py::class_<Rig>(m, "Rig")
+      .def_property_readonly("joint_names", &Rig::joint_names)
+      .def_property_readonly("parents", &Rig::parents)
+      .def_property_readonly("positions", &Rig::positions)
+      .def_property_readonly("joint", [](const Rig& r) { return to_numpy(rig::MatrixXiR(r.weights.joint)); })
+      .def_property_readonly("weight", [](const Rig& r) { return to_numpy(rig::MatrixXdR(r.weights.weight)); })
+      .def_property_readonly("fallback_vertices",
+                             [](const Rig& r) { return to_numpy(std::vector<int>(r.weights.fallback_vertices)); })
+      .def_property_readonly("penalty", [](const Rig& r) { return r.penalty; })
+      .def_property_readonly("messages", [](const Rig& r) { return r.messages; })
+      .def("dense_weights", [](const Rig& r) { return to_numpy(rig::MatrixXdR(rig::dense_weights(r.weights))); });
+  m.def("rig", &rig_body, py::arg("V"), py::arg("F"), py::arg("heat") = 1.0, py::arg("max_influences") = 4,
+        py::arg("min_weight") = 0.01);
+  m.def("skin", &skin_body, py::arg("rig"), py::arg("V"), py::arg("F"), py::arg("rotations") = py::dict(),
+        py::arg("dqs") = false);
 
   m.def(
       "animate_json",

@@ -218,3 +218,30 @@ def test_the_documented_example_runs(capsys):
     assert "backend" in out
     if data and os.path.exists(os.path.join(data, "makehuman", "base.obj")):
         assert "MakeHuman body breathing" in out
+
+
+def test_rig_and_skin_give_tryon_rig_and_tryon_pose(dressed, tmp_path):
+    d = dressed["dir"]
+    r = tryon.rig(dressed["V"], dressed["F"])
+    run_cli("-q", "rig", d / "body.obj", "-o", tmp_path / "rig")
+    skeleton = json.loads((tmp_path / "rig" / "skeleton.json").read_text())
+    assert r.joint_names == [j["name"] for j in skeleton["joints"]]
+    assert np.array_equal(r.positions, np.array([j["position"] for j in skeleton["joints"]]))
+    assert r.positions.shape == (20, 3) and r.parents[0] == -1
+    assert r.joint.shape == r.weight.shape == (dressed["V"].shape[0], 4) and r.joint.dtype == np.int32
+    assert np.allclose(r.dense_weights().sum(axis=1), 1.0)
+    rotations = {"l_elbow": (0, -90, 0), "r_shoulder": (0, 0, -60), "l_knee": (45, 0, 0)}
+    for dqs in (False, True):
+        posed = tryon.skin(r, dressed["V"], dressed["F"], rotations, dqs=dqs)
+        args = ["-q", "pose", tmp_path / "rig", d / "body.obj", "-o", tmp_path / "posed.obj"]
+        for joint, (x, y, z) in rotations.items():
+            args += ["--rotate", f"{joint}:{x},{y},{z}"]
+        run_cli(*args, *(["--dqs"] if dqs else []))
+        cli, _ = tryon.read_mesh(str(tmp_path / "posed.obj"))
+        assert np.array_equal(posed, cli), dqs
+        assert np.abs(posed - dressed["V"]).max() > 0.1  # the arm moved
+    assert np.allclose(tryon.skin(r, dressed["V"], dressed["F"]), dressed["V"], rtol=0, atol=1e-8)  # no rotation: rest
+    with pytest.raises(tryon.InvalidInput, match="no joint 'l_elbo'"):
+        tryon.skin(r, dressed["V"], dressed["F"], {"l_elbo": (0, 0, 1)})
+    with pytest.raises(tryon.InvalidInput):
+        tryon.skin(r, dressed["V"][:-1], dressed["F"][:10])  # another body

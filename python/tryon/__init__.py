@@ -9,6 +9,8 @@ command line computes, with the same code (docs/python.md):
     r = tryon.verify(V, F, GV, GF)                  # tryon verify: status, lists as arrays
     b = tryon.bind(V, F, GV, m=8, backend="grid")   # coat-to-mesh binding
     GV2 = b.deform(V2)                              # the garment on a deformed body
+    r = tryon.rig(V, F)                             # our skeleton embedded, bone-heat weights
+    P = tryon.skin(r, V, F, {"l_elbow": (0, -90, 0)})  # posed (tryon pose --rotate)
     faces, dist, build_ms, query_ms = tryon.nearest_triangles("aabb", V, F, points, m=8)
 
 Errors are exceptions with the command line's messages: tryon.InvalidInput
@@ -20,6 +22,7 @@ import json as _json
 from ._tryon import (  # noqa: F401
     Binding,
     Error,
+    Rig,
     InvalidInput,
     IoError,
     SequenceVerifier,
@@ -27,14 +30,16 @@ from ._tryon import (  # noqa: F401
     bind,
     nearest_triangles,
     read_mesh,
+    rig,
+    skin,
     verify,
     write_mesh,
 )
 from . import _tryon
 
 __all__ = [
-    "Binding", "Error", "InvalidInput", "IoError", "SequenceVerifier", "VerifyResult",
-    "animate", "bind", "mesh_report", "nearest_triangles", "read_mesh", "verify", "write_mesh",
+    "Binding", "Error", "InvalidInput", "IoError", "Rig", "SequenceVerifier", "VerifyResult",
+    "animate", "bind", "mesh_report", "nearest_triangles", "read_mesh", "rig", "skin", "verify", "write_mesh",
 ]
 
 
@@ -59,3 +64,15 @@ def animate(config, out_dir):
     JSON form of docs/pipeline.md; relative paths are taken from the current
     folder) into the folder `out_dir`, and returns report.json as a dict."""
     return _json.loads(_tryon.animate_json(_json.dumps(config), str(out_dir)))
+
+
+def _sparse_weights(self):
+    """The weights as a scipy.sparse CSR matrix (#V by #joints), when scipy is installed."""
+    import numpy as np
+    from scipy.sparse import csr_matrix
+    used = self.joint >= 0
+    rows = np.nonzero(used)[0]
+    return csr_matrix((self.weight[used], (rows, self.joint[used])), shape=(self.joint.shape[0], len(self.joint_names)))
+
+
+Rig.sparse_weights = _sparse_weights

@@ -146,7 +146,7 @@ TEST_CASE("Rigged files: joints, bind frames and weights as the file gives them"
   REQUIRE(none.empty());
 }
 
-TEST_CASE("FBX axis settings: a Z-up file is turned y up, its skeleton too; left-handed and repeated axes are refused",
+TEST_CASE("FBX axis settings: a Z-up file is turned y up, its skeleton too, and left-handed or repeated axes are refused",
           "[io][assimp][skin]") {
   const auto path = model("FBX/huesitos.fbx");
   if (!path) return;

@@ -1,5 +1,7 @@
 #include "tryon/rig/skinning.h"
 
+#include "tryon/motion/rotation.h"
+
 #include "tryon/core/errors.h"
 
 #include <tbb/blocked_range.h>
@@ -83,6 +85,11 @@ void skinning_transforms(const motion::Skeleton& bind, const motion::SkeletonPos
     out[j].translation() = poses.position(frame, j) - R * bind.joints[j].position;
     out[j].makeAffine();
   }
+}
+
+Eigen::Quaterniond local_rotation_degrees(const Eigen::Vector3d& xyz_degrees) {
+  return motion::quaternion_from_euler_degrees({motion::Axis::Z, motion::Axis::Y, motion::Axis::X},
+                                               Eigen::Vector3d(xyz_degrees.z(), xyz_degrees.y(), xyz_degrees.x()));
 }
 
 std::vector<Eigen::Isometry3d> skinning_transforms_from_local(const motion::Skeleton& bind,

@@ -43,6 +43,11 @@ std::vector<Eigen::Isometry3d> skinning_transforms(const motion::Skeleton& bind,
 void skinning_transforms(const motion::Skeleton& bind, const motion::SkeletonPoses& poses, int frame,
                          std::vector<Eigen::Isometry3d>& out);
 
+/// A joint's local rotation from angles in degrees about its bind axes (= the
+/// world's x, y, z, since bind orientations are the identity), applied about x
+/// first, then y, then z: q = Rz(z) Ry(y) Rx(x) (`tryon pose --rotate J:X,Y,Z`).
+Eigen::Quaterniond local_rotation_degrees(const Eigen::Vector3d& xyz_degrees);
+
 /// One pose from local joint rotations (#joints, relative to the bind pose, as
 /// motion::RetargetedMotion::q_local) and the root (pelvis) position, metres:
 /// motion::pose_skeleton of a one-frame motion, then the transforms above.
