@@ -25,19 +25,20 @@ set(TRYON_PYTHON_PACKAGE_DIR "${CMAKE_BINARY_DIR}/python/tryon")
 pybind11_add_module(tryon_python MODULE src/tryon_module.cpp)
 set_target_properties(tryon_python PROPERTIES OUTPUT_NAME _tryon LIBRARY_OUTPUT_DIRECTORY "${TRYON_PYTHON_PACKAGE_DIR}")
 target_link_libraries(tryon_python PRIVATE
-  tryon::io tryon::validate tryon::verify tryon::bind tryon::spatial tryon::rig tryon::pipeline nlohmann_json::nlohmann_json
+  tryon::io tryon::validate tryon::verify tryon::bind tryon::spatial tryon::rig tryon::reshape tryon::pipeline nlohmann_json::nlohmann_json
   TBB::tbb)
 tryon_warnings(tryon_python)
+set(TRYON_PYTHON_SOURCES tryon/__init__.py tryon/motion.py)
+list(TRANSFORM TRYON_PYTHON_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE TRYON_PYTHON_SOURCE_PATHS)
 add_custom_command(TARGET tryon_python POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different "${CMAKE_CURRENT_SOURCE_DIR}/tryon/__init__.py"
-          "${TRYON_PYTHON_PACKAGE_DIR}/__init__.py"
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${TRYON_PYTHON_SOURCE_PATHS} "${TRYON_PYTHON_PACKAGE_DIR}"
   COMMENT "Python package in ${CMAKE_BINARY_DIR}/python")
 
 # cmake --install: into the interpreter's site-packages (or under CMAKE_INSTALL_PREFIX with
 # -DTRYON_PYTHON_INSTALL_DIR=...).
 set(TRYON_PYTHON_INSTALL_DIR "${Python_SITEARCH}" CACHE PATH "Where cmake --install puts the Python package")
 install(TARGETS tryon_python LIBRARY DESTINATION "${TRYON_PYTHON_INSTALL_DIR}/tryon")
-install(FILES tryon/__init__.py DESTINATION "${TRYON_PYTHON_INSTALL_DIR}/tryon")
+install(FILES ${TRYON_PYTHON_SOURCES} DESTINATION "${TRYON_PYTHON_INSTALL_DIR}/tryon")
 
 if(TRYON_BUILD_TESTS)
   add_test(NAME "python: the package's tests (pytest)"

@@ -9,8 +9,11 @@
 #include "tryon/core/mesh.h"
 #include "tryon/core/timing.h"
 #include "tryon/io/mesh_io.h"
+#include "tryon/motion/bvh.h"
 #include "tryon/pipeline/animate.h"
 #include "tryon/pipeline/pipeline_config.h"
+#include "tryon/reshape/measure.h"
+#include "tryon/reshape/shape_model.h"
 #include "tryon/rig/bone_heat.h"
 #include "tryon/rig/embed_skeleton.h"
 #include "tryon/rig/skinning.h"
@@ -335,6 +338,86 @@ py::array skin_body(const Rig& rig, const py::array& V, const py::array& F, cons
   return to_numpy(std::move(posed));
 }
 
+// ---------------------------------------------------------------- reshape
+
+py::dict parameters_dict(const reshape::ParameterVector& p) {
+  py::dict d;
+  for (int i = 0; i < reshape::kNumParameters; ++i) d[py::str(reshape::parameter_names()[i])] = p[i];
+  return d;
+}
+
+// The seven parameters from a dict: every one given, nothing else.
+reshape::ParameterVector parameters_of(const py::dict& d) {
+  reshape::ParameterVector p;
+  const auto& names = reshape::parameter_names();
+  for (int i = 0; i < reshape::kNumParameters; ++i) {
+    if (!d.contains(names[i])) throw InvalidInput("parameters: '" + names[i] + "' is missing (metres)");
+    p[i] = d[py::str(names[i])].cast<double>();
+  }
+  for (const auto& item : d) {
+    const std::string key = py::str(item.first);
+    if (std::find(names.begin(), names.end(), key) == names.end())
+      throw InvalidInput("parameters: unknown key '" + key + "'");
+  }
+  reshape::check_parameter_values(p);
+  return p;
+}
+
+// The tape measure on a body of a known template (tryon measure).
+py::dict measure_body(const py::array& V, const py::array& F, const std::string& template_name) {
+  const TriangleMesh body = mesh_of(V, F, "body");
+  std::optional<reshape::MeasureDefinition> def;
+  if (template_name.empty()) def = reshape::recognise_template(body.num_vertices(), body.num_faces());
+  else def = reshape::builtin_measure_definition(template_name);
+  if (!def)
+    throw InvalidInput("body: " + std::to_string(body.num_vertices()) + " vertices, " + std::to_string(body.num_faces()) +
+                       " triangles: not a known template; give template='makehuman' or 'mannequin'");
+  reshape::BodyMeasurements m;
+  {
+    py::gil_scoped_release released;
+    m = reshape::measure_body(body, *def);
+  }
+  py::dict out;
+  out["template"] = def->name;
+  out["parameters"] = parameters_dict(m.values);
+  py::dict levels;
+  levels["floor"] = m.floor_y;
+  levels["chest"] = m.chest.y;
+  levels["waist"] = m.waist.y;
+  levels["hip"] = m.hip.y;
+  out["levels"] = levels;
+  return out;
+}
+
+struct ReshapeModel {
+  reshape::ShapeModel model;
+
+  // tryon reshape: the body at `parameters`, with what was measured on it.
+  py::dict reshape(const py::dict& parameters, bool force, bool correction, bool self_intersection_check) const {
+    const reshape::ParameterVector p = parameters_of(parameters);
+    reshape::ReshapeOptions o;
+    o.is_forced = force;
+    if (!correction) o.correction_iterations = 0;
+    o.remove_self_intersections = self_intersection_check;
+    reshape::ReshapeResult r;
+    {
+      py::gil_scoped_release released;
+      r = reshape::reshape_body(model, p, o);
+    }
+    py::dict out;
+    out["V"] = to_numpy(std::move(r.body.V));
+    out["F"] = to_numpy(std::move(r.body.F));
+    out["requested"] = parameters_dict(r.requested);
+    out["measured"] = parameters_dict(r.measured);
+    out["feasible"] = r.feasibility.is_feasible;
+    out["reasons"] = r.feasibility.reasons;
+    out["iterations"] = r.iterations;
+    out["self_intersections_found"] = r.self_intersections.pairs_found;
+    out["self_intersections_remaining"] = r.self_intersections.pairs_remaining;
+    return out;
+  }
+};
+
 }  // namespace
 
 PYBIND11_MODULE(_tryon, m) {
@@ -461,6 +544,62 @@ PYBIND11_MODULE(_tryon, m) {
         py::arg("min_weight") = 0.01);
   m.def("skin", &skin_body, py::arg("rig"), py::arg("V"), py::arg("F"), py::arg("rotations") = py::dict(),
         py::arg("dqs") = false);
+
+  py::class_<motion::BvhMotion>(m, "BvhMotion")
+      .def_property_readonly("joint_names",
+                             [](const motion::BvhMotion& b) {
+                               std::vector<std::string> n;
+                               for (const auto& j : b.joints) n.push_back(j.name);
+                               return n;
+                             })
+      .def_property_readonly("parents",
+                             [](const motion::BvhMotion& b) {
+                               std::vector<int> p;
+                               for (const auto& j : b.joints) p.push_back(j.parent);
+                               return p;
+                             })
+      .def_property_readonly("offsets",
+                             [](const motion::BvhMotion& b) {
+                               MatrixX3dR o(static_cast<Eigen::Index>(b.joints.size()), 3);
+                               for (std::size_t j = 0; j < b.joints.size(); ++j)
+                                 o.row(static_cast<Eigen::Index>(j)) = b.joints[j].offset.transpose();
+                               return to_numpy(std::move(o));
+                             })
+      .def_property_readonly("channels",
+                             [](const motion::BvhMotion& b) {
+                               std::vector<std::vector<std::string>> c;
+                               for (const auto& j : b.joints) {
+                                 c.emplace_back();
+                                 for (motion::Channel ch : j.channels) c.back().push_back(motion::to_string(ch));
+                               }
+                               return c;
+                             })
+      .def_property_readonly("frame_time", [](const motion::BvhMotion& b) { return b.frame_time; })
+      .def_property_readonly("num_frames", [](const motion::BvhMotion& b) { return b.num_frames; })
+      .def_property_readonly("values", [](const motion::BvhMotion& b) {
+        using MatrixXdR = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+        return to_numpy(MatrixXdR(Eigen::Map<const MatrixXdR>(b.values.data(), b.num_frames, b.num_channels)));
+      });
+  m.def(
+      "read_bvh",
+      [](const std::string& path) {
+        py::gil_scoped_release released;
+        return motion::read_bvh(path);
+      },
+      py::arg("path"));
+
+  m.def("measure", &measure_body, py::arg("V"), py::arg("F"), py::arg("template") = "");
+  py::class_<ReshapeModel>(m, "ReshapeModel")
+      .def(py::init([](const std::string& path) {
+             ReshapeModel r;
+             r.model = reshape::read_shape_model(path);
+             return r;
+           }),
+           py::arg("path"))
+      .def_property_readonly("template", [](const ReshapeModel& r) { return r.model.shape_template.name; })
+      .def_property_readonly("training_bodies", [](const ReshapeModel& r) { return r.model.num_training_bodies; })
+      .def("reshape", &ReshapeModel::reshape, py::arg("parameters"), py::arg("force") = false,
+           py::arg("correction") = true, py::arg("self_intersection_check") = true);
 
   m.def(
       "animate_json",

@@ -25,6 +25,15 @@ def run_cli(*args, check=True):
     return r
 
 
+def need(path, what):
+    """`path` if it exists; else a failure under CI (CI=true), a skip elsewhere (shown as a skip)."""
+    if not os.path.exists(path):
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"{path} is missing ({what}); CI needs it")
+        pytest.skip(f"{path} is missing ({what})")
+    return path
+
+
 @pytest.fixture(scope="session")
 def dressed(tmp_path_factory):
     """The generated mannequin and suit (small), as files and arrays."""
@@ -211,6 +220,8 @@ def test_the_documented_example_runs(capsys):
     example = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(example)
     data = os.environ.get("TRYON_DATA_DIR") or os.environ.get("TRYON_DEFAULT_DATA_DIR")
+    if os.environ.get("CI") == "true":
+        need(os.path.join(data or "", "makehuman", "base.obj"), "the shared MakeHuman data")
     rows = example.main(CLI, data, sizes=(2000, 4000))
     assert {r["backend"] for r in rows} == {"grid", "aabb"}
     assert all(r["query_ms"] > 0 for r in rows)
@@ -245,3 +256,48 @@ def test_rig_and_skin_give_tryon_rig_and_tryon_pose(dressed, tmp_path):
         tryon.skin(r, dressed["V"], dressed["F"], {"l_elbo": (0, 0, 1)})
     with pytest.raises(tryon.InvalidInput):
         tryon.skin(r, dressed["V"][:-1], dressed["F"][:10])  # another body
+
+
+def test_reshape_and_measure_give_tryon_reshape_and_tryon_measure(dressed, tmp_path):
+    run_cli("-q", "train-model", "--mannequin", 10, "-o", tmp_path / "model.bin")
+    model = tryon.ReshapeModel(str(tmp_path / "model.bin"))
+    assert model.template == "mannequin" and model.training_bodies == 10
+    params = {"height": 1.80, "shoulder_width": 0.42, "chest_girth": 0.98, "waist_girth": 0.84, "hip_girth": 1.0,
+              "arm_length": 0.62, "leg_length": 0.86}
+    (tmp_path / "p.json").write_text(json.dumps(params))
+    body = model.reshape(params)
+    run_cli("-q", "reshape", "--model", tmp_path / "model.bin", "--params", tmp_path / "p.json",
+            "-o", tmp_path / "body.obj")
+    V, F = tryon.read_mesh(str(tmp_path / "body.obj"))
+    assert np.array_equal(body["V"], V) and np.array_equal(body["F"], F)
+    assert body["requested"] == params
+    cli = json.loads(run_cli("measure", tmp_path / "body.obj", "--json").stdout)
+    measured = tryon.measure(body["V"], body["F"])
+    assert measured["template"] == cli["template"] == "mannequin"
+    assert measured["parameters"] == cli["parameters"] == body["measured"]
+    assert abs(measured["parameters"]["height"] - 1.80) < 0.005
+    with pytest.raises(tryon.InvalidInput, match="'hip_girth' is missing"):
+        model.reshape({k: v for k, v in params.items() if k != "hip_girth"})
+    with pytest.raises(tryon.InvalidInput, match="unknown key 'hips'"):
+        model.reshape(dict(params, hips=1.0))
+    with pytest.raises(tryon.InvalidInput):  # a 4 m adult is refused unless forced
+        model.reshape(dict(params, height=4.0))
+    with pytest.raises(tryon.InvalidInput, match="not a known template"):
+        tryon.measure(dressed["V"], dressed["F"])  # a 4,000-face mannequin: no template of that size
+
+
+def test_read_bvh_gives_tryon_motion_info():
+    path = need("/usr/share/assimp/models/BVH/01_01.bvh", "Debian's assimp-testmodels")
+    m = tryon.motion.read_bvh(path)
+    info = json.loads(run_cli("motion", "info", path, "--json").stdout)
+    assert m.num_frames == info["frames"] and m.frame_time == info["frame_time"]
+    assert m.values.shape == (info["frames"], info["channels"]) and m.values.dtype == np.float64
+    assert m.joint_names == [j["name"] for j in info["hierarchy"]]
+    assert [" ".join(c) for c in m.channels] == [j["channels"] for j in info["hierarchy"]]
+    assert np.array_equal(m.offsets, np.array([j["offset"] for j in info["hierarchy"]]))
+    # The first frame's numbers are the file's first data line.
+    lines = open(path).read().splitlines()
+    first = [float(x) for x in lines[next(i for i, l in enumerate(lines) if l.startswith("Frame Time")) + 1].split()]
+    assert np.array_equal(m.values[0], first)
+    with pytest.raises(tryon.InvalidInput):
+        tryon.motion.read_bvh(os.path.join(os.path.dirname(__file__), "test_tryon.py"))

@@ -11,6 +11,9 @@ command line computes, with the same code (docs/python.md):
     GV2 = b.deform(V2)                              # the garment on a deformed body
     r = tryon.rig(V, F)                             # our skeleton embedded, bone-heat weights
     P = tryon.skin(r, V, F, {"l_elbow": (0, -90, 0)})  # posed (tryon pose --rotate)
+    body = tryon.ReshapeModel("model.bin").reshape({"height": 1.8, ...})  # the seven parameters
+    tryon.measure(body["V"], body["F"])["parameters"]  # the tape measure
+    m = tryon.motion.read_bvh("01_01.bvh")          # joints, channels, values (#frames x #channels)
     faces, dist, build_ms, query_ms = tryon.nearest_triangles("aabb", V, F, points, m=8)
 
 Errors are exceptions with the command line's messages: tryon.InvalidInput
@@ -22,12 +25,14 @@ import json as _json
 from ._tryon import (  # noqa: F401
     Binding,
     Error,
+    ReshapeModel,
     Rig,
     InvalidInput,
     IoError,
     SequenceVerifier,
     VerifyResult,
     bind,
+    measure,
     nearest_triangles,
     read_mesh,
     rig,
@@ -36,10 +41,11 @@ from ._tryon import (  # noqa: F401
     write_mesh,
 )
 from . import _tryon
+from . import motion  # noqa: F401  (tryon.motion.read_bvh)
 
 __all__ = [
-    "Binding", "Error", "InvalidInput", "IoError", "Rig", "SequenceVerifier", "VerifyResult",
-    "animate", "bind", "mesh_report", "nearest_triangles", "read_mesh", "rig", "skin", "verify", "write_mesh",
+    "Binding", "Error", "InvalidInput", "IoError", "ReshapeModel", "Rig", "SequenceVerifier", "VerifyResult",
+    "animate", "bind", "measure", "mesh_report", "nearest_triangles", "read_mesh", "rig", "skin", "verify", "write_mesh",
 ]
 
 
