@@ -28,11 +28,17 @@ target_link_libraries(tryon_python PRIVATE
   tryon::io tryon::validate tryon::verify tryon::bind tryon::spatial tryon::rig tryon::reshape tryon::pipeline nlohmann_json::nlohmann_json
   TBB::tbb)
 tryon_warnings(tryon_python)
+# The pure-Python files, copied beside the module whenever they change.
 set(TRYON_PYTHON_SOURCES tryon/__init__.py tryon/motion.py)
-list(TRANSFORM TRYON_PYTHON_SOURCES PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/" OUTPUT_VARIABLE TRYON_PYTHON_SOURCE_PATHS)
-add_custom_command(TARGET tryon_python POST_BUILD
-  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${TRYON_PYTHON_SOURCE_PATHS} "${TRYON_PYTHON_PACKAGE_DIR}"
-  COMMENT "Python package in ${CMAKE_BINARY_DIR}/python")
+set(TRYON_PYTHON_COPIES "")
+foreach(source ${TRYON_PYTHON_SOURCES})
+  get_filename_component(name "${source}" NAME)
+  add_custom_command(OUTPUT "${TRYON_PYTHON_PACKAGE_DIR}/${name}"
+    COMMAND ${CMAKE_COMMAND} -E copy "${CMAKE_CURRENT_SOURCE_DIR}/${source}" "${TRYON_PYTHON_PACKAGE_DIR}/${name}"
+    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${source}")
+  list(APPEND TRYON_PYTHON_COPIES "${TRYON_PYTHON_PACKAGE_DIR}/${name}")
+endforeach()
+add_custom_target(tryon_python_files ALL DEPENDS ${TRYON_PYTHON_COPIES} COMMENT "Python package in ${CMAKE_BINARY_DIR}/python")
 
 # cmake --install: into the interpreter's site-packages (or under CMAKE_INSTALL_PREFIX with
 # -DTRYON_PYTHON_INSTALL_DIR=...).

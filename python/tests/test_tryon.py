@@ -301,3 +301,21 @@ def test_read_bvh_gives_tryon_motion_info():
     assert np.array_equal(m.values[0], first)
     with pytest.raises(tryon.InvalidInput):
         tryon.motion.read_bvh(os.path.join(os.path.dirname(__file__), "test_tryon.py"))
+
+
+def test_animate_gives_tryon_animate_report(tmp_path):
+    config = {"body": {"faces": 3000}, "garments": [{"generate": "shirt"}],
+              "motion": {"walk": {"duration_s": 0.5, "fps": 10}},
+              "output": {"video": False, "glb": False, "width": 64, "height": 64, "strip_frames": 2, "worst_frames": 1}}
+    report = tryon.animate(config, tmp_path / "py")
+    (tmp_path / "c.json").write_text(json.dumps(config))
+    run_cli("-q", "animate", "--config", tmp_path / "c.json", "--out", tmp_path / "cli")
+    cli = json.loads((tmp_path / "cli" / "report.json").read_text())
+    assert report["verdict"] == cli["verdict"]
+    assert [f["clean"] for f in report["frames"]] == [f["clean"] for f in cli["frames"]]
+    assert len(report["frames"]) == 5  # 0.5 s at 10 fps
+    assert (tmp_path / "py" / "report.html").exists()
+    with pytest.raises(tryon.InvalidInput, match="/motion/fps"):
+        tryon.animate(dict(config, motion={"fps": -1}), tmp_path / "bad")
+    assert not (tmp_path / "bad" / "report.json").exists()
+    assert tryon.reshape_model is tryon.ReshapeModel

@@ -45,7 +45,7 @@ from . import motion  # noqa: F401  (tryon.motion.read_bvh)
 
 __all__ = [
     "Binding", "Error", "InvalidInput", "IoError", "ReshapeModel", "Rig", "SequenceVerifier", "VerifyResult",
-    "animate", "bind", "measure", "mesh_report", "nearest_triangles", "read_mesh", "rig", "skin", "verify", "write_mesh",
+    "animate", "bind", "measure", "mesh_report", "reshape_model", "nearest_triangles", "read_mesh", "rig", "skin", "verify", "write_mesh",
 ]
 
 
@@ -63,6 +63,9 @@ def _result_to_dict(self, name="frame 0", max_listed=200):
 
 
 VerifyResult.to_dict = _result_to_dict
+
+
+reshape_model = ReshapeModel  # tryon.reshape_model(path).reshape(parameters)
 
 
 def animate(config, out_dir):
