@@ -32,6 +32,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -167,6 +168,9 @@ class PySequenceVerifier {
     const MatrixX3dR B = positions(body_V, "body V"), G = positions(garment_V, "garment V");
     VerifyResult r;
     py::gil_scoped_release released;
+    // One frame at a time per verifier (it keeps the frame's positions): calls
+    // from several Python threads on one object wait for each other.
+    const std::lock_guard<std::mutex> lock(mutex_);
     const auto t0 = std::chrono::steady_clock::now();
     r.report = verifier_->verify(B, G);
     r.call_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -175,6 +179,7 @@ class PySequenceVerifier {
 
  private:
   std::unique_ptr<verify::SequenceVerifier> verifier_;
+  std::mutex mutex_;
 };
 
 // ---------------------------------------------------------------- bind
@@ -323,7 +328,12 @@ py::array skin_body(const Rig& rig, const py::array& V, const py::array& F, cons
     const std::string name = py::str(key);
     const int j = rig.skeleton.find(name);
     if (j < 0) throw InvalidInput("rotations: no joint '" + name + "' in the skeleton");
-    const auto a = value.cast<std::vector<double>>();
+    std::vector<double> a;
+    try {
+      a = value.cast<std::vector<double>>();
+    } catch (const py::cast_error&) {
+      throw InvalidInput("rotations['" + name + "'] must be three angles in degrees (about x, y, z)");
+    }
     if (a.size() != 3 || !std::isfinite(a[0]) || !std::isfinite(a[1]) || !std::isfinite(a[2]))
       throw InvalidInput("rotations['" + name + "'] must be three finite angles in degrees (about x, y, z)");
     q[j] = rig::local_rotation_degrees(Eigen::Vector3d(a[0], a[1], a[2]));
@@ -352,7 +362,11 @@ reshape::ParameterVector parameters_of(const py::dict& d) {
   const auto& names = reshape::parameter_names();
   for (int i = 0; i < reshape::kNumParameters; ++i) {
     if (!d.contains(names[i])) throw InvalidInput("parameters: '" + names[i] + "' is missing (metres)");
-    p[i] = d[py::str(names[i])].cast<double>();
+    try {
+      p[i] = d[py::str(names[i])].cast<double>();
+    } catch (const py::cast_error&) {
+      throw InvalidInput("parameters: '" + names[i] + "' must be a number (metres)");
+    }
   }
   for (const auto& item : d) {
     const std::string key = py::str(item.first);
@@ -422,20 +436,10 @@ struct ReshapeModel {
 
 PYBIND11_MODULE(_tryon, m) {
   m.doc() = "tryon's native module; import tryon, not this";
-  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
-  static py::exception<InvalidInput> invalid(m, "InvalidInput", error.ptr());
-  static py::exception<IoError> io_error(m, "IoError", error.ptr());
-  py::register_exception_translator([](std::exception_ptr p) {
-    try {
-      if (p) std::rethrow_exception(p);
-    } catch (const InvalidInput& e) {
-      invalid(e.what());
-    } catch (const IoError& e) {
-      io_error(e.what());
-    } catch (const Error& e) {
-      error(e.what());
-    }
-  });
+  // pybind11 tries the translators last registered first: the base class first.
+  const auto& error = py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
+  py::register_exception<InvalidInput>(m, "InvalidInput", error.ptr());
+  py::register_exception<IoError>(m, "IoError", error.ptr());
 
   m.def(
       "read_mesh",

@@ -319,3 +319,22 @@ def test_animate_gives_tryon_animate_report(tmp_path):
         tryon.animate(dict(config, motion={"fps": -1}), tmp_path / "bad")
     assert not (tmp_path / "bad" / "report.json").exists()
     assert tryon.reshape_model is tryon.ReshapeModel
+
+
+def test_one_sequence_verifier_from_several_threads(dressed, tmp_path):
+    GV_bad, _ = shrunk_garment(dressed, tmp_path)
+    seq = tryon.SequenceVerifier(dressed["V"], dressed["F"], dressed["GV"], dressed["GF"])
+    frames = [dressed["GV"], GV_bad] * 4
+    out = [None] * len(frames)
+
+    def work(i):
+        out[i] = seq.verify(dressed["V"], frames[i]).status
+
+    threads = [threading.Thread(target=work, args=(i,)) for i in range(len(frames))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert out == ["clean", "penetrating"] * 4
+    with pytest.raises(tryon.InvalidInput, match="must be three angles"):
+        tryon.skin(tryon.rig(dressed["V"], dressed["F"]), dressed["V"], dressed["F"], {"l_elbow": "up"})

@@ -187,6 +187,26 @@ TEST_CASE("Own rig: a Mixamo-named avatar maps onto our skeleton by name, its we
   }
 }
 
+TEST_CASE("Own rig: a rig that ends at the feet gets its toes at the balls of the feet, not below the ankles",
+          "[pipeline][avatar]") {
+  const Avatar& a = avatar();
+  io::MeshSkin skin;
+  const TriangleMesh body = io::read_assimp(a.glb, {}, nullptr, &skin);
+  const json no_toes = {{"mapping", {{"l_toe", nullptr}, {"r_toe", nullptr}}}};
+  const rig::AvatarRig r = rig::avatar_rig(body, skin, a.glb.string(), no_toes.dump(), "no_toes.json");
+  for (const char* side : {"l", "r"}) {
+    INFO(side);
+    const std::string s(side);
+    const Eigen::Vector3d ankle = r.skeleton.joints[r.skeleton.find(s + "_ankle")].position;
+    const Eigen::Vector3d toe = r.skeleton.joints[r.skeleton.find(s + "_toe")].position;
+    const Eigen::Vector3d embedded = a.skeleton.joints[a.skeleton.find(s + "_toe")].position;
+    CHECK(r.mapping.source[r.skeleton.find(s + "_toe")] == -1);
+    CHECK(toe.z() > ankle.z() + 0.05);  // forward: the foot points ahead, as the motion's does
+    CHECK(toe.y() < ankle.y());
+    CHECK((toe - embedded).norm() < 0.05);  // near where our embedding puts the toe on the same body
+  }
+}
+
 TEST_CASE("Own rig: an avatar without the limbs, facing the other way, or mapped badly is refused with what to do",
           "[pipeline][avatar]") {
   const Avatar& a = avatar();

@@ -143,7 +143,7 @@ class SkinCollector {
       double sum = 0;
       for (const auto& p : in) sum += p.second;
       if (!(sum > 0)) throw InvalidInput(what + ": vertex " + std::to_string(i) + " has no skin weight");
-      renormalised_ += std::abs(sum - 1.0) > 1e-3;
+      if (std::abs(sum - 1.0) > 1e-3) renormalised_.insert(ours[i]);
       for (auto& p : in) p.second /= sum;
       add_copy(ours[i], merged(in));
     }
@@ -170,7 +170,7 @@ class SkinCollector {
         skin.joint(v, static_cast<Eigen::Index>(s)) = accumulated_[v][s].first;
         skin.weight(v, static_cast<Eigen::Index>(s)) = accumulated_[v][s].second;
       }
-    skin.renormalised_vertices = renormalised_;
+    skin.renormalised_vertices = static_cast<int>(renormalised_.size());
     skin.averaged_vertices = averaged_;
     skin.rigid_vertices = rigid_;
     return skin;
@@ -299,7 +299,8 @@ class SkinCollector {
   std::vector<int> copies_, unbound_;
   std::set<int> counted_average_;
   std::vector<std::string> unbound_meshes_;
-  int renormalised_ = 0, averaged_ = 0, rigid_ = 0;
+  std::set<int> renormalised_;  // our vertices with a file copy whose weights did not sum to 1
+  int averaged_ = 0, rigid_ = 0;
 };
 
 // The scene's meshes as one mesh, built node by node.
@@ -380,8 +381,10 @@ class SceneFlattener {
 
   // The material's diffuse (glTF: base) colour and texture: a file beside
   // the scene, or the image the file embeds (glb's "*0", FBX's by name),
-  // whose bytes are kept as the file has them (Assimp's uncompressed texels
-  // are kept empty: no image format of glTF's). glTF's colours are linear, ours sRGB.
+  // whose bytes are kept as the file has them. Raw texels and a reference to
+  // an embedded image that is not there keep empty bytes and say so in the
+  // texture's name (the glb writer lists it as not embedded). glTF's colours
+  // are linear, ours sRGB.
   MaterialLook look_of(const aiMaterial& material) const {
     MaterialLook look;
     aiColor4D colour;
@@ -398,10 +401,17 @@ class SceneFlattener {
       if (material.GetTexture(type, 0, &file) != aiReturn_SUCCESS || file.length == 0) continue;
       if (const aiTexture* embedded = scene_.GetEmbeddedTexture(file.C_Str())) {
         look.texture = name_ + " " + file.C_Str();
-        look.texture_bytes = std::make_shared<const std::string>(
-            embedded->mHeight == 0 ? std::string(reinterpret_cast<const char*>(embedded->pcData), embedded->mWidth)
-                                   : std::string());
-      } else if (file.C_Str()[0] != '*') {
+        if (embedded->mHeight == 0) {
+          look.texture_bytes = std::make_shared<const std::string>(reinterpret_cast<const char*>(embedded->pcData),
+                                                                   embedded->mWidth);
+        } else {  // raw texels, no image file: said where it is left out
+          look.texture += " (embedded as raw texels, not an image file)";
+          look.texture_bytes = std::make_shared<const std::string>();
+        }
+      } else if (file.C_Str()[0] == '*') {
+        look.texture = name_ + " " + file.C_Str() + " (an embedded image the file does not hold)";
+        look.texture_bytes = std::make_shared<const std::string>();
+      } else {
         look.texture = internal::resolved_beside(file.C_Str(), std::filesystem::path(name_).parent_path());
       }
       break;
@@ -585,10 +595,12 @@ TriangleMesh read_assimp(const std::filesystem::path& path, const MeshReadOption
   mesh.V *= metres;
   check_mesh(mesh, name);
   if (!skin) return select_read_groups(std::move(mesh), options, name);
-  *skin = collector->take(mesh.num_vertices(), metres);
+  // Built aside and handed over only when everything succeeded.
+  MeshSkin read = collector->take(mesh.num_vertices(), metres);
   const std::vector<int> kept = kept_vertices(mesh, options.groups);
   TriangleMesh selected = select_read_groups(std::move(mesh), options, name);
-  if (!skin->empty()) keep_skin_rows(*skin, kept, *collector, name);
+  if (!read.empty()) keep_skin_rows(read, kept, *collector, name);
+  *skin = std::move(read);
   return selected;
 }
 

@@ -86,20 +86,38 @@ bool wants_body_rig(const PipelineConfig& c) {
   return c.rig.skeleton.empty() && io::is_assimp_extension(io::extension_of(c.body.file));
 }
 
+// rig.mapping names the body file's own joints: refused where there are none to name.
+void check_rig_mapping_applies(const PipelineConfig& c, const Inputs& in) {
+  if (c.rig.mapping.empty() || in.avatar) return;
+  throw InvalidInput("/rig/mapping " + c.rig.mapping + " maps the body file's own skeleton, but " +
+                     (c.body.file.empty()                                               ? "the body is the generated mannequin"
+                      : !io::is_assimp_extension(io::extension_of(c.body.file))         ? c.body.file + " holds no skin"
+                      : !c.rig.skeleton.empty()                                         ? "/rig/skeleton is given, so ours is used"
+                                                                                        : c.body.file + " has no skeleton with skin weights"));
+}
+
 // The body file's mesh and, when its rig is wanted, its skin and the rig made of it.
 TriangleMesh read_body(const PipelineConfig& c, const io::MeshReadOptions& ro, Inputs& in) {
   if (!wants_body_rig(c)) return io::read_mesh(c.body.file, ro);
   if (!io::is_assimp_extension(io::extension_of(c.body.file)))
     throw InvalidInput(c.body.file + ": rig.source 'file' needs a body with its own skeleton and skin weights "
                        "(glTF, FBX or Collada); this format holds none");
-  TriangleMesh body = io::read_assimp(c.body.file, ro, nullptr, &in.body_skin);
-  if (in.body_skin.empty()) {
-    if (c.rig.source == "file") throw InvalidInput(c.body.file + ": rig.source 'file': the file has no skeleton with skin weights");
-    return body;  // auto: ours is embedded
+  try {
+    TriangleMesh body = io::read_assimp(c.body.file, ro, nullptr, &in.body_skin);
+    if (in.body_skin.empty()) {
+      if (c.rig.source == "file")
+        throw InvalidInput(c.body.file + ": rig.source 'file': the file has no skeleton with skin weights");
+      return body;  // auto: ours is embedded
+    }
+    const std::string mapping = c.rig.mapping.empty() ? std::string() : read_file_to_string(c.rig.mapping);
+    in.avatar = rig::avatar_rig(body, in.body_skin, c.body.file, mapping, c.rig.mapping);
+    return body;
+  } catch (const InvalidInput& e) {
+    if (c.rig.source != "auto") throw;
+    // Said, not decided for the user: which rig moves the body is part of the verdict.
+    throw InvalidInput(std::string(e.what()) + " (the body file's own rig is used by default, rig.source 'auto'; "
+                       "--rig embed, rig.source 'embed', embeds ours instead)");
   }
-  const std::string mapping = c.rig.mapping.empty() ? std::string() : read_file_to_string(c.rig.mapping);
-  in.avatar = rig::avatar_rig(body, in.body_skin, c.body.file, mapping, c.rig.mapping);
-  return body;
 }
 
 // The source frames the motion has, known before any mesh work: a frame
@@ -156,6 +174,7 @@ Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& temp
                          "first and give the result as the body (and the original as refit.template)");
     in.body = read_body(c, ro, in);
     in.files.push_back(input_file_json("body", c.body.file));
+    check_rig_mapping_applies(c, in);
     if (c.refit.template_body.empty()) {
       in.template_body = in.body;
     } else {
@@ -203,6 +222,33 @@ Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& temp
   if (!c.rig.skeleton.empty()) in.files.push_back(input_file_json("skeleton", c.rig.skeleton));
   if (!c.rig.mapping.empty()) in.files.push_back(input_file_json("avatar joint mapping", c.rig.mapping));
   return in;
+}
+
+// The glb's four influences per vertex over the body file's own joints, exact:
+// avatar joints that follow the same joint of ours move alike, so their
+// weights are merged (on the strongest of them) before the strongest four are
+// kept, and the glb skins the body exactly as it was verified (unless a
+// vertex moves with more than four of our joints).
+void own_skin_influences(const io::MeshSkin& skin, const std::vector<int>& our_joint, report::MatrixX4iR& joints,
+                         report::MatrixX4dR& weights) {
+  const Eigen::Index nv = skin.joint.rows();
+  joints = report::MatrixX4iR::Zero(nv, 4);
+  weights = report::MatrixX4dR::Zero(nv, 4);
+  for (Eigen::Index v = 0; v < nv; ++v) {
+    std::vector<std::pair<double, int>> merged;  // (weight, avatar joint), one per joint of ours
+    std::map<int, std::size_t> slot_of;          // joint of ours -> index into merged
+    for (Eigen::Index s = 0; s < skin.joint.cols() && skin.joint(v, s) >= 0; ++s) {
+      const int a = skin.joint(v, s);
+      const auto [it, added] = slot_of.emplace(our_joint[a], merged.size());
+      if (added) merged.push_back({0.0, a});  // slots are strongest first: the first is the strongest
+      merged[it->second].first += skin.weight(v, s);
+    }
+    std::stable_sort(merged.begin(), merged.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    for (std::size_t k = 0; k < std::min<std::size_t>(4, merged.size()); ++k) {
+      joints(v, static_cast<Eigen::Index>(k)) = merged[k].second;
+      weights(v, static_cast<Eigen::Index>(k)) = merged[k].first;
+    }
+  }
 }
 
 // ---------------------------------------------------------------- rig (cached)
@@ -1493,17 +1539,19 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       }
       scene.own_skeleton.follows = in.avatar->our_joint;
     }
-    const int nv = in.body.num_vertices();
-    const auto& joint_of = own ? in.body_skin.joint : rig.weights.joint;
-    const auto& weight_of = own ? in.body_skin.weight : rig.weights.weight;
-    scene.skin_joints = report::MatrixX4iR::Zero(nv, 4);
-    scene.skin_weights = report::MatrixX4dR::Zero(nv, 4);
-    for (int v = 0; v < nv; ++v)
-      for (int s = 0; s < std::min<int>(4, static_cast<int>(joint_of.cols())); ++s)
-        if (joint_of(v, s) >= 0) {
-          scene.skin_joints(v, s) = joint_of(v, s);
-          scene.skin_weights(v, s) = weight_of(v, s);
-        }
+    if (own) {
+      own_skin_influences(in.body_skin, in.avatar->our_joint, scene.skin_joints, scene.skin_weights);
+    } else {
+      const int nv = in.body.num_vertices();
+      scene.skin_joints = report::MatrixX4iR::Zero(nv, 4);
+      scene.skin_weights = report::MatrixX4dR::Zero(nv, 4);
+      for (int v = 0; v < nv; ++v)
+        for (int s = 0; s < std::min(4, rig.weights.max_influences()); ++s)
+          if (rig.weights.joint(v, s) >= 0) {
+            scene.skin_joints(v, s) = rig.weights.joint(v, s);
+            scene.skin_weights(v, s) = rig.weights.weight(v, s);
+          }
+    }
     // Frames at the glb rate, at most glb_max_frames, chosen once by the
     // writer's own rule (report::morph_frame_indices): choosing here too, by
     // another rounding, halved the rate (46 frames at 5 fps for 10).

@@ -287,6 +287,10 @@ class MaterialTable {
       summary_.textures_not_embedded.push_back(path + " (material " + material + "): " + e.what());
       return textures_[path] = -1;
     }
+    if (look.texture_bytes && bytes.empty()) {
+      summary_.textures_not_embedded.push_back(path + " (material " + material + "): no image bytes in the source file");
+      return textures_[path] = -1;
+    }
     const bool png = bytes.size() > 8 && bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
     const bool jpeg = bytes.size() > 3 && static_cast<unsigned char>(bytes[0]) == 0xFF &&
                       static_cast<unsigned char>(bytes[1]) == 0xD8 && static_cast<unsigned char>(bytes[2]) == 0xFF;

@@ -3,6 +3,7 @@
 #include "tryon/core/errors.h"
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -48,8 +49,32 @@ int chain_child(const motion::Skeleton& ours, int j) {
   return children.empty() ? -1 : children.front();
 }
 
+// An unmapped toe (a rig that ends at the foot): at the ball of the foot,
+// 3/4 of the way from the ankle to the front of the vertices that move with
+// the ankle, a quarter of the ankle's height above their sole; continuing
+// the shin instead would point the foot down and absolute alignment would
+// turn it forward by 90 degrees. Without such vertices, forward along +z.
+Eigen::Vector3d toe_position(const motion::Skeleton& ours, int ankle, const TriangleMesh& body, const io::MeshSkin& skin,
+                             const std::vector<int>& ours_of) {
+  const Eigen::Vector3d at = ours.joints[ankle].position;
+  double front = -std::numeric_limits<double>::infinity(), sole = std::numeric_limits<double>::infinity();
+  int count = 0;
+  for (int v = 0; v < body.num_vertices(); ++v)
+    if (skin.joint(v, 0) >= 0 && ours_of[skin.joint(v, 0)] == ankle) {
+      front = std::max(front, body.V(v, 2));
+      sole = std::min(sole, body.V(v, 1));
+      ++count;
+    }
+  if (count >= 10 && front > at.z() && sole < at.y())
+    return {at.x(), sole + 0.25 * (at.y() - sole), at.z() + 0.75 * (front - at.z())};
+  const int knee = ours.joints[ankle].parent;
+  const double shin = knee >= 0 ? (at - ours.joints[knee].position).norm() : 0.4;
+  return at + shin * Eigen::Vector3d(0, -0.1, 0.3);
+}
+
 // Step 2: bind positions, mapped joints first, then the others along their chains.
-void place_joints(motion::Skeleton& ours, const motion::JointMapping& mapping, const io::MeshSkin& skin) {
+void place_joints(motion::Skeleton& ours, const motion::JointMapping& mapping, const io::MeshSkin& skin,
+                  const TriangleMesh& body, const std::vector<int>& ours_of) {
   std::vector<char> placed(ours.joints.size(), 0);
   for (int j = 0; j < ours.num_joints(); ++j)
     if (mapping.source[j] >= 0) {
@@ -65,6 +90,8 @@ void place_joints(motion::Skeleton& ours, const motion::JointMapping& mapping, c
     const Eigen::Vector3d from = ours.joints[a].position;  // the root is required: a >= 0
     if (d >= 0) {
       ours.joints[j].position = from + (ours.joints[d].position - from) * up / double(up + down);
+    } else if (ours.joints[j].role == JointRole::Toe && up == 1) {
+      ours.joints[j].position = toe_position(ours, a, body, skin, ours_of);
     } else {
       const int g = ours.joints[a].parent;
       const Eigen::Vector3d bone = g >= 0 ? Eigen::Vector3d(from - ours.joints[g].position) : Eigen::Vector3d(0, 0.1, 0);
@@ -179,9 +206,9 @@ AvatarRig avatar_rig(const TriangleMesh& body, const io::MeshSkin& skin, const s
         what.replace(at, from.size(), to);
     throw InvalidInput(what.rfind(name, 0) == 0 ? what : name + ": " + what);
   }
-  place_joints(rig.skeleton, rig.mapping, skin);
-  check_frame(rig.skeleton, name);
   rig.our_joint = followed_joints(rig.skeleton, rig.mapping, skin);
+  place_joints(rig.skeleton, rig.mapping, skin, body, rig.our_joint);
+  check_frame(rig.skeleton, name);
   rig.weights = given_weights(body, skin, rig.our_joint, rig.skeleton);
   check_skin_weights(rig.weights, name + ": the avatar's weights");
   for (const io::SkinJoint& j : skin.joints) rig.avatar_joint_names.push_back(j.name);

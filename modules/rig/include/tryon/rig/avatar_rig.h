@@ -13,8 +13,12 @@
 //  2. Our bind pose: each mapped joint of ours at its avatar joint's bind
 //     position. A joint of ours left out lies on the line from its nearest
 //     mapped ancestor to its nearest mapped descendant along its chain, at the
-//     fraction of the joints walked (spine_2 between spine_1 and spine_3); one
-//     with no mapped descendant (a toe) continues its parent's bone by half.
+//     fraction of the joints walked (spine_2 between spine_1 and spine_3); a
+//     toe the rig lacks (a rig that ends at the foot) goes to the ball of the
+//     foot, 3/4 of the way from the ankle to the front of the vertices that
+//     move with the ankle, a quarter of the ankle's height above their sole
+//     (continuing the shin would point the foot down, and absolute alignment
+//     would turn it forward); another leaf continues its parent's bone by half.
 //  3. Weights: an avatar joint mapped to one of ours gives its weights to it;
 //     one left out (a clavicle, a finger, a twist bone) gives them to the joint
 //     of ours that its nearest mapped ancestor gives to, so it moves rigidly
