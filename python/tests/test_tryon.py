@@ -338,3 +338,11 @@ def test_one_sequence_verifier_from_several_threads(dressed, tmp_path):
     assert out == ["clean", "penetrating"] * 4
     with pytest.raises(tryon.InvalidInput, match="must be three angles"):
         tryon.skin(tryon.rig(dressed["V"], dressed["F"]), dressed["V"], dressed["F"], {"l_elbow": "up"})
+
+
+def test_rig_sparse_weights_when_scipy_is_installed(dressed):
+    pytest.importorskip("scipy", reason="scipy is optional (Debian python3-scipy)")
+    r = tryon.rig(dressed["V"], dressed["F"])
+    W = r.sparse_weights()
+    assert W.shape == (dressed["V"].shape[0], len(r.joint_names))
+    assert np.array_equal(W.toarray(), r.dense_weights())
