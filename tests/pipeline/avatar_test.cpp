@@ -52,9 +52,8 @@ struct Avatar {
   std::vector<std::string> joint_names;  // the avatar's
 };
 
-// Adds an avatar joint following our joint `ours` (positions and rotations deterministic).
-int add_joint(report::AnimationScene::OwnSkeleton& o, const std::string& name, int parent, const Eigen::Vector3d& at,
-              int ours) {
+// Adds an avatar joint (positions and rotations deterministic).
+int add_joint(report::AnimationScene::OwnSkeleton& o, const std::string& name, int parent, const Eigen::Vector3d& at) {
   const int a = static_cast<int>(o.names.size());
   o.names.push_back(name);
   o.parents.push_back(parent);
@@ -64,7 +63,6 @@ int add_joint(report::AnimationScene::OwnSkeleton& o, const std::string& name, i
   bind.translate(at);
   bind.rotate(Eigen::AngleAxisd(0.2 + 0.15 * a, axis));
   o.bind.push_back(bind);
-  o.follows.push_back(ours);
   return a;
 }
 
@@ -100,14 +98,14 @@ const Avatar& avatar() {
       if (joint.name == "l_shoulder" || joint.name == "r_shoulder") {
         const int side = joint.name[0] == 'l' ? 0 : 1;
         clavicle[side] = add_joint(o, side == 0 ? "mixamorig:LeftShoulder" : "mixamorig:RightShoulder", parent,
-                                   0.5 * (at("spine_3") + joint.position), joint.parent);
+                                   0.5 * (at("spine_3") + joint.position));
         parent = clavicle[side];
       }
-      avatar_of[j] = add_joint(o, mixamo_names().at(joint.name), parent, joint.position, j);
-      if (joint.name == "head") add_joint(o, "mixamorig:HeadTop_End", avatar_of[j], joint.position + Eigen::Vector3d(0, 0.12, 0), j);
+      avatar_of[j] = add_joint(o, mixamo_names().at(joint.name), parent, joint.position);
+      if (joint.name == "head") add_joint(o, "mixamorig:HeadTop_End", avatar_of[j], joint.position + Eigen::Vector3d(0, 0.12, 0));
       if (joint.name == "l_wrist")
         finger = add_joint(o, "mixamorig:LeftHandIndex1", avatar_of[j],
-                           joint.position + 0.06 * (joint.position - at("l_elbow")).normalized(), j);
+                           joint.position + 0.06 * (joint.position - at("l_elbow")).normalized());
     }
     const int nv = a.mannequin.mesh.num_vertices();
     s.skin_joints = report::MatrixX4iR::Zero(nv, 4);
@@ -135,7 +133,8 @@ const Avatar& avatar() {
         if (slot == 4) break;
       }
     }
-    s.frame_times = {0.0};
+    s.frame_times = {0.0};  // one frame, at rest: every joint at its bind frame
+    s.own_skeleton.frames = {s.own_skeleton.bind};
     s.joint_rotations = {std::vector<Eigen::Quaterniond>(a.skeleton.joints.size(), Eigen::Quaterniond::Identity())};
     s.root_translations = {a.skeleton.joints[0].position};
     a.glb = dir / "avatar.glb";
@@ -405,7 +404,6 @@ std::optional<MakeHumanAvatar> makehuman_avatar() {
       s.own_skeleton.names.push_back(name);
       s.own_skeleton.parents.push_back(bone.at("parent").is_null() ? -1 : index.at(bone.at("parent").get<std::string>()));
       s.own_skeleton.bind.push_back(Eigen::Isometry3d(Eigen::Translation3d(head)));
-      s.own_skeleton.follows.push_back(0);
       if (weights.contains(name))
         for (const json& vw : weights.at(name))
           if (body_of[vw.at(0).get<int>()] >= 0)
@@ -421,6 +419,7 @@ std::optional<MakeHumanAvatar> makehuman_avatar() {
         s.skin_weights(v, static_cast<Eigen::Index>(k)) = in[k].first;
       }
     }
+    s.own_skeleton.frames = {s.own_skeleton.bind};  // one frame, at rest: every bone at its bind frame
     MakeHumanAvatar a;
     a.glb = dir / "makehuman_default_rig.glb";
     report::write_animation_glb(a.glb, s);

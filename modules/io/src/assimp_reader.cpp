@@ -115,11 +115,7 @@ class SkinCollector {
   void add_mesh(const aiMesh& mesh, const aiNode& node, const Eigen::Matrix4d& world, const std::vector<int>& ours,
                 const std::string& what) {
     if (empty()) return;
-    if (accumulated_.size() < static_cast<std::size_t>(*std::max_element(ours.begin(), ours.end()) + 1)) {
-      accumulated_.resize(static_cast<std::size_t>(*std::max_element(ours.begin(), ours.end()) + 1));
-      copies_.resize(accumulated_.size(), 0);
-      unbound_.resize(accumulated_.size(), -1);
-    }
+    grow(static_cast<std::size_t>(*std::max_element(ours.begin(), ours.end()) + 1));
     if (mesh.mNumBones == 0) return add_rigid_mesh(node, ours, what);
     std::vector<Influences> file(mesh.mNumVertices);
     for (unsigned b = 0; b < mesh.mNumBones; ++b) {
@@ -154,9 +150,7 @@ class SkinCollector {
     MeshSkin skin;
     skin.joints = joints_;
     for (std::size_t j = 0; j < joints_.size(); ++j) skin.joints[j].bind = rigid(bind_[j], metres, j);
-    accumulated_.resize(static_cast<std::size_t>(num_vertices));
-    copies_.resize(accumulated_.size(), 0);
-    unbound_.resize(accumulated_.size(), -1);
+    grow(static_cast<std::size_t>(num_vertices));
     std::size_t k = 1;
     for (Influences& in : accumulated_) {
       for (auto& p : in) p.second /= std::max(1, copies_[&in - accumulated_.data()]);
@@ -171,7 +165,7 @@ class SkinCollector {
         skin.weight(v, static_cast<Eigen::Index>(s)) = accumulated_[v][s].second;
       }
     skin.renormalised_vertices = static_cast<int>(renormalised_.size());
-    skin.averaged_vertices = averaged_;
+    skin.averaged_vertices = static_cast<int>(averaged_.size());
     skin.rigid_vertices = rigid_;
     return skin;
   }
@@ -182,6 +176,14 @@ class SkinCollector {
   const std::vector<std::string>& unbound_meshes() const { return unbound_meshes_; }
 
  private:
+  // Room for our vertices 0 .. n - 1 in the per-vertex arrays.
+  void grow(std::size_t n) {
+    if (accumulated_.size() >= n) return;
+    accumulated_.resize(n);
+    copies_.resize(n, 0);
+    unbound_.resize(n, -1);
+  }
+
   static bool is_ancestor_or_self(const aiNode* a, const aiNode* n) {
     for (; n; n = n->mParent)
       if (n == a) return true;
@@ -259,10 +261,7 @@ class SkinCollector {
       bool same = acc.size() == in.size();
       for (std::size_t s = 0; same && s < in.size(); ++s)
         same = acc[s].first == in[s].first && std::abs(acc[s].second / copies_[v] - in[s].second) <= 1e-9;
-      if (!same && !counted_average_.count(v)) {
-        ++averaged_;
-        counted_average_.insert(v);
-      }
+      if (!same) averaged_.insert(v);
       Influences sum = acc;
       sum.insert(sum.end(), in.begin(), in.end());
       std::sort(sum.begin(), sum.end());
@@ -297,10 +296,10 @@ class SkinCollector {
   std::set<const aiNode*> is_bone_;
   std::vector<Influences> accumulated_;  // per our vertex: sum over its file copies
   std::vector<int> copies_, unbound_;
-  std::set<int> counted_average_;
+  std::set<int> averaged_;  // our vertices whose file copies had different weights
   std::vector<std::string> unbound_meshes_;
   std::set<int> renormalised_;  // our vertices with a file copy whose weights did not sum to 1
-  int averaged_ = 0, rigid_ = 0;
+  int rigid_ = 0;
 };
 
 // The scene's meshes as one mesh, built node by node.

@@ -436,11 +436,11 @@ class Poser {
   void skin(const motion::RetargetedMotion& m, int source_frame) {
     q_.assign(m.q_local.begin() + static_cast<std::ptrdiff_t>(source_frame) * m.num_joints(),
               m.q_local.begin() + static_cast<std::ptrdiff_t>(source_frame + 1) * m.num_joints());
-    const std::vector<Eigen::Isometry3d> T = rig::skinning_transforms_from_local(skeleton_, q_, m.root_position[source_frame]);
+    T_ = rig::skinning_transforms_from_local(skeleton_, q_, m.root_position[source_frame]);
     if (lbs_)
-      lbs_->apply(T, V_body_);
+      lbs_->apply(T_, V_body_);
     else
-      dqs_->apply(T, V_body_);
+      dqs_->apply(T_, V_body_);
   }
   void deform() {
     for (std::size_t g = 0; g < deformers_.size(); ++g) deformers_[g].deform(V_body_, V_garments_[g]);
@@ -448,6 +448,8 @@ class Poser {
 
   MatrixX3dR& body() { return V_body_; }
   MatrixX3dR& garment(std::size_t g) { return V_garments_[g]; }
+  /// The joints' moves from the bind pose the last skin() used (skinning.h's T_j).
+  const std::vector<Eigen::Isometry3d>& joint_transforms() const { return T_; }
   void store(int source_frame, FrameCorrection correction) { corrections_[source_frame] = std::move(correction); }
 
  private:
@@ -457,6 +459,7 @@ class Poser {
   std::unique_ptr<rig::DualQuaternionSkinning> dqs_;
   std::vector<bind::GarmentDeformer> deformers_;
   std::vector<Eigen::Quaterniond> q_;
+  std::vector<Eigen::Isometry3d> T_;
   MatrixX3dR V_body_;
   std::vector<MatrixX3dR> V_garments_;
   std::map<int, FrameCorrection> corrections_;
@@ -1529,7 +1532,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       scene.joint_parents.push_back(j.parent);
       scene.joint_positions.push_back(j.position);
     }
-    // The body file's own skeleton when it came with one, posed from ours, with its own weights.
+    // The body file's own skeleton when it came with one (posed below, each
+    // joint as the joint of ours it follows), with its own weights.
     const bool own = in.avatar.has_value();
     if (own) {
       for (const io::SkinJoint& j : in.body_skin.joints) {
@@ -1537,9 +1541,6 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         scene.own_skeleton.parents.push_back(j.parent);
         scene.own_skeleton.bind.push_back(j.bind);
       }
-      scene.own_skeleton.follows = in.avatar->our_joint;
-    }
-    if (own) {
       own_skin_influences(in.body_skin, in.avatar->our_joint, scene.skin_joints, scene.skin_weights);
     } else {
       const int nv = in.body.num_vertices();
@@ -1577,6 +1578,13 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       scene.joint_rotations.emplace_back(mo.full.q_local.begin() + static_cast<std::ptrdiff_t>(mo.frames[k]) * nj,
                                          mo.full.q_local.begin() + static_cast<std::ptrdiff_t>(mo.frames[k] + 1) * nj);
       scene.root_translations.push_back(mo.full.root_position[mo.frames[k]]);
+      if (own) {
+        std::vector<Eigen::Isometry3d> posed;
+        for (std::size_t a = 0; a < in.body_skin.joints.size(); ++a)
+          posed.push_back(poser.joint_transforms()[static_cast<std::size_t>(in.avatar->our_joint[a])] *
+                          in.body_skin.joints[a].bind);
+        scene.own_skeleton.frames.push_back(std::move(posed));
+      }
       for (std::size_t g = 0; g < garments.size(); ++g) scene.garments[g].V_frames.push_back(poser.garment(g));
     }
     const report::GlbSummary s = report::write_animation_glb(out_dir / "animation.glb", scene, go);

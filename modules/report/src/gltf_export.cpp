@@ -326,13 +326,19 @@ class MaterialTable {
 
 Eigen::Quaterniond normalised(const Eigen::Quaterniond& q) { return q.normalized(); }
 
-void check_own_skeleton(const AnimationScene::OwnSkeleton& o, std::size_t our_joints) {
+// A rigid frame: finite, orthonormal, not a mirror.
+bool is_rigid(const Eigen::Isometry3d& t) {
+  const Eigen::Matrix3d r = t.linear();
+  return t.matrix().allFinite() && (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-6 &&
+         r.determinant() > 0;
+}
+
+void check_own_skeleton(const AnimationScene::OwnSkeleton& o, std::size_t num_frames) {
   const std::size_t na = o.names.size();
   if (na > 65535) throw InvalidInput("animation scene: " + std::to_string(na) + " own joints, at most 65535");
-  if (o.parents.size() != na || o.bind.size() != na || o.follows.size() != na)
+  if (o.parents.size() != na || o.bind.size() != na)
     throw InvalidInput("animation scene: own skeleton: " + std::to_string(na) + " names, " + std::to_string(o.parents.size()) +
-                       " parents, " + std::to_string(o.bind.size()) + " bind frames, " + std::to_string(o.follows.size()) +
-                       " followed joints");
+                       " parents, " + std::to_string(o.bind.size()) + " bind frames");
   std::set<std::string> names;
   for (std::size_t a = 0; a < na; ++a) {
     const std::string what = "animation scene: own joint " + std::to_string(a) + " (" + o.names[a] + ")";
@@ -340,13 +346,19 @@ void check_own_skeleton(const AnimationScene::OwnSkeleton& o, std::size_t our_jo
     if ((a == 0) != (o.parents[a] == -1) || o.parents[a] >= static_cast<int>(a) || o.parents[a] < -1)
       throw InvalidInput(what + ": parent " + std::to_string(o.parents[a]) +
                          " (one root, joint 0; parents before their children)");
-    if (o.follows[a] < 0 || o.follows[a] >= static_cast<int>(our_joints))
-      throw InvalidInput(what + ": follows joint " + std::to_string(o.follows[a]) + ", the skeleton has " +
-                         std::to_string(our_joints));
-    const Eigen::Matrix3d r = o.bind[a].linear();
-    if (!o.bind[a].matrix().allFinite() || (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-6 ||
-        r.determinant() < 0)
-      throw InvalidInput(what + ": the bind frame is not a finite rotation and translation");
+    if (!is_rigid(o.bind[a])) throw InvalidInput(what + ": the bind frame is not a finite rotation and translation");
+  }
+  if (o.frames.size() != num_frames)
+    throw InvalidInput("animation scene: own skeleton: " + std::to_string(o.frames.size()) + " posed frames, the animation has " +
+                       std::to_string(num_frames));
+  for (std::size_t f = 0; f < o.frames.size(); ++f) {
+    if (o.frames[f].size() != na)
+      throw InvalidInput("animation scene: own skeleton: frame " + std::to_string(f) + " poses " +
+                         std::to_string(o.frames[f].size()) + " joints of " + std::to_string(na));
+    for (std::size_t a = 0; a < na; ++a)
+      if (!is_rigid(o.frames[f][a]))
+        throw InvalidInput("animation scene: own joint " + std::to_string(a) + " (" + o.names[a] + "), frame " +
+                           std::to_string(f) + ": the posed frame is not a finite rotation and translation");
   }
 }
 
@@ -382,37 +394,19 @@ WrittenSkeleton our_skeleton(const AnimationScene& s, int num_frames) {
   return w;
 }
 
-// The body's own: joint a's world frame is T_{follows[a]} * bind[a], T our
-// joints' moves from their bind poses (forward kinematics of the local rotations).
+// The body's own: each node's transform relative to its parent's, from the
+// posed world frames given.
 WrittenSkeleton own_skeleton(const AnimationScene& s, int num_frames) {
   const AnimationScene::OwnSkeleton& o = s.own_skeleton;
   WrittenSkeleton w;
   w.names = o.names;
   w.parents = o.parents;
   w.bind = o.bind;
-  const std::size_t nj = s.joint_names.size(), na = o.names.size();
-  std::vector<Eigen::Quaterniond> q(nj);
-  std::vector<Eigen::Vector3d> p(nj);
-  std::vector<Eigen::Isometry3d> T(nj), G(na);
   for (int f = 0; f < num_frames; ++f) {
-    const std::size_t fi = static_cast<std::size_t>(f);
-    for (std::size_t j = 0; j < nj; ++j) {
-      const int parent = s.joint_parents[j];
-      const Eigen::Quaterniond local = normalised(s.joint_rotations[fi][j]);
-      if (parent < 0) {
-        q[j] = local;
-        p[j] = s.root_translations[fi];
-      } else {
-        const std::size_t pj = static_cast<std::size_t>(parent);
-        q[j] = (q[pj] * local).normalized();
-        p[j] = p[pj] + q[pj] * (s.joint_positions[j] - s.joint_positions[pj]);
-      }
-      T[j] = Eigen::Translation3d(p[j]) * q[j] * Eigen::Translation3d(-s.joint_positions[j]);
-    }
-    std::vector<Eigen::Quaterniond> rotation(na);
-    std::vector<Eigen::Vector3d> translation(na);
-    for (std::size_t a = 0; a < na; ++a) {
-      G[a] = T[static_cast<std::size_t>(o.follows[a])] * o.bind[a];
+    const std::vector<Eigen::Isometry3d>& G = o.frames[static_cast<std::size_t>(f)];
+    std::vector<Eigen::Quaterniond> rotation(G.size());
+    std::vector<Eigen::Vector3d> translation(G.size());
+    for (std::size_t a = 0; a < G.size(); ++a) {
       const Eigen::Isometry3d local = o.parents[a] < 0 ? G[a] : G[static_cast<std::size_t>(o.parents[a])].inverse() * G[a];
       rotation[a] = Eigen::Quaterniond(local.linear()).normalized();
       translation[a] = local.translation();
@@ -504,7 +498,7 @@ void check_animation_scene(const AnimationScene& s) {
     throw InvalidInput("animation scene: the skeleton needs exactly one root, joint 0 (found " + std::to_string(roots) + ")");
 
   const std::size_t written_joints = s.own_skeleton.empty() ? nj : s.own_skeleton.names.size();
-  if (!s.own_skeleton.empty()) check_own_skeleton(s.own_skeleton, nj);
+  if (!s.own_skeleton.empty()) check_own_skeleton(s.own_skeleton, s.frame_times.size());
   if (s.skin_joints.rows() != nv || s.skin_weights.rows() != nv)
     throw InvalidInput("animation scene: skin_joints has " + std::to_string(s.skin_joints.rows()) +
                        " rows, skin_weights " + std::to_string(s.skin_weights.rows()) + ", body has " +

@@ -9,9 +9,8 @@
 //     translations because every bind orientation is the identity;
 //   - or, for a body rigged in its own file (rig/avatar_rig.h), that file's
 //     skeleton instead: its joint names, tree and bind frames (inverse bind
-//     matrices their inverses), each joint posed as the joint of ours it
-//     follows, with a translation channel wherever its offset from its parent
-//     changes;
+//     matrices their inverses), each joint at the posed frames given, with a
+//     translation channel wherever its offset from its parent changes;
 //   - one animation: per joint a rotation channel (LINEAR, all frames), the
 //     root's translation channel (LINEAR), and per garment a "weights"
 //     channel (STEP) that shows morph target k during sampled frame k;
@@ -72,15 +71,17 @@ struct AnimationScene {
   std::vector<Eigen::Vector3d> joint_positions;   ///< #J bind positions, world frame (bind orientations are identity)
 
   /// Empty, or the skeleton written instead of the one above: the body's own
-  /// (rig/avatar_rig.h). Joint a's posed frame is T_{follows[a]} * bind[a], with
-  /// T_j the move of joint j of the skeleton above from its bind pose (its posed
-  /// world frame times the translation by -bind position); skin_joints index
-  /// these joints. Parents come before their children; exactly one root, joint 0.
+  /// (rig/avatar_rig.h); skin_joints then index these joints, and the skeleton
+  /// above only says nothing (its fields must still be valid). Parents come
+  /// before their children; exactly one root, joint 0.
   struct OwnSkeleton {
     std::vector<std::string> names;       ///< #A unique names
     std::vector<int> parents;             ///< #A parent indices, -1 for the root
     std::vector<Eigen::Isometry3d> bind;  ///< #A bind frames, world (rigid)
-    std::vector<int> follows;             ///< #A joints of the skeleton above
+    /// #frames by #A posed world frames (rigid): skinning by them moves a vertex
+    /// by frames[f][a] * bind[a]^-1 (a rigged body's pipeline gives T_j * bind[a],
+    /// T_j the move of the joint of ours that a follows, rig::skinning_transforms).
+    std::vector<std::vector<Eigen::Isometry3d>> frames;
     bool empty() const { return names.empty(); }
   } own_skeleton;
 
