@@ -32,6 +32,10 @@ tryon_require(nlohmann_json_FOUND "nlohmann-json" nlohmann-json3-dev)
 find_package(CLI11 2 QUIET CONFIG)
 tryon_require(CLI11_FOUND "CLI11" libcli11-dev)
 
+# viewer.bin (report.html's 3D view) is zlib-compressed; libpng needs zlib too.
+find_package(ZLIB QUIET)
+tryon_require(ZLIB_FOUND "zlib" zlib1g-dev)
+
 find_package(PNG 1.6 QUIET)
 tryon_require(PNG_FOUND "libpng 1.6" libpng-dev)
 

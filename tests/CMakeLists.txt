@@ -58,6 +58,7 @@ add_executable(tryon_tests
   report/report_html_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/animate_test.cpp
+  pipeline/viewer_track_test.cpp
   pipeline/avatar_test.cpp
   contact/contact_test.cpp
   pipeline/violation_picture_test.cpp
@@ -90,7 +91,7 @@ add_executable(tryon_tests
   fuzz/regression_test.cpp)
 target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tryon_tests PRIVATE
-  Catch2::Catch2 TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF tryon_assimp
+  Catch2::Catch2 TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF tryon_assimp ZLIB::ZLIB
   tryon::io tryon::validate tryon::verify tryon::bind tryon::motion tryon::body tryon::reshape
   tryon::rig tryon::refit tryon::contact tryon::render tryon::report tryon::pipeline tryon::batch)
 
@@ -118,3 +119,11 @@ catch_discover_tests(tryon_tests
 # The BVH libFuzzer target (clang-14), run for a bounded time by ctest; the
 # fuzz build of every reader is tests/fuzz/run_fuzzers.sh.
 add_subdirectory(fuzz)
+
+# report.html in a real browser (issue 22): headless Chromium driven by
+# puppeteer-core (both installed by .ci/deps), on the quick demo's page.
+add_test(NAME "report: report.html in headless Chromium (viewer, clicks, layout)"
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/report/browser/run_report_page_test.sh" "$<TARGET_FILE:tryon>"
+                 "${TRYON_NODE_TOOLS_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/report_page")
+set_tests_properties("report: report.html in headless Chromium (viewer, clicks, layout)" PROPERTIES
+  SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -144,15 +144,26 @@ TEST_CASE("Demo: every value report.html shows exists in report.json", "[pipelin
   CHECK(plots >= 3);
   CHECK(shown.count("/verdict/all_clean") == 1);
   CHECK(shown.count("/timings/total_ms") == 1);
-  // And nothing of the JSON is left off the page (pictures are shown as pictures).
+  // And nothing of the JSON is left off the page (pictures are shown as
+  // pictures), except the frames' and intervals' full records, which the
+  // page sums up in its per-frame table (below) and leaves to report.json.
   const json flat = r.flatten();
   for (auto it = flat.begin(); it != flat.end(); ++it) {
     const std::string& key = it.key();
     if (key.size() > 6 && key.compare(key.size() - 6, 6, "/image") == 0) continue;
+    if (key.rfind("/frames/", 0) == 0 || key.rfind("/intervals/", 0) == 0) continue;
     if (r.at(json::json_pointer(key)).is_structured()) continue;  // an empty list or object: nothing to show
     INFO(key);
     CHECK(shown.count(key) == 1);
   }
+  // The per-frame table: every frame's counts, final and raw.
+  for (std::size_t k = 0; k < r.at("frames").size(); ++k)
+    for (const char* field : {"frame", "time", "inside_vertices", "intersecting_pairs", "raw/inside_vertices",
+                              "raw/intersecting_pairs"}) {
+      const std::string key = "/frames/" + std::to_string(k) + "/" + field;
+      INFO(key);
+      CHECK(shown.count(key) == 1);
+    }
 }
 
 TEST_CASE("Demo: rerunning with the written configuration gives the same bytes", "[pipeline][demo]") {

@@ -88,14 +88,21 @@ std::string unescape(std::string s) {
 
 std::set<std::string> check_report_html_fields(const json& report, const std::string& html, int* plots) {
   REQUIRE(html.rfind("<!DOCTYPE html>", 0) == 0);
-  // Cells and paragraphs: <tag data-field="ptr">text</tag>.
-  const std::regex cell("<(td|p|span|h1) data-field=\"([^\"]*)\">([^<]*)</\\1>");
+  // Cells and paragraphs: <tag ... data-field="ptr" [data-value="v"]>text</tag>: the
+  // text is the value, or shows data-value formatted and data-value is the value.
+  const std::regex cell("<(td|p|span|h1)((?: [a-z-]+=\"[^\"]*\")*)>([^<]*)</\\1>");
+  const std::regex field_attribute(" data-field=\"([^\"]*)\""), value_attribute(" data-value=\"([^\"]*)\"");
   std::set<std::string> shown;
   for (auto it = std::sregex_iterator(html.begin(), html.end(), cell); it != std::sregex_iterator(); ++it) {
-    const std::string ptr = unescape((*it)[2].str());
+    const std::string attributes = (*it)[2].str();
+    std::smatch f, v;
+    if (!std::regex_search(attributes, f, field_attribute)) continue;
+    const std::string ptr = unescape(f[1].str());
     INFO(ptr);
     REQUIRE(report.contains(json::json_pointer(ptr)));
-    REQUIRE(unescape((*it)[3].str()) == report::report_value_text(report.at(json::json_pointer(ptr))));
+    const std::string value =
+        std::regex_search(attributes, v, value_attribute) ? unescape(v[1].str()) : unescape((*it)[3].str());
+    REQUIRE(value == report::report_value_text(report.at(json::json_pointer(ptr))));
     shown.insert(ptr);
   }
   // Plots and pictures: their pointers (with * for every element) exist too.

@@ -127,6 +127,25 @@ const char* to_string(Side side) {
   return "?";
 }
 
+std::string body_part_name(JointRole role, Side side) {
+  const char* part = "?";
+  switch (role) {
+    case JointRole::Pelvis: part = "hips"; break;
+    case JointRole::Spine: part = "torso"; break;
+    case JointRole::Neck: part = "neck"; break;
+    case JointRole::Head: part = "head"; break;
+    case JointRole::Shoulder: part = "upper arm"; break;
+    case JointRole::Elbow: part = "forearm"; break;
+    case JointRole::Wrist: part = "hand"; break;
+    case JointRole::Hip: part = "thigh"; break;
+    case JointRole::Knee: part = "lower leg"; break;
+    case JointRole::Ankle: part = "foot"; break;
+    case JointRole::Toe: part = "toes"; break;
+  }
+  if (side == Side::Center) return part;
+  return std::string(side == Side::Left ? "left " : "right ") + part;
+}
+
 int Skeleton::find(std::string_view name) const {
   for (std::size_t j = 0; j < joints.size(); ++j)
     if (joints[j].name == name) return static_cast<int>(j);

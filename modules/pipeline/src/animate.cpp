@@ -1,6 +1,8 @@
 #include "tryon/pipeline/animate.h"
 
+#include "frame_events.h"
 #include "interval_proof.h"
+#include "viewer_track.h"
 #include "cached_stages.h"
 
 #include "tryon/pipeline/violation_picture.h"
@@ -474,6 +476,7 @@ GarmentFrameVerdict garment_frame_verdict(const verify::FrameReport& r) {
   gv.intersecting_pairs = static_cast<int>(r.intersecting_pairs.size());
   gv.other_violations = static_cast<int>(r.touching_vertices.size() + r.too_close_vertices.size());
   gv.min_clearance = r.clearance.is_computed ? r.clearance.min : std::nan("");
+  for (const verify::InsideVertex& v : r.inside_vertices) gv.max_depth = std::max(gv.max_depth, v.depth);
   return gv;
 }
 
@@ -491,26 +494,65 @@ int violation_vertex(const verify::FrameReport& r, const TriangleMesh& garment) 
   return v;
 }
 
+// The body part under a point of the posed body: the strongest joint of
+// the body vertex nearest to it (a linear scan: one point per violating
+// garment and frame).
+std::string body_part_at(const Eigen::Vector3d& p, const MatrixX3dR& V_body, const Rig& rig) {
+  int nearest = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (int v = 0; v < V_body.rows(); ++v) {
+    const double d2 = (V_body.row(v).transpose() - p).squaredNorm();
+    if (d2 < best) best = d2, nearest = v;
+  }
+  if (nearest < 0 || rig.weights.joint(nearest, 0) < 0) return "";
+  const motion::SkeletonJoint& j = rig.skeleton.joints[rig.weights.joint(nearest, 0)];
+  return motion::body_part_name(j.role, j.side);
+}
+
+// The final verdict's where: the worst violation's vertex, position and
+// body part, and the faces to show red.
+void locate_violation(GarmentFrameVerdict& gv, const verify::FrameReport& r, const TriangleMesh& garment,
+                      const MatrixX3dR& V_garment, const MatrixX3dR& V_body, const Rig& rig) {
+  gv.violation_vertex = violation_vertex(r, garment);
+  if (gv.violation_vertex < 0) return;
+  gv.violation_position = V_garment.row(gv.violation_vertex).transpose();
+  gv.violation_body_part = body_part_at(gv.violation_position, V_body, rig);
+  gv.violating_faces = violating_garment_faces(garment, r);
+}
+
 // A frame's totals over its garments and each garment's counts.
 json garment_totals_json(const std::vector<GarmentFrameVerdict>& garments, const std::vector<std::string>& names) {
   int inside = 0, pairs = 0;
-  double clearance = std::numeric_limits<double>::infinity();
-  json g = json::array();
+  double clearance = std::numeric_limits<double>::infinity(), depth = 0;
+  json g = json::array(), where = nullptr;
   for (std::size_t i = 0; i < garments.size(); ++i) {
     const GarmentFrameVerdict& gv = garments[i];
     inside += gv.inside_vertices;
     pairs += gv.intersecting_pairs;
     if (std::isfinite(gv.min_clearance)) clearance = std::min(clearance, gv.min_clearance);
-    g.push_back({{"garment", names[i]},
-                 {"status", gv.status},
-                 {"inside_vertices", gv.inside_vertices},
-                 {"intersecting_pairs", gv.intersecting_pairs},
-                 {"touching_or_too_close_vertices", gv.other_violations}});
+    json record = {{"garment", names[i]},
+                   {"status", gv.status},
+                   {"inside_vertices", gv.inside_vertices},
+                   {"intersecting_pairs", gv.intersecting_pairs},
+                   {"touching_or_too_close_vertices", gv.other_violations},
+                   {"max_depth_m", gv.max_depth}};
+    if (gv.violation_vertex >= 0) {
+      record["violation"] = {{"vertex", gv.violation_vertex},
+                             {"position", {gv.violation_position.x(), gv.violation_position.y(), gv.violation_position.z()}},
+                             {"body_part", gv.violation_body_part}};
+      // The frame's violation: the deepest garment's (the first one on ties).
+      if (where.is_null() || gv.max_depth > depth) where = record["violation"], where["garment"] = names[i];
+    }
+    depth = std::max(depth, gv.max_depth);
+    g.push_back(record);
   }
-  return {{"inside_vertices", inside},
-          {"intersecting_pairs", pairs},
-          {"min_clearance", std::isfinite(clearance) ? json(clearance) : json(nullptr)},
-          {"garments", g}};
+  json totals = {{"inside_vertices", inside},
+                 {"intersecting_pairs", pairs},
+                 {"max_depth_m", depth},
+                 {"min_clearance", std::isfinite(clearance) ? json(clearance) : json(nullptr)},
+                 {"garments", g}};
+  if (!where.is_null()) totals["violation"] = where;
+  return totals;
 }
 
 // What a rest-pose report found, in words, naming the first elements.
@@ -723,7 +765,8 @@ std::string not_a_person_warning(const std::string& body, const std::string& sen
 
 const std::vector<std::string>& output_file_names() {
   static const std::vector<std::string> names = {"config.json",   "report.json",   "timings.json", "report.html",
-                                                 "animation.glb", "animation.mp4", "rest.png",     "strip.png"};
+                                                 "animation.glb", "animation.mp4", "rest.png",     "strip.png",
+                                                 "viewer.bin"};
   return names;
 }
 
@@ -1204,6 +1247,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         const verify::FrameReport& r = reports[g];
         if (options.observer) options.observer(mo.frames[k], g, r);
         fv.garments.push_back(garment_frame_verdict(r));
+        locate_violation(fv.garments.back(), r, garments[g], poser.garment(g), poser.body(), rig);
         fv.is_clean = fv.is_clean && r.status == verify::FrameStatus::Clean;
         fv.is_undecided = fv.is_undecided || r.status == verify::FrameStatus::Undecided;
         tally(r.status);
@@ -1342,19 +1386,19 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   report["frames"] = frames_json;
   report["intervals"] = intervals.records_json(in.garment_names);
 
-  // Worst frames: most inside vertices plus intersecting pairs, ties by index.
-  std::vector<int> order(num_frames);
-  std::iota(order.begin(), order.end(), 0);
-  auto badness = [&](int k) {
-    long long b = 0;
-    for (const GarmentFrameVerdict& gv : result.frames[k].garments)
-      b += gv.inside_vertices + gv.intersecting_pairs + gv.other_violations;
-    return b;
-  };
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return badness(a) > badness(b); });
-  std::vector<int> worst;
-  for (int k : order)
-    if (static_cast<int>(worst.size()) < c.output.worst_frames && badness(k) > 0) worst.push_back(k);
+  // Worst frames: the worst frame of each of the worst events (runs of
+  // violating frames, frame_events.h), so that no two show one event.
+  const std::vector<internal::ViolationEvent> events = internal::violation_events(result.frames, in.garment_names, false);
+  report["events"] = internal::events_to_json(events, result.frames);
+  if (contact_on)
+    report["raw_events"] = internal::events_to_json(internal::violation_events(result.frames, in.garment_names, true),
+                                                    result.frames);
+  std::vector<int> worst, worst_event;
+  for (int e : internal::events_by_severity(events))
+    if (static_cast<int>(worst.size()) < c.output.worst_frames) {
+      worst.push_back(events[e].worst_frame);
+      worst_event.push_back(e);
+    }
 
   // Pictures.
   t = Clock::now();
@@ -1474,7 +1518,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     render::write_png(out_dir / file, draw_violation(p, *focus, depth));
     add_image(file, "frame " + std::to_string(k) + " (source frame " + std::to_string(mo.frames[k]) +
                         "): the figure, and a close-up down a tunnel cut to its deepest violation");
-    worst_json.push_back({{"frame", k}, {"source_frame", mo.frames[k]}, {"image", file}});
+    worst_json.push_back({{"frame", k}, {"source_frame", mo.frames[k]}, {"event", worst_event[i]}, {"image", file}});
+    report["events"][worst_event[i]]["image"] = file;
   }
   report["worst_frames"] = worst_json;
   // Pictures of the violations the caller chose.
@@ -1613,6 +1658,47 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                               decimal(held_s, 2) + " s of the " + decimal(motion_s, 2) + " s motion";
     result.written.push_back("animation.glb");
     timings["glb_ms"] = ms_since(t);
+  }
+
+  // The 3D viewer's copy of the animation (viewer_track.h).
+  report["viewer"] = nullptr;
+  if (c.output.viewer && num_frames > 0) {
+    t = Clock::now();
+    report_progress(progress, "viewer", 0, 0);
+    std::vector<internal::ViewerMesh> meshes = {{"body", "body", &in.body.F, in.body.num_vertices()}};
+    for (std::size_t g = 0; g < garments.size(); ++g)
+      meshes.push_back({in.garment_names[g], "garment", &garments[g].F, garments[g].num_vertices()});
+    std::vector<internal::ViewerFrame> vframes;
+    for (const FrameVerdict& fv : result.frames) {
+      if (fv.garments.empty()) continue;
+      internal::ViewerFrame vf{fv.frame, fv.time_s, {}, std::nullopt};
+      double depth = -1;
+      for (const GarmentFrameVerdict& gv : fv.garments) {
+        vf.red_faces.push_back(gv.violating_faces);
+        if (gv.violation_vertex >= 0 && gv.max_depth > depth) vf.violation = gv.violation_position, depth = gv.max_depth;
+      }
+      vframes.push_back(std::move(vf));
+    }
+    if (!vframes.empty()) {
+      std::vector<int> event_frames;
+      for (const internal::ViolationEvent& e : events) event_frames.push_back(e.worst_frame);
+      const internal::ViewerTrack track = internal::build_viewer_track(
+          meshes, vframes, event_frames,
+          [&](int k, std::vector<const MatrixX3dR*>& P) {
+            poser.pose(mo.full, mo.frames[k]);
+            P[0] = &poser.body();
+            for (std::size_t g = 0; g < garments.size(); ++g) P[g + 1] = &poser.garment(g);
+          },
+          c.output.viewer_max_bytes);
+      report["viewer"] = track.meta;
+      if (!track.bytes.empty()) {
+        write_file_atomically(out_dir / "viewer.bin", track.bytes);
+        result.written.push_back("viewer.bin");
+      } else if (options.warn) {
+        options.warn("no 3D viewer in report.html: " + track.meta.value("omitted", std::string()));
+      }
+    }
+    timings["viewer_ms"] = ms_since(t);
   }
 
   report["images"] = images;

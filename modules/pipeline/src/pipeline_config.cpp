@@ -247,6 +247,8 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     r.number("video_fps", c.output.video_fps);
     r.integer("worst_frames", c.output.worst_frames);
     r.boolean("pictures", c.output.pictures);
+    r.boolean("viewer", c.output.viewer);
+    r.integer("viewer_max_bytes", c.output.viewer_max_bytes);
     r.string("frames", c.output.frames);
     r.integers("frame_list", c.output.frame_list);
     r.finish();
@@ -353,6 +355,8 @@ json config_to_json(const PipelineConfig& c) {
             {"video_fps", c.output.video_fps},
             {"worst_frames", c.output.worst_frames},
             {"pictures", c.output.pictures},
+            {"viewer", c.output.viewer},
+            {"viewer_max_bytes", c.output.viewer_max_bytes},
             {"frames", c.output.frames},
             {"frame_list", c.output.frame_list}}}};
 }
@@ -446,6 +450,8 @@ void check_pipeline_config(const PipelineConfig& c) {
   require(c.output.strip_frames >= 1 && c.output.strip_frames <= 64, "/output/strip_frames must be in [1, 64]");
   require(c.output.video_fps > 0 && c.output.video_fps <= 120, "/output/video_fps must be in (0, 120]");
   require(c.output.worst_frames >= 0 && c.output.worst_frames <= 32, "/output/worst_frames must be in [0, 32]");
+  require(c.output.viewer_max_bytes >= 100000 && c.output.viewer_max_bytes <= 1000000000,
+          "/output/viewer_max_bytes must be in [100000, 1000000000] (bytes of viewer.bin)");
   require(c.output.frames == "off" || c.output.frames == "obj" || c.output.frames == "ply",
           "/output/frames must be 'off', 'obj' or 'ply'");
   for (std::size_t i = 0; i < c.output.frame_list.size(); ++i)

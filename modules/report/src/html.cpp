@@ -83,25 +83,31 @@ std::string format_number(double v) {
   return buf;
 }
 
-std::string html_table(const std::vector<std::string>& header, const std::vector<std::vector<TableCell>>& rows) {
+std::string html_table(const std::vector<std::string>& header, const std::vector<std::vector<TableCell>>& rows,
+                       const std::vector<std::string>& row_attributes) {
   std::ostringstream s;
-  s << "<table>\n";
+  // Wide tables scroll inside their box, never the page.
+  s << "<div class=\"scroll\"><table>\n";
   if (!header.empty()) {
     s << "<thead><tr>";
     for (const std::string& h : header) s << "<th>" << html_escape(h) << "</th>";
     s << "</tr></thead>\n";
   }
   s << "<tbody>\n";
-  for (const auto& row : rows) {
-    s << "<tr>";
-    for (const TableCell& c : row) {
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    s << "<tr";
+    if (r < row_attributes.size() && !row_attributes[r].empty()) s << " " << row_attributes[r];
+    s << ">";
+    for (const TableCell& c : rows[r]) {
       s << "<td";
+      if (c.numeric) s << " class=\"n\"";
       if (!c.field.empty()) s << " data-field=\"" << html_escape(c.field) << "\"";
+      if (!c.field.empty() && !c.value.empty()) s << " data-value=\"" << html_escape(c.value) << "\"";
       s << ">" << c.html << "</td>";
     }
     s << "</tr>\n";
   }
-  s << "</tbody></table>\n";
+  s << "</tbody></table></div>\n";
   return s.str();
 }
 
@@ -160,6 +166,10 @@ std::string svg_line_plot(const LinePlot& plot) {
   s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << W << "\" height=\"" << H << "\" viewBox=\"0 0 " << W
     << " " << H << "\" class=\"plot\"";
   if (!plot.field.empty()) s << " data-field=\"" << html_escape(plot.field) << "\"";
+  // Where x maps to on the drawing, for pages that act on a click.
+  if (plot.x_is_frame)
+    s << " data-x-lo=\"" << format_number(x_lo) << "\" data-x-hi=\"" << format_number(x_hi) << "\" data-plot-left=\""
+      << coord(left) << "\" data-plot-width=\"" << coord(pw) << "\"";
   s << " font-family=\"sans-serif\" font-size=\"11\">\n";
   s << "<title>" << html_escape(plot.title) << "</title>\n";
   s << "<rect x=\"0\" y=\"0\" width=\"" << W << "\" height=\"" << H << "\" fill=\"white\"/>\n";

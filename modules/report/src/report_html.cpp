@@ -1,5 +1,8 @@
 #include "tryon/report/report_html.h"
 
+#include "generic_page.h"
+#include "tryon/report/animate_page.h"
+
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 #include "tryon/report/html.h"
@@ -184,42 +187,69 @@ class PageBuilder {
   const ImageLoader& images_;
 };
 
-constexpr const char* kStyle =
-    "body{font-family:sans-serif;margin:24px auto;max-width:1100px;color:#222}"
-    "h1{font-size:22px}h2{font-size:17px;border-bottom:1px solid #ccc;padding-bottom:3px;margin-top:28px}"
-    "table{border-collapse:collapse;margin:6px 0;font-size:13px}"
-    "td,th{border:1px solid #ddd;padding:3px 8px;text-align:left;vertical-align:top}"
-    "th{background:#f3f3f3}td table{margin:0}"
-    ".gallery{display:flex;flex-wrap:wrap;gap:12px}figure{margin:0}figure img{max-width:520px;display:block}"
-    "figcaption{font-size:12px}svg.plot{display:block;margin:8px 0}";
-
 }  // namespace
 
-std::string report_html(const json& report, const ImageLoader& images) {
-  if (!report.is_object()) throw InvalidInput("report_html: the report is not a JSON object");
+namespace internal {
+
+const char* const kPageStyle =
+    "*{box-sizing:border-box}"
+    "body{font-family:system-ui,sans-serif;margin:0 auto;padding:16px;max-width:1180px;color:#222;line-height:1.4}"
+    "h1{font-size:22px;margin:8px 0}h2{font-size:17px;border-bottom:1px solid #ccc;padding-bottom:3px;margin-top:28px}"
+    "h3{font-size:15px;margin:16px 0 6px}h1,p,figcaption,summary,li{overflow-wrap:anywhere}"
+    ".scroll{overflow-x:auto;max-width:100%}"
+    "table{border-collapse:collapse;margin:6px 0;font-size:13px}"
+    "td,th{border:1px solid #ddd;padding:3px 8px;text-align:left;vertical-align:top}"
+    "td.n,th.n{text-align:right;font-variant-numeric:tabular-nums}"
+    "th{background:#f3f3f3}td table{margin:0}tr[data-frame]{cursor:pointer}tr[data-frame]:hover{background:#fff4d6}"
+    ".gallery{display:flex;flex-wrap:wrap;gap:12px}figure{margin:0;max-width:100%}"
+    "figure img{max-width:min(520px,100%);height:auto;display:block}"
+    "figcaption{font-size:12px;max-width:520px}svg.plot{display:block;margin:8px 0;max-width:100%;height:auto}"
+    "svg.plot[data-x-lo]{cursor:crosshair}"
+    ".banner{border-radius:6px;padding:12px 16px;margin:12px 0;border:2px solid}"
+    ".banner.clean{background:#e8f6ea;border-color:#2e7d32}.banner.penetrating{background:#fdecea;border-color:#c62828}"
+    ".banner.unresolved{background:#fff3e0;border-color:#e65100}.banner.undecided{background:#eceff1;border-color:#546e7a}"
+    ".banner .verdict{font-size:20px;font-weight:bold;margin:0 0 6px}.banner p{margin:3px 0}"
+    "#viewer canvas{display:block;width:100%;border:1px solid #ccc;touch-action:none}"
+    ".controls{display:flex;flex-wrap:wrap;gap:8px 14px;align-items:center;margin:8px 0}"
+    ".controls input[type=range]{flex:1 1 200px;min-width:120px}"
+    ".note{font-size:12px;color:#555}details{margin:8px 0}summary{cursor:pointer}";
+
+std::string generic_sections_html(const json& report, const ImageLoader& images, const std::set<std::string>& skip) {
   PageBuilder page(report, images);
   std::ostringstream s;
-  const bool has_title = report.contains("title") && report["title"].is_string();
-  const std::string title = has_title ? report["title"].get<std::string>() : "tryon report";
-  s << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" << html_escape(title)
-    << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n";
-  s << "<h1";
-  if (has_title) s << " data-field=\"/title\"";
-  s << ">" << html_escape(title) << "</h1>\n";
   // Known sections first, in reading order; then everything else.
   const std::vector<std::pair<std::string, std::string>> known = {
       {"verdict", "Verdict"},         {"summary", "Summary"},      {"inputs", "Inputs"},
       {"parameters", "Parameters"},   {"timings", "Timings"},      {"frames", "Frames"},
       {"intervals", "Intervals between frames"}, {"worst_frames", "Worst frames"}, {"images", "Pictures"},
       {"fit", "Fit"}};
-  std::set<std::string> done = {"title"};
+  std::set<std::string> done = skip;
+  done.insert("title");
   for (const auto& [key, heading] : known)
-    if (report.contains(key)) {
+    if (report.contains(key) && !done.count(key)) {
       s << page.section(key, heading);
       done.insert(key);
     }
   for (auto it = report.begin(); it != report.end(); ++it)
     if (!done.count(it.key())) s << page.section(it.key(), it.key());
+  return s.str();
+}
+
+}  // namespace internal
+
+std::string report_html(const json& report, const ImageLoader& images) {
+  if (!report.is_object()) throw InvalidInput("report_html: the report is not a JSON object");
+  if (is_animate_report(report)) return animate_report_html(report, images);
+  std::ostringstream s;
+  const bool has_title = report.contains("title") && report["title"].is_string();
+  const std::string title = has_title ? report["title"].get<std::string>() : "tryon report";
+  s << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>" << html_escape(title)
+    << "</title>\n<style>" << internal::kPageStyle << "</style>\n</head>\n<body>\n";
+  s << "<h1";
+  if (has_title) s << " data-field=\"/title\"";
+  s << ">" << html_escape(title) << "</h1>\n";
+  s << internal::generic_sections_html(report, images, {});
   s << "</body>\n</html>\n";
   return s.str();
 }

@@ -30,6 +30,11 @@ enum class Side { Center, Left, Right };
 const char* to_string(JointRole role);
 const char* to_string(Side side);
 
+/// The body part a joint's skin weights move, in words a person reads
+/// ("left upper arm", "torso"): a joint drives the bone from it to its
+/// child, so the shoulder joint's part is the upper arm, the hip's the thigh.
+std::string body_part_name(JointRole role, Side side);
+
 struct SkeletonJoint {
   std::string name;
   int parent = -1;  ///< index into Skeleton::joints, -1 for the root; parents come first

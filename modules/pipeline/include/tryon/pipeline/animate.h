@@ -32,6 +32,18 @@ struct GarmentFrameVerdict {
   int intersecting_pairs = 0;
   int other_violations = 0;  ///< touching vertices (contact not allowed) and vertices closer than the threshold
   double min_clearance = 0;  ///< metres, approximate; NaN when not computed
+  /// The deepest inside vertex's distance to the body surface, metres
+  /// (approximate); 0 when no vertex is inside (crossing faces only).
+  double max_depth = 0;
+  /// Where the worst violation is (final verdicts only; -1 and empty when
+  /// clean): the garment vertex (the deepest inside vertex, else a corner of
+  /// the first crossing face, else a touching or too-close vertex), its
+  /// position (metres) and the body part nearest to it ("left upper arm").
+  int violation_vertex = -1;
+  Eigen::Vector3d violation_position = Eigen::Vector3d::Zero();
+  std::string violation_body_part;
+  /// The garment faces at a violation, sorted (final verdicts only).
+  std::vector<int> violating_faces;
 };
 
 /// What the body self-contact did on one frame (contact/body_contact.h).

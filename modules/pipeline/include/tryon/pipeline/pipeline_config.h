@@ -22,7 +22,7 @@
 //               "continuous": "auto", "continuous_budget": 5e8},
 //    "output": {"glb": true, "glb_fps": 10, "glb_max_frames": 120, "width": 640, "height": 480,
 //               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3,
-//               "frames": "off", "frame_list": []}}
+//               "viewer": true, "viewer_max_bytes": 10000000, "frames": "off", "frame_list": []}}
 #include "tryon/body/mannequin.h"
 #include "tryon/motion/procedural_walk.h"
 
@@ -145,6 +145,11 @@ struct OutputSettings {
   double video_fps = 12.0;
   int worst_frames = 3;     ///< worst frames rendered in the report
   bool pictures = true;     ///< rest.png, strip.png and the worst frames
+  /// viewer.bin, the 3D viewer's reduced copy of the animation embedded in
+  /// report.html (docs/report.md): every verified frame, or every n-th and
+  /// each event's worst frame, so that it stays within viewer_max_bytes.
+  bool viewer = true;
+  int viewer_max_bytes = 10000000;
   /// Each verified frame's meshes as verified (after the contact response),
   /// for `tryon verify --frames` or another tool: "off", "obj" or "ply".
   /// Written to frames/ (body_<k> and garment_<k>, k the output frame, and

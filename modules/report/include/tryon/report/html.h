@@ -3,6 +3,7 @@
 // for embedded PNG pictures, tables and inline SVG line plots. Output is
 // deterministic (numbers are printed with a fixed format).
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tryon::report {
@@ -29,12 +30,22 @@ std::string format_number(double value);
 /// comes from a report field, that field's JSON pointer (written as the
 /// cell's data-field attribute, so a page can be checked against its data).
 struct TableCell {
+  TableCell(std::string html_ = "", std::string field_ = "", bool numeric_ = false, std::string value_ = "")
+      : html(std::move(html_)), field(std::move(field_)), numeric(numeric_), value(std::move(value_)) {}
   std::string html;
   std::string field;
+  bool numeric = false;  ///< right-aligned, tabular digits
+  /// When `html` shows the field's value formatted ("1,128", "4.2 mm"), the
+  /// value as report_value_text writes it, kept in a data-value attribute.
+  std::string value;
 };
 
-/// <table> with a header row (escaped here) and body rows.
-std::string html_table(const std::vector<std::string>& header, const std::vector<std::vector<TableCell>>& rows);
+/// <table> with a header row (escaped here) and body rows, in a box that
+/// scrolls sideways when the table is wider than the page. Each row's
+/// entry of `row_attributes`, when given, is written into its <tr> as is
+/// (e.g. data-frame="12"; the caller escapes it).
+std::string html_table(const std::vector<std::string>& header, const std::vector<std::vector<TableCell>>& rows,
+                       const std::vector<std::string>& row_attributes = {});
 
 struct PlotSeries {
   std::string name;        ///< legend text
@@ -51,6 +62,9 @@ struct LinePlot {
   int width = 640;   ///< pixels
   int height = 220;  ///< pixels
   std::string field;  ///< data-field attribute of the <svg> (JSON pointer pattern, "*" for every element)
+  /// x is an output frame index: the <svg> carries data-x-lo, data-x-hi,
+  /// data-plot-left and data-plot-width, so that a click maps to a frame.
+  bool x_is_frame = false;
 };
 
 /// An inline <svg> line plot with axes, ticks at "nice" values (1, 2, 5 x

@@ -1,0 +1,579 @@
+#include "tryon/report/animate_page.h"
+
+#include "generic_page.h"
+#include "tryon/core/errors.h"
+#include "tryon/report/html.h"
+#include "tryon/report/viewer_script.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <set>
+#include <sstream>
+
+namespace tryon::report {
+
+using nlohmann::json;
+
+namespace {
+
+const json& member(const json& j, const char* key) {
+  static const json null_value;
+  return j.is_object() && j.contains(key) ? j[key] : null_value;
+}
+double number(const json& j, const char* key) {
+  const json& v = member(j, key);
+  return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
+}
+long long count(const json& j, const char* key) {
+  const json& v = member(j, key);
+  return v.is_number() ? v.get<long long>() : 0;
+}
+std::string text(const json& j, const char* key) {
+  const json& v = member(j, key);
+  return v.is_string() ? v.get<std::string>() : "";
+}
+
+std::string grouped(long long n) {
+  std::string digits = std::to_string(n < 0 ? -n : n), out;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return n < 0 ? "-" + out : out;
+}
+
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+// Millimetres with the digits a person reads: 0.04 mm, 1.3 mm, 27 mm.
+std::string mm(double metres) {
+  if (!std::isfinite(metres)) return "n/a";
+  const double v = metres * 1000;
+  return fixed(v, std::abs(v) < 1 ? 2 : std::abs(v) < 100 ? 1 : 0) + " mm";
+}
+
+// A violation's depth: crossing faces without a vertex inside have none to give.
+std::string depth_text(double metres, bool violating = true) {
+  if (!violating) return "";
+  if (std::isfinite(metres) && metres <= 0) return "crossing only";
+  return mm(metres);
+}
+
+std::string duration(double ms) {
+  if (!std::isfinite(ms)) return "n/a";
+  if (ms < 10) return fixed(ms, 1) + " ms";
+  if (ms < 1000) return fixed(ms, 0) + " ms";
+  return fixed(ms / 1000, ms < 100000 ? 1 : 0) + " s";
+}
+
+// A shown value with the JSON pointer it comes from (and the value itself
+// when it is shown formatted): the tests read the page back against the JSON.
+std::string field(const json& report, const std::string& shown, const std::string& pointer) {
+  const json::json_pointer p(pointer);
+  std::string out = "<span data-field=\"" + html_escape(pointer) + "\"";
+  if (report.contains(p) && report_value_text(report.at(p)) != shown)
+    out += " data-value=\"" + html_escape(report_value_text(report.at(p))) + "\"";
+  return out + ">" + html_escape(shown) + "</span>";
+}
+
+// A table cell showing report.at(pointer) as `shown` (numbers right-aligned).
+TableCell cell(const json& report, const std::string& pointer, const std::string& shown, bool numeric = true) {
+  const json::json_pointer p(pointer);
+  if (!report.contains(p)) return {html_escape(shown), "", numeric};
+  const std::string value = report_value_text(report.at(p));
+  return {html_escape(shown), pointer, numeric, value == shown ? "" : value};
+}
+
+std::string frame_attribute(long long frame) { return "data-frame=\"" + std::to_string(frame) + "\""; }
+
+// ---------------------------------------------------------------- verdict
+
+struct Deepest {
+  double depth = 0;
+  long long frame = -1;
+  std::string where;
+};
+
+std::string where_text(const json& violation) {
+  std::string part = text(violation, "body_part"), garment = text(violation, "garment");
+  if (part.empty()) return garment;
+  return garment.empty() ? part : garment + " at the " + part;
+}
+
+Deepest deepest(const json& frames, bool raw) {
+  Deepest d;
+  for (const json& f : frames) {
+    const json& record = raw ? member(f, "raw") : f;
+    const double depth = number(record, "max_depth_m");
+    if (std::isfinite(depth) && depth > d.depth) {
+      d.depth = depth;
+      d.frame = count(f, "frame");
+      d.where = where_text(member(record, "violation"));
+    }
+  }
+  return d;
+}
+
+struct Status {
+  std::string key, headline;
+};
+
+Status run_status(const json& report) {
+  const json& v = member(report, "verdict");
+  const long long verified = count(v, "frames_verified"), penetrating = count(v, "frames_penetrating"),
+                  unresolved = count(v, "frames_unresolved"), undecided = count(v, "frames_undecided"),
+                  intervals_bad = count(member(v, "intervals"), "penetrating");
+  bool rest_bad = false;
+  for (const json& r : member(v, "rest_pose")) rest_bad = rest_bad || text(r, "status") != "clean";
+  const bool body_bad = count(member(report, "rest_body"), "self_intersecting_pairs") > 0;
+  if (member(v, "all_clean") == true)
+    return {"clean", "Clean: all " + grouped(verified) + " verified frames proven free of penetration"};
+  if (body_bad) return {"undecided", "Undecided: the body intersects itself at rest, so no frame is called clean"};
+  if (unresolved > 0)
+    return {"unresolved", "Unresolved: " + grouped(unresolved) + " of " + grouped(verified) +
+                              " frames could not be made clean by the contact response"};
+  if (penetrating > 0) return {"penetrating", "Penetrating: " + grouped(penetrating) + " of " + grouped(verified) + " frames"};
+  if (intervals_bad > 0)
+    return {"penetrating", "Penetrating between frames: " + grouped(intervals_bad) + " intervals, every frame clean"};
+  if (rest_bad) return {"penetrating", "Penetrating at rest"};
+  return {"undecided", "Undecided: " + grouped(undecided) + " frames without a proof either way"};
+}
+
+std::string banner(const json& report) {
+  const json& v = member(report, "verdict");
+  const json& frames = member(report, "frames");
+  const Status status = run_status(report);
+  std::ostringstream s;
+  s << "<div class=\"banner " << status.key << "\" id=\"verdict\" data-status=\"" << status.key << "\">\n"
+    << "<p class=\"verdict\">" << html_escape(status.headline) << "</p>\n";
+  s << "<p>Frames: " << field(report, grouped(count(v, "frames_clean")), "/verdict/frames_clean") << " clean, "
+    << field(report, grouped(count(v, "frames_penetrating")), "/verdict/frames_penetrating") << " penetrating";
+  if (v.contains("frames_unresolved"))
+    s << " (" << field(report, grouped(count(v, "frames_unresolved")), "/verdict/frames_unresolved") << " unresolved)";
+  s << ", " << field(report, grouped(count(v, "frames_undecided")), "/verdict/frames_undecided") << " undecided, of "
+    << field(report, grouped(count(v, "frames_verified")), "/verdict/frames_verified") << " verified.</p>\n";
+  if (const json& raw = member(v, "raw"); raw.is_object())
+    s << "<p>Without contact handling (skin, deform, verify: the paper's method): "
+      << field(report, grouped(count(raw, "frames_clean")), "/verdict/raw/frames_clean") << " clean, "
+      << field(report, grouped(count(raw, "frames_penetrating")), "/verdict/raw/frames_penetrating") << " penetrating.</p>\n";
+  const json& iv = member(v, "intervals");
+  if (iv.is_object()) {
+    if (text(iv, "mode") == "off" || (count(iv, "checked") == 0 && count(iv, "unchecked") == 0))
+      s << "<p>Between frames: not checked (verify.continuous " << html_escape(text(iv, "mode")) << ").</p>\n";
+    else
+      s << "<p>Between frames: " << field(report, grouped(count(iv, "clean")), "/verdict/intervals/clean") << " of "
+        << field(report, grouped(count(iv, "checked")), "/verdict/intervals/checked") << " intervals proven clean, "
+        << field(report, grouped(count(iv, "penetrating")), "/verdict/intervals/penetrating") << " penetrating, "
+        << grouped(count(iv, "undecided")) << " undecided, " << grouped(count(iv, "unchecked"))
+        << " not checked (the proof's budget).</p>\n";
+  }
+  const Deepest d = deepest(frames, false);
+  if (d.frame >= 0)
+    s << "<p>Deepest violation: <b>" << mm(d.depth) << "</b> at frame " << d.frame
+      << (d.where.empty() ? "" : " (" + html_escape(d.where) + ")") << ".";
+  else if (count(v, "frames_penetrating") > 0)
+    s << "<p>No garment vertex is inside the body in any frame: the violations are crossing faces (shallower than "
+         "one edge).";
+  else
+    s << "<p>No violation in the frames as written.";
+  if (member(v, "raw").is_object()) {
+    const Deepest r = deepest(frames, true);
+    s << " Before contact handling: " << (r.frame >= 0 ? mm(r.depth) + " at frame " + std::to_string(r.frame) : "none")
+      << ".";
+  }
+  s << "</p>\n";
+  for (const json& r : member(v, "rest_pose"))
+    if (text(r, "status") != "clean")
+      s << "<p>At rest, garment " << html_escape(text(r, "garment")) << " is " << html_escape(text(r, "status"))
+        << ": " << html_escape(text(r, "problem")) << ".</p>\n";
+  if (const json& rb = member(report, "rest_body"); count(rb, "self_intersecting_pairs") > 0)
+    s << "<p>The body intersects itself at rest at " << grouped(count(rb, "self_intersecting_pairs"))
+      << " face pairs.</p>\n";
+  s << "</div>\n";
+  return s.str();
+}
+
+// ---------------------------------------------------------------- events
+
+std::string events_table(const json& report, const std::string& key, bool with_pictures) {
+  const json& events = report[key];
+  std::vector<std::vector<TableCell>> rows;
+  std::vector<std::string> attributes;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const json& e = events[i];
+    const std::string at = "/" + key + "/" + std::to_string(i) + "/";
+    const long long first = count(e, "first_frame"), last = count(e, "last_frame");
+    const TableCell frames = first == last ? cell(report, at + "first_frame", std::to_string(first))
+                                           : TableCell{std::to_string(first) + "–" + std::to_string(last), "", true};
+    const TableCell time = first == last ? cell(report, at + "start_s", fixed(number(e, "start_s"), 2))
+                                         : TableCell{fixed(number(e, "start_s"), 2) + "–" + fixed(number(e, "end_s"), 2), "", true};
+    std::vector<TableCell> row = {{std::to_string(i + 1), "", true},
+                                  frames,
+                                  time,
+                                  cell(report, at + "violating_frames", grouped(count(e, "violating_frames"))),
+                                  cell(report, at + "worst_frame", std::to_string(count(e, "worst_frame"))),
+                                  cell(report, at + "max_depth_m", depth_text(number(e, "max_depth_m"))),
+                                  cell(report, at + "violations", grouped(count(e, "violations"))),
+                                  {html_escape(where_text(e)), ""}};
+    if (with_pictures) {
+      const std::string image = text(e, "image");
+      row.push_back({image.empty() ? "" : "<a href=\"#picture-" + html_escape(image) + "\">close-up</a>", ""});
+    }
+    rows.push_back(row);
+    attributes.push_back(frame_attribute(count(e, "worst_frame")));
+  }
+  std::vector<std::string> header = {"event", "frames", "time (s)", "violating frames", "worst frame",
+                                     "deepest (worst frame)", "violations (worst frame)", "where (worst frame)"};
+  if (with_pictures) header.push_back("picture");
+  return html_table(header, rows, attributes);
+}
+
+std::string intervals_table(const json& intervals) {
+  std::vector<std::vector<TableCell>> rows;
+  std::vector<std::string> attributes;
+  for (const json& iv : intervals) {
+    if (text(iv, "status") == "clean") continue;
+    for (const json& g : member(iv, "garments")) {
+      if (text(g, "status") == "clean") continue;
+      const json& c = member(g, "contact");
+      rows.push_back({{std::to_string(count(iv, "from")) + "–" + std::to_string(count(iv, "to")), "", true},
+                      {html_escape(text(g, "garment")), ""},
+                      {html_escape(text(g, "status")), ""},
+                      {c.is_object() ? fixed(number(c, "t_lo"), 3) + "–" + fixed(number(c, "t_hi"), 3) : "", "", true},
+                      {html_escape(text(c, "kind")), ""}});
+      attributes.push_back(frame_attribute(count(iv, "from")));
+    }
+  }
+  if (rows.empty()) return "";
+  return "<h3>Intervals between frames that are not proven clean</h3>\n" +
+         html_table({"frames", "garment", "status", "first contact (fraction of the interval)", "contact"}, rows,
+                    attributes);
+}
+
+std::string events_section(const json& report) {
+  std::ostringstream s;
+  s << "<section id=\"events\">\n<h2>Where it fails: violation events</h2>\n";
+  s << "<p class=\"note\">An event is a run of consecutive frames with a violation; each row shows its worst frame "
+       "(deepest garment vertex inside the body, then most violations). Click a row to see it in the 3D view.</p>\n";
+  const json& events = member(report, "events");
+  if (events.is_array() && !events.empty())
+    s << events_table(report, "events", true);
+  else
+    s << "<p>No violation in the frames as written.</p>\n";
+  if (const json& raw = member(report, "raw_events"); raw.is_array() && !raw.empty())
+    s << "<details><summary>Before contact handling: " << grouped(static_cast<long long>(raw.size()))
+      << (raw.size() == 1 ? " event" : " events") << "</summary>\n" << events_table(report, "raw_events", false)
+      << "</details>\n";
+  s << intervals_table(member(report, "intervals"));
+  s << "</section>\n";
+  return s.str();
+}
+
+// ---------------------------------------------------------------- viewer
+
+std::string script_json(const json& j) {
+  std::string t = j.dump();
+  for (std::size_t at = t.find("</"); at != std::string::npos; at = t.find("</", at + 3)) t.replace(at, 2, "<\\/");
+  return t;
+}
+
+std::string viewer_section(const json& report, const ImageLoader& files) {
+  const json& meta = member(report, "viewer");
+  std::ostringstream s;
+  s << "<section id=\"viewer\">\n<h2>3D view</h2>\n";
+  std::string missing;
+  std::optional<std::string> bytes;
+  const std::string_view script = viewer_script();
+  if (!meta.is_object())
+    missing = "No 3D view: output.viewer was off for this run.";
+  else if (meta.contains("omitted"))
+    missing = "No 3D view: " + text(meta, "omitted") + ".";
+  else if (script.empty())
+    missing = "No 3D view: this tryon was built without its viewer (esbuild and three.js were not found; "
+              "bash .ci/deps installs them).";
+  else if (!files || !(bytes = files(text(meta, "file"))))
+    missing = "No 3D view: " + text(meta, "file") + " is not embedded (not found beside report.json, or --no-embed).";
+  if (!missing.empty()) {
+    s << "<p id=\"tryon-viewer-status\">" << html_escape(missing) << "</p>\n</section>\n";
+    return s.str();
+  }
+  s << "<div class=\"controls\"><button id=\"tryon-play\" type=\"button\">Play</button>"
+    << "<input id=\"tryon-scrub\" type=\"range\" min=\"0\" max=\"0\" value=\"0\" aria-label=\"frame\">"
+    << "<span id=\"tryon-frame-label\"></span></div>\n"
+    << "<div class=\"controls\"><label><input id=\"tryon-show-body\" type=\"checkbox\" checked> body</label>"
+    << "<label><input id=\"tryon-show-garments\" type=\"checkbox\" checked> garments</label>"
+    << "<button id=\"tryon-reset-view\" type=\"button\">Reset view</button>"
+    << "<span class=\"note\">drag to turn, wheel or pinch to zoom; violating garment faces in red, the worst "
+       "violation marked</span></div>\n"
+    << "<div><canvas id=\"tryon-canvas\"></canvas></div>\n"
+    << "<p id=\"tryon-viewer-status\">Loading the 3D view…</p>\n"
+    << "<p class=\"note\">Frames in the view: " << html_escape(text(meta, "subset")) << "; "
+    << fixed(number(meta, "bytes") / 1e6, 1) << " MB of positions (16-bit, compressed).</p>\n"
+    << "<script type=\"application/json\" id=\"tryon-viewer-meta\">" << script_json(meta) << "</script>\n"
+    << "<script type=\"application/octet-stream\" id=\"tryon-viewer-data\">" << base64_encode(*bytes) << "</script>\n";
+  std::string code(script);
+  for (std::size_t at = code.find("</script"); at != std::string::npos; at = code.find("</script", at + 3))
+    code.replace(at, 2, "<\\/");
+  s << "<script>" << code << "</script>\n</section>\n";
+  return s.str();
+}
+
+// ---------------------------------------------------------------- frames
+
+std::string frame_status(const json& f) {
+  if (member(f, "verified") != true) return "not verified";
+  if (member(f, "clean") == true) return "clean";
+  if (member(f, "unresolved") == true) return "unresolved";
+  for (const json& g : member(f, "garments"))
+    if (text(g, "status") == "penetrating" || text(g, "status") == "too_close") return "penetrating";
+  return "undecided";
+}
+
+std::string frame_plots(const json& frames) {
+  std::vector<double> x;
+  for (const json& f : frames) x.push_back(static_cast<double>(count(f, "frame")));
+  const bool with_raw = std::any_of(frames.begin(), frames.end(), [](const json& f) { return member(f, "raw").is_object(); });
+  auto series = [&](const std::string& name, const std::string& colour, bool raw, auto value) {
+    PlotSeries p;
+    p.name = name;
+    p.colour = colour;
+    for (const json& f : frames) {
+      const json& r = raw ? member(f, "raw") : f;
+      p.y.push_back(member(f, "verified") == true && r.is_object() ? value(f, r) : std::nan(""));
+    }
+    return p;
+  };
+  auto plot = [&](const std::string& title, const std::string& y_label, const std::string& key, auto value,
+                  bool raw_too) {
+    LinePlot p;
+    p.field = "/frames/*/" + key;
+    p.title = title;
+    p.x_label = "frame";
+    p.y_label = y_label;
+    p.x = x;
+    p.width = 1100;
+    p.height = 230;
+    p.x_is_frame = true;
+    p.series.push_back(series(with_raw ? "final (as written)" : "verified", "#c62828", false, value));
+    if (with_raw && raw_too) p.series.push_back(series("raw (no contact handling)", "#9e9e9e", true, value));
+    return svg_line_plot(p);
+  };
+  std::ostringstream s;
+  s << plot("Garment vertices inside the body", "vertices", "inside_vertices",
+            [](const json&, const json& r) { return number(r, "inside_vertices"); }, true);
+  s << plot("Crossing face pairs (garment face through body face)", "face pairs", "intersecting_pairs",
+            [](const json&, const json& r) { return number(r, "intersecting_pairs"); }, true);
+  s << plot("Deepest garment vertex inside the body", "depth (mm)", "max_depth_m",
+            [](const json&, const json& r) { return 1000 * number(r, "max_depth_m"); }, true);
+  s << plot("Smallest clearance of clean frames", "clearance (mm)", "min_clearance",
+            [](const json& f, const json& r) {
+              return member(f, "clean") == true ? 1000 * number(r, "min_clearance") : std::nan("");
+            },
+            false);
+  return s.str();
+}
+
+std::string frames_table(const json& report) {
+  const json& frames = report["frames"];
+  std::vector<std::vector<TableCell>> rows;
+  std::vector<std::string> attributes;
+  const bool any_raw = std::any_of(frames.begin(), frames.end(), [](const json& f) { return member(f, "raw").is_object(); });
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const json& f = frames[i];
+    const std::string at = "/frames/" + std::to_string(i) + "/";
+    const bool clean = member(f, "clean") == true, violating = frame_status(f) != "clean";
+    std::vector<TableCell> row = {cell(report, at + "frame", std::to_string(count(f, "frame"))),
+                                  cell(report, at + "time", fixed(number(f, "time"), 2)),
+                                  {frame_status(f), ""},
+                                  cell(report, at + "inside_vertices", grouped(count(f, "inside_vertices"))),
+                                  cell(report, at + "intersecting_pairs", grouped(count(f, "intersecting_pairs"))),
+                                  violating ? cell(report, at + "max_depth_m", depth_text(number(f, "max_depth_m")))
+                                            : TableCell{"", "", true},
+                                  clean ? cell(report, at + "min_clearance", mm(number(f, "min_clearance")))
+                                        : TableCell{"—", "", true},
+                                  {html_escape(where_text(member(f, "violation"))), ""}};
+    if (any_raw) {
+      const json& raw = member(f, "raw");
+      const bool raw_violating = raw.is_object() && member(raw, "clean") != true;
+      row.push_back({raw.is_object() ? (raw_violating ? "not clean" : "clean") : "", ""});
+      row.push_back(cell(report, at + "raw/inside_vertices", grouped(count(raw, "inside_vertices"))));
+      row.push_back(cell(report, at + "raw/intersecting_pairs", grouped(count(raw, "intersecting_pairs"))));
+      row.push_back(raw_violating ? cell(report, at + "raw/max_depth_m", depth_text(number(raw, "max_depth_m")))
+                                  : TableCell{"", "", true});
+    }
+    rows.push_back(row);
+    attributes.push_back(frame_attribute(count(f, "frame")));
+  }
+  std::vector<std::string> header = {"frame", "time (s)", "verdict", "inside vertices", "crossing pairs",
+                                     "deepest", "clearance (clean frames)", "where"};
+  if (any_raw) header.insert(header.end(), {"raw verdict", "raw inside", "raw crossing", "raw deepest"});
+  return html_table(header, rows, attributes);
+}
+
+std::string frames_section(const json& report) {
+  const json& frames = member(report, "frames");
+  std::ostringstream s;
+  s << "<section id=\"frames\">\n<h2>Per frame</h2>\n";
+  if (!frames.is_array() || frames.empty()) {
+    s << "<p>No frames.</p>\n</section>\n";
+    return s.str();
+  }
+  s << "<p class=\"note\">Click a plot to see that frame in the 3D view.</p>\n" << frame_plots(frames);
+  s << "<details><summary>Every frame (" << grouped(static_cast<long long>(frames.size())) << ")</summary>\n"
+    << frames_table(report) << "</details>\n<p class=\"note\">Each frame's full record (per garment, body "
+       "contact, contact response) is in report.json.</p>\n</section>\n";
+  return s.str();
+}
+
+// ---------------------------------------------------------------- pictures, inputs, timings
+
+std::string pictures_section(const json& report, const ImageLoader& files) {
+  const json& images = member(report, "images");
+  if (!images.is_array() || images.empty()) return "";
+  std::ostringstream s;
+  s << "<section id=\"pictures\">\n<h2>Pictures</h2>\n<div class=\"gallery\">\n";
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    const std::string file = text(images[i], "image");
+    std::string src = html_escape(file);
+    if (files)
+      if (const auto bytes = files(file)) src = png_data_uri(*bytes);
+    s << "<figure id=\"picture-" << html_escape(file) << "\"><img src=\"" << src << "\" alt=\"" << html_escape(file)
+      << "\" data-field=\"/images/" << i << "/image\"><figcaption>"
+      << field(report, text(images[i], "caption"), "/images/" + std::to_string(i) + "/caption");
+    // A worst frame's picture: which frame and event it shows.
+    const json& worst = member(report, "worst_frames");
+    for (std::size_t w = 0; worst.is_array() && w < worst.size(); ++w)
+      if (text(worst[w], "image") == file) {
+        const std::string at = "/worst_frames/" + std::to_string(w) + "/";
+        s << " (frame " << field(report, std::to_string(count(worst[w], "frame")), at + "frame") << ", source frame "
+          << field(report, std::to_string(count(worst[w], "source_frame")), at + "source_frame") << ", event "
+          << field(report, std::to_string(count(worst[w], "event") + 1), at + "event") << ")";
+      }
+    s << "</figcaption></figure>\n";
+  }
+  s << "</div>\n</section>\n";
+  return s.str();
+}
+
+std::string inputs_section(const json& report) {
+  std::ostringstream s;
+  s << "<section id=\"inputs\">\n<h2>Body, garments and motion</h2>\n";
+  const json& in = member(report, "inputs");
+  const json& body = member(in, "body");
+  std::vector<std::vector<TableCell>> rows;
+  rows.push_back({{"body", ""},
+                  {html_escape(text(body, "source")) + (member(body, "reshaped") == true ? ", reshaped" : ""), ""},
+                  {grouped(count(body, "vertices")), "", true},
+                  {grouped(count(body, "faces")), "", true}});
+  for (const json& g : member(in, "garments"))
+    rows.push_back({{"garment", ""},
+                    {html_escape(text(g, "name")), ""},
+                    {grouped(count(g, "vertices")), "", true},
+                    {grouped(count(g, "faces")), "", true}});
+  s << html_table({"", "what", "vertices", "faces"}, rows);
+  const json& mo = member(report, "motion");
+  if (mo.is_object())
+    s << "<p>Motion: " << html_escape(text(mo, "source")) << ", " << grouped(count(mo, "frames")) << " frames at "
+      << fixed(number(mo, "fps"), 1) << " fps (every " << count(mo, "step") << " of " << grouped(count(mo, "source_frames"))
+      << " source frames at " << fixed(number(mo, "source_fps"), 1) << " fps).</p>\n";
+  const json& params = member(report, "parameters");
+  const json& values = member(params, "body");
+  if (values.is_object()) {
+    static const std::vector<std::pair<const char*, const char*>> labels = {
+        {"height", "Height"},           {"shoulder_width", "Shoulder width"}, {"chest_girth", "Chest girth"},
+        {"waist_girth", "Waist girth"}, {"hip_girth", "Hip girth"},           {"arm_length", "Arm length"},
+        {"leg_length", "Leg length"}};
+    std::vector<std::vector<TableCell>> prow;
+    for (const auto& [key, label] : labels)
+      prow.push_back({{label, ""},
+                      cell(report, "/parameters/body/" + std::string(key), fixed(number(values, key), 3) + " m"),
+                      {fixed(number(member(params, "template"), key), 3) + " m", "", true}});
+    s << "<h3>Body measurements (" << html_escape(text(params, "source")) << ")</h3>\n"
+      << html_table({"measurement", "body", "template"}, prow);
+  }
+  s << "</section>\n";
+  return s.str();
+}
+
+std::string timings_section(const json& report) {
+  const json& t = member(report, "timings");
+  if (!t.is_object()) return "";
+  // Pipeline order; a stage without a time is left out, unknown ones follow.
+  static const std::vector<std::pair<const char*, const char*>> stages = {
+      {"inputs_ms", "read the inputs"},
+      {"refit_ms", "refit the garments"},
+      {"rig_ms", "rig: embed the skeleton and compute weights"},
+      {"embed_ms", "  of which: skeleton embedding"},
+      {"weights_ms", "  of which: bone-heat weights"},
+      {"bind_ms", "bind the garments (coat-to-mesh)"},
+      {"motion_ms", "read and retarget the motion"},
+      {"skinning_ms", "skinning"},
+      {"deformation_ms", "garment deformation"},
+      {"verification_ms", "exact verification (raw and final)"},
+      {"body_contact_ms", "body self-contact"},
+      {"contact_response_ms", "garment contact response"},
+      {"continuous_proof_ms", "continuous proof between frames"},
+      {"pictures_ms", "pictures"},
+      {"video_ms", "video"},
+      {"glb_ms", "animation.glb"},
+      {"viewer_ms", "3D viewer data"},
+      {"total_ms", "total"}};
+  std::vector<std::vector<TableCell>> rows;
+  std::set<std::string> shown;
+  for (const auto& [key, label] : stages)
+    if (t.contains(key) && t[key].is_number()) {
+      rows.push_back({{html_escape(label), ""}, cell(report, "/timings/" + std::string(key), duration(t[key].get<double>()))});
+      shown.insert(key);
+    }
+  for (auto it = t.begin(); it != t.end(); ++it) {
+    const std::string& k = it.key();
+    if (!shown.count(k) && it->is_number() && k.size() > 3 && k.compare(k.size() - 3, 3, "_ms") == 0)
+      rows.push_back({{html_escape(k), ""}, cell(report, "/timings/" + json_pointer_token(k), duration(it->get<double>()))});
+  }
+  std::ostringstream s;
+  s << "<section id=\"timings\">\n<h2>Time per stage</h2>\n" << html_table({"stage", "time"}, rows);
+  std::vector<std::string> cached;
+  for (const char* k : {"rig_from_cache", "bindings_from_cache", "refits_from_cache"})
+    if (t.contains(k) && (t[k] == true || (t[k].is_number() && t[k].get<double>() > 0))) cached.push_back(k);
+  if (!cached.empty()) {
+    s << "<p class=\"note\">Read from the cache:";
+    for (const std::string& k : cached) s << " " << html_escape(k.substr(0, k.find("_from_cache")));
+    s << ".</p>\n";
+  }
+  s << "</section>\n";
+  return s.str();
+}
+
+}  // namespace
+
+bool is_animate_report(const json& report) {
+  return member(member(report, "config"), "motion").is_object() &&
+         member(member(report, "verdict"), "frames_verified").is_number() && member(report, "frames").is_array();
+}
+
+std::string animate_report_html(const json& report, const ImageLoader& files) {
+  if (!is_animate_report(report)) throw InvalidInput("animate_report_html: not a report of tryon animate");
+  const std::string title =
+      report.contains("title") && report["title"].is_string() ? report["title"].get<std::string>() : "tryon animate: report";
+  std::ostringstream s;
+  s << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>" << html_escape(title)
+    << "</title>\n<style>" << internal::kPageStyle << "</style>\n</head>\n<body>\n<h1"
+    << (report.contains("title") ? " data-field=\"/title\"" : "") << ">" << html_escape(title) << "</h1>\n";
+  s << banner(report) << events_section(report) << viewer_section(report, files) << frames_section(report)
+    << pictures_section(report, files) << inputs_section(report) << timings_section(report);
+  s << "<section id=\"all-fields\">\n<h2>Every field of report.json</h2>\n<details><summary>show</summary>\n"
+    << internal::generic_sections_html(report, files,
+                                       {"frames", "intervals", "images", "worst_frames"})
+    << "</details>\n</section>\n</body>\n</html>\n";
+  return s.str();
+}
+
+}  // namespace tryon::report
