@@ -51,11 +51,13 @@ add_executable(tryon_tests
   render/image_test.cpp
   render/renderer_test.cpp
   render/video_test.cpp
+  render/annotate_test.cpp
   report/animation_fixture.cpp
   core/sha256_test.cpp
   report/gltf_export_test.cpp
   report/html_test.cpp
   report/report_html_test.cpp
+  report/animate_page_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/animate_test.cpp
   pipeline/viewer_track_test.cpp
@@ -127,3 +129,8 @@ add_test(NAME "report: report.html in headless Chromium (viewer, clicks, layout)
                  "${TRYON_NODE_TOOLS_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/report_page")
 set_tests_properties("report: report.html in headless Chromium (viewer, clicks, layout)" PROPERTIES
   SKIP_RETURN_CODE 77 TIMEOUT 300)
+add_test(NAME "report: the batch report.html in headless Chromium (embedded pictures, links, filter, sort, layout)"
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/report/browser/run_batch_page_test.sh" "$<TARGET_FILE:tryon>"
+                 "${TRYON_NODE_TOOLS_DIR}" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/batch_page")
+set_tests_properties("report: the batch report.html in headless Chromium (embedded pictures, links, filter, sort, layout)"
+  PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,5 +1,6 @@
 #include "batch/batch_test_support.h"
 
+#include "tryon/batch/report.h"
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/mesh.h"
 #include "tryon/io/mesh_io.h"
@@ -51,6 +52,13 @@ TEST_CASE("tryon batch plan, run, report and slurm on a small batch", "[batch][c
   REQUIRE(j["summary"]["penetrating"] == 2);
   REQUIRE(j["jobs"][0]["frames"] == 4);  // wave: 0, 3, 6, 9
   REQUIRE(j["jobs"][0]["animated"] == false);
+  // tryon report-html knows a batch report.json: the same page, built from the run folder.
+  const fs::path page = dir / "again.html";
+  const test::CommandResult html = test::run_tryon({"report-html", (dir / "run" / "report.json").string(), "-o", page.string()});
+  INFO(html.output);
+  REQUIRE(html.exit_code == 0);
+  REQUIRE(batch::html_without_timings(read_file_to_string(page)) ==
+          batch::html_without_timings(read_file_to_string(dir / "run" / "report.html")));
   const test::CommandResult slurm = test::run_tryon({"batch", "slurm", run, "--partition", "debug", "--max-parallel", "2"});
   REQUIRE(slurm.exit_code == 0);
   const std::string script = read_file_to_string(dir / "run" / "slurm" / "batch.sbatch");

@@ -71,6 +71,12 @@ TEST_CASE("tryon report-html builds the page from a report JSON", "[cli][report]
   REQUIRE(run_tryon({"report-html", (dir / "report.json").string(), "-o", (dir / "b.html").string(), "--no-embed"})
               .exit_code == 0);
   REQUIRE(read_file_to_string(dir / "b.html").find("src=\"rest.png\"") != std::string::npos);
+  // A tryon file that is not a report is refused, naming its kind.
+  test::write_text(dir / "rig.json", R"({"format": "tryon-rig", "joints": []})");
+  const auto rig = run_tryon({"report-html", (dir / "rig.json").string()});
+  REQUIRE(rig.exit_code == 1);
+  REQUIRE_THAT(rig.output, Catch::Contains("'tryon-rig' file, not a report"));
+  REQUIRE(!std::filesystem::exists(dir / "rig.html"));
   test::write_text(dir / "bad.json", "{ not json");
   const auto bad = run_tryon({"report-html", (dir / "bad.json").string()});
   REQUIRE(bad.exit_code == 1);

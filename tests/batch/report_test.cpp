@@ -5,6 +5,8 @@
 #include "tryon/batch/runner.h"
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/checksum.h"
+#include "tryon/render/image.h"
+#include "tryon/report/html.h"
 
 using namespace tryon;
 namespace fs = std::filesystem;
@@ -104,7 +106,8 @@ TEST_CASE("the worst cases show the jobs' pictures, and say when one is missing 
   // Jobs 0 and 1 drew pictures; job 1's file is not where its result says.
   for (int k = 0; k < 2; ++k) {
     batch::JobResult r = batch::job_result_from_json(read_file_to_string(batch::result_path(run, plan.jobs[k].id)), "r");
-    const std::string png = "not really a PNG " + std::to_string(k);
+    // Job 0's picture is a PNG (embedded in the page), job 1's is missing.
+    const std::string png = render::encode_png(render::Image(4, 3, 200, 30, 30));
     r.pictures = {{"pictures/" + r.job_id + ".png", "vertex 12 <inside>", sha256_hex(png), ""}};
     if (k == 0) {
       fs::create_directories(run / "pictures");
@@ -115,13 +118,27 @@ TEST_CASE("the worst cases show the jobs' pictures, and say when one is missing 
   batch::write_batch_report(run);
   const std::string html = read_file_to_string(run / "report.html");
   const std::string shown = "pictures/" + plan.jobs[0].id + ".png";
-  REQUIRE_THAT(html, Catch::Contains("<img src=\"" + shown + "\""));
+  REQUIRE_THAT(html, Catch::Contains("<img src=\"" + report::png_data_uri(read_file_to_string(run / shown)) +
+                                     "\" data-file=\"" + shown + "\""));
   REQUIRE_THAT(html, Catch::Contains("alt=\"vertex 12 &lt;inside&gt;\""));
   REQUIRE_THAT(html, Catch::Contains("missing or changed: pictures/" + plan.jobs[1].id + ".png"));
   const nlohmann::json j = test::read_json(run / "report.json");
   REQUIRE(j["jobs"][0]["picture"] == shown);
   REQUIRE(j["jobs"][1]["picture"].is_null());
   REQUIRE(j["jobs"][2]["picture"].is_null());
+  // The penetrating jobs' rows give the worst depth, not a clearance, and
+  // every matrix cell links to a job row that exists.
+  for (int k = 0; k < 2; ++k) {
+    const std::string row = html.substr(html.find("<tr id=\"job-" + plan.jobs[k].id + "\""));
+    REQUIRE_THAT(row.substr(0, row.find("</tr>")), Catch::Contains(">penetrating</td>") && Catch::Contains("depth "));
+  }
+  std::size_t links = 0;
+  for (auto at = html.find("<a href=\"#job-"); at != std::string::npos; at = html.find("<a href=\"#job-", at + 1), ++links) {
+    const std::string id = html.substr(at + 10, html.find('"', at + 10) - at - 10);
+    INFO(id);
+    REQUIRE_THAT(html, Catch::Contains("<tr id=\"" + id + "\""));
+  }
+  REQUIRE(links >= plan.jobs.size());  // one per matrix cell, more from the worst cases
   // A picture changed after its job ran is not shown either.
   write_file_atomically(run / shown, std::string("edited"));
   batch::write_batch_report(run);

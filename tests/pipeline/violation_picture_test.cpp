@@ -2,6 +2,7 @@
 
 #include "tryon/core/errors.h"
 #include "tryon/pipeline/violation_picture.h"
+#include "tryon/render/annotate.h"
 #include "tryon/verify/frame_verifier.h"
 
 #include <tbb/global_control.h>
@@ -12,14 +13,28 @@ namespace {
 
 // Pixels of `image` in [x0, x1) x [y0, y1) that are clearly red (the
 // penetration colour, shaded): red dominating green and blue.
+// Red surfaces (shaded), not the overview's ring (exactly 230, 0, 0).
 int red_pixels(const render::Image& image, int x0, int x1, int y0, int y1) {
   int n = 0;
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) {
       const std::uint8_t* p = image.pixel(x, y);
-      n += p[0] > 120 && p[0] > 2 * p[1] && p[0] > 2 * p[2];
+      const bool ring = p[0] == 230 && p[1] == 0 && p[2] == 0;
+      n += !ring && p[0] > 120 && p[0] > 2 * p[1] && p[0] > 2 * p[2];
     }
   return n;
+}
+
+// The ring's pixels and their centre.
+std::pair<int, Eigen::Vector2d> ring_pixels(const render::Image& image, int x0, int x1, int y0, int y1) {
+  int n = 0;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const std::uint8_t* p = image.pixel(x, y);
+      if (p[0] == 230 && p[1] == 0 && p[2] == 0) ++n, sum += Eigen::Vector2d(x + 0.5, y + 0.5);
+    }
+  return {n, n > 0 ? Eigen::Vector2d(sum / n) : sum};
 }
 
 }  // namespace
@@ -65,6 +80,18 @@ TEST_CASE("a garment hidden under the skin shows in the close-up's tunnel, not i
   const int right = red_pixels(picture, 8 + 96, 8 + 2 * 96, 4, 4 + 96);
   CHECK(left == 0);          // the skin hides the shell
   CHECK(right > 96 * 96 / 50);  // the tunnel shows it
+  // The overview rings where the close-up looks (the overview's camera fits the scene, three-quarter view).
+  render::CameraFit fit;
+  fit.view = render::View::ThreeQuarter;
+  const render::Camera overview = render::fit_camera(
+      render::bounding_box({render::make_scene_mesh(body, render::skin_colour()),
+                            render::make_scene_mesh(shell, render::cloth_colour(0))}),
+      1.0, fit);
+  const auto at = render::project_to_pixel(overview, 96, 96, deepest.position);
+  REQUIRE(at.has_value());
+  const auto [ring, centre] = ring_pixels(picture, 4, 4 + 96, 4, 4 + 96);
+  CHECK(ring > 20);
+  CHECK((centre - (*at + Eigen::Vector2d(4, 4))).norm() < 2.0);
   // Centre of the close-up: the violation itself.
   CHECK(red_pixels(picture, 8 + 96 + 40, 8 + 96 + 56, 4 + 40, 4 + 56) > 200);
 

@@ -246,14 +246,90 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
   return x.str();
 }
 
-std::string picture_cell(const Entry& e) {
+// The job's picture embedded in the page (a data URI: the page stays one
+// self-contained file), or a note when it is missing or changed; a file
+// that is not a PNG is linked instead.
+std::string picture_cell(const Entry& e, const fs::path& run_dir) {
   const JobPicture* p = picture_of(e);
   if (!p && e.result() && !e.result()->pictures.empty())
     return "missing or changed: " + xml_escape(e.result()->pictures.front().file);
   if (!p) return "";
-  return "<a href=\"" + xml_escape(p->file) + "\"><img src=\"" + xml_escape(p->file) + "\" width=\"400\" alt=\"" +
-         xml_escape(p->caption) + "\" title=\"" + xml_escape(p->caption) + "\"></a>";
+  std::string src = xml_escape(p->file);
+  try {
+    src = report::png_data_uri(read_file_to_string(run_dir / p->file));
+  } catch (const Error&) {
+    // Not a PNG (or unreadable since it was checked): linked as it is.
+  }
+  return "<img src=\"" + src + "\" data-file=\"" + xml_escape(p->file) + "\" alt=\"" + xml_escape(p->caption) +
+         "\" title=\"" + xml_escape(p->caption) + "\" style=\"max-width:min(400px,100%);height:auto\">";
 }
+
+// What a job's row shows beside its status: the depth of its worst
+// violation for a penetrating job (a clearance would read as "fine"), the
+// smallest clearance otherwise.
+std::string clearance_or_depth(const Entry& e) {
+  const JobResult* r = e.result();
+  if (!r) return "";
+  if (r->status == JobStatus::Penetrating && !r->worst.empty()) {
+    const Violation& v = r->worst.front();
+    return v.kind == "inside_vertex" ? "depth " + fixed(v.depth * 1000, 2) : "crossing faces";
+  }
+  return r->has_clearance ? fixed(r->min_clearance * 1000, 2) : "";
+}
+
+// Sorting and filtering of the jobs table (plain JavaScript, no library):
+// a click on a header sorts by that column (numbers as numbers), the
+// status menu and the text box hide the rows that do not match.
+constexpr const char* kJobsTableScript = R"js(
+(function () {
+  const table = document.getElementById('jobs');
+  const body = table.tBodies[0];
+  const status = document.getElementById('jobs-status');
+  const text = document.getElementById('jobs-text');
+  const shown = document.getElementById('jobs-shown');
+  function filter() {
+    const want = status.value, words = text.value.trim().toLowerCase();
+    let n = 0;
+    for (const row of body.rows) {
+      const ok = (!want || row.dataset.status === want) && (!words || row.textContent.toLowerCase().includes(words));
+      row.hidden = !ok;
+      n += ok ? 1 : 0;
+    }
+    shown.textContent = n + ' of ' + body.rows.length + ' jobs shown';
+  }
+  status.addEventListener('change', filter);
+  text.addEventListener('input', filter);
+  table.tHead.rows[0].querySelectorAll('th').forEach(function (th, column) {
+    th.addEventListener('click', function () {
+      const up = th.dataset.order !== 'up';
+      table.tHead.querySelectorAll('th').forEach(function (h) { delete h.dataset.order; });
+      th.dataset.order = up ? 'up' : 'down';
+      const key = function (row) {
+        const cell = row.cells[column];
+        const v = cell.dataset.sort !== undefined ? cell.dataset.sort : cell.textContent;
+        const x = parseFloat(v);
+        return isNaN(x) ? v : x;
+      };
+      const rows = Array.from(body.rows);
+      rows.sort(function (a, b) {
+        const x = key(a), y = key(b);
+        const c = typeof x === typeof y ? (x < y ? -1 : x > y ? 1 : 0) : (typeof x === 'number' ? -1 : 1);
+        return up ? c : -c;
+      });
+      for (const row of rows) body.appendChild(row);
+    });
+  });
+  function from_hash() {
+    if (!location.hash.startsWith('#status=')) return;
+    status.value = location.hash.slice(8);
+    filter();
+    table.scrollIntoView();
+  }
+  window.addEventListener('hashchange', from_hash);
+  filter();
+  from_hash();
+})();
+)js";
 
 const char* status_colour(const std::string& s) {
   if (s == "clean") return "#c8f0c8";
@@ -264,18 +340,30 @@ const char* status_colour(const std::string& s) {
   return "#ffffff";
 }
 
-std::string html_report(const Plan& plan, const std::vector<Entry>& entries, const ReportSummary& s) {
+std::string job_anchor(const JobSpec& spec) { return "job-" + xml_escape(spec.id); }
+
+std::string html_report(const Plan& plan, const std::vector<Entry>& entries, const ReportSummary& s,
+                        const fs::path& run_dir) {
   std::map<std::string, const Entry*> cell;  // body|garment|motion
   for (const Entry& e : entries) cell[e.spec->body.id + "|" + e.spec->garments.id + "|" + e.spec->motion.id] = &e;
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>tryon batch: " << xml_escape(plan.name)
-    << "</title>\n<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin:1em 0}"
-       "td,th{border:1px solid #999;padding:3px 8px;font-size:90%}th{background:#eee}"
-       ".num{text-align:right}</style></head><body>\n";
+    << "</title>\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+       "<style>*{box-sizing:border-box}body{font-family:sans-serif;margin:0 auto;padding:16px;max-width:1180px}"
+       "h1,p{overflow-wrap:anywhere}.scroll{overflow-x:auto;max-width:100%}table{border-collapse:collapse;margin:1em 0;"
+       "display:block;overflow-x:auto;max-width:100%}"
+       "td,th{border:1px solid #999;padding:3px 8px;font-size:90%}th{background:#eee}#jobs th{cursor:pointer}"
+       "#jobs th[data-order=up]::after{content:' \\25B2'}#jobs th[data-order=down]::after{content:' \\25BC'}"
+       ".num{text-align:right}td a{color:inherit}svg{max-width:100%;height:auto}</style></head><body>\n";
   h << "<h1>tryon batch: " << xml_escape(plan.name) << "</h1>\n";
-  h << "<p>" << s.jobs << " jobs: " << s.clean << " clean, " << s.penetrating << " penetrating, " << s.too_close
-    << " too close, " << s.undecided << " undecided, " << s.failed << " failed, " << s.missing
-    << " without result. Exit code " << s.exit_code << ".</p>\n";
+  // Each count opens the jobs table filtered to it.
+  auto counted = [](int n, const char* status, const char* words) {
+    return "<a href=\"#status=" + std::string(status) + "\">" + std::to_string(n) + " " + words + "</a>";
+  };
+  h << "<p>" << s.jobs << " jobs: " << counted(s.clean, "clean", "clean") << ", "
+    << counted(s.penetrating, "penetrating", "penetrating") << ", " << counted(s.too_close, "too_close", "too close")
+    << ", " << counted(s.undecided, "undecided", "undecided") << ", " << counted(s.failed, "failed", "failed") << ", "
+    << counted(s.missing, "missing", "without result") << ". Exit code " << s.exit_code << ".</p>\n";
   if (s.results_unreadable + s.results_not_checking + s.unusable_job_specs + s.pictures_missing_or_changed > 0)
     h << "<p><b>Run folder problems:</b> " << s.results_unreadable << " results unreadable (counted without result), "
       << s.results_not_checking << " results that do not check and " << s.unusable_job_specs
@@ -289,7 +377,7 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
          "frames were selected but not applied.</p>\n";
   h << "<h2>Pass/fail matrix</h2>\n";
   for (const std::string& m : plan.motions) {
-    h << "<h3>motion " << xml_escape(m) << "</h3>\n<table><tr><th>body \\ garment</th>";
+    h << "<h3>motion " << xml_escape(m) << "</h3>\n<div class=\"scroll\"><table><tr><th>body \\ garment</th>";
     for (const std::string& g : plan.garments) h << "<th>" << xml_escape(g) << "</th>";
     h << "</tr>\n";
     for (const std::string& b : plan.bodies) {
@@ -298,28 +386,34 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
         const auto it = cell.find(b + "|" + g + "|" + m);
         const std::string st = it == cell.end() ? "-" : it->second->status();
         h << "<td style=\"background:" << status_colour(st) << "\" title=\""
-          << (it == cell.end() ? "" : xml_escape(it->second->spec->id)) << "\">" << st << "</td>";
+          << (it == cell.end() ? "" : xml_escape(it->second->spec->id)) << "\">";
+        if (it == cell.end())
+          h << st;
+        else
+          h << "<a href=\"#" << job_anchor(*it->second->spec) << "\">" << st << "</a>";
+        h << "</td>";
       }
       h << "</tr>\n";
     }
-    h << "</table>\n";
+    h << "</table></div>\n";
   }
   h << "<h2>Worst cases</h2>\n";
   const std::vector<WorstCase> worst = worst_cases(entries, 10);
   if (worst.empty()) {
     h << "<p>No violation.</p>\n";
   } else {
-    h << "<table><tr><th>job</th><th>body</th><th>garment</th><th>motion</th><th>frame</th><th>item</th><th>kind</th>"
-         "<th>element</th><th>position (m)</th><th>depth (mm)</th><th>picture</th></tr>\n";
+    h << "<div class=\"scroll\"><table><tr><th>job</th><th>body</th><th>garment</th><th>motion</th><th>frame</th>"
+         "<th>item</th><th>kind</th><th>element</th><th>position (m)</th><th>depth (mm)</th><th>picture</th></tr>\n";
     for (const WorstCase& w : worst)
-      h << "<tr><td>" << w.entry->spec->id << "</td><td>" << xml_escape(w.entry->spec->body.id) << "</td><td>"
+      h << "<tr><td><a href=\"#" << job_anchor(*w.entry->spec) << "\">" << w.entry->spec->id << "</a></td><td>"
+        << xml_escape(w.entry->spec->body.id) << "</td><td>"
         << xml_escape(w.entry->spec->garments.id) << "</td><td>" << xml_escape(w.entry->spec->motion.id)
         << "</td><td class=\"num\">" << (w.v.frame < 0 ? std::string("rest") : std::to_string(w.v.frame))
         << "</td><td>" << xml_escape(w.v.garment) << "</td><td>" << w.v.kind << "</td><td class=\"num\">"
         << w.v.element << "</td><td>" << fixed(w.v.x, 4) << ", " << fixed(w.v.y, 4) << ", " << fixed(w.v.z, 4)
-        << "</td><td class=\"num\">" << fixed(w.v.depth * 1000, 2) << "</td><td>" << picture_cell(*w.entry)
+        << "</td><td class=\"num\">" << fixed(w.v.depth * 1000, 2) << "</td><td>" << picture_cell(*w.entry, run_dir)
         << "</td></tr>\n";
-    h << "</table>\n";
+    h << "</table></div>\n";
     h << "<p>Each picture: the figure in the violation's pose (garment faces of every violation and body faces a "
          "garment crosses in red), and a close-up seen from outside the skin nearest the violation, with a tunnel cut "
          "through whatever lies in front of it (sleeve, arm, skin) so that a garment under the skin or between limbs "
@@ -351,17 +445,28 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
       << "\" y=\"" << height + 15 << "\" font-size=\"10\" text-anchor=\"middle\">" << bin_label(b) << "</text>\n";
   }
   h << "</svg>\n";
-  h << "<h2>Jobs</h2>\n<table><tr><th>job</th><th>body</th><th>garment</th><th>motion</th><th>status</th>"
-       "<th>frames</th><th>min clearance (mm)</th></tr>\n";
+  // Every job, sortable and filterable (a thousand rows stay usable).
+  h << "<h2>Jobs</h2>\n<p><label>status <select id=\"jobs-status\"><option value=\"\">any</option>";
+  for (const char* st : {"clean", "penetrating", "too_close", "undecided", "failed", "missing"})
+    h << "<option value=\"" << st << "\">" << st << "</option>";
+  h << "</select></label> <label>text <input id=\"jobs-text\" type=\"search\" placeholder=\"job, body, garment, "
+       "motion\"></label> <span id=\"jobs-shown\"></span></p>\n"
+       "<div class=\"scroll\"><table id=\"jobs\"><thead><tr><th>job</th><th>body</th><th>garment</th><th>motion</th>"
+       "<th>status</th><th>frames</th><th>min clearance or worst depth (mm)</th></tr></thead><tbody>\n";
   for (const Entry& e : entries) {
-    h << "<tr><td>" << e.spec->id << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>"
-      << xml_escape(e.spec->garments.id) << "</td><td>" << xml_escape(e.spec->motion.id)
-      << "</td><td style=\"background:" << status_colour(e.status()) << "\">" << e.status() << "</td><td class=\"num\">"
-      << (e.result() ? std::to_string(e.result()->motion_frames.size()) : std::string("")) << "</td><td class=\"num\">"
-      << (e.result() && e.result()->has_clearance ? fixed(e.result()->min_clearance * 1000, 2) : std::string(""))
-      << "</td></tr>\n";
+    const std::string shown = clearance_or_depth(e);
+    // Sorted as the signed clearance: a depth counts below every clearance.
+    std::string sort_key = shown;
+    if (e.result() && e.result()->status == JobStatus::Penetrating && !e.result()->worst.empty())
+      sort_key = fixed(-e.result()->worst.front().depth * 1000, 3);
+    h << "<tr id=\"" << job_anchor(*e.spec) << "\" data-status=\"" << e.status() << "\"><td>" << e.spec->id
+      << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>" << xml_escape(e.spec->garments.id) << "</td><td>"
+      << xml_escape(e.spec->motion.id) << "</td><td style=\"background:" << status_colour(e.status()) << "\">"
+      << e.status() << "</td><td class=\"num\">"
+      << (e.result() ? std::to_string(e.result()->motion_frames.size()) : std::string("")) << "</td><td class=\"num\""
+      << " data-sort=\"" << xml_escape(sort_key) << "\">" << xml_escape(shown) << "</td></tr>\n";
   }
-  h << "</table>\n";
+  h << "</tbody></table></div>\n<script>" << kJobsTableScript << "</script>\n";
   // Timings: the only part that differs between runs of one plan.
   h << "<!-- timings:begin -->\n<h2>Timings</h2>\n<table><tr><th>job</th><th>total (s)</th><th>stages (ms)</th></tr>\n";
   double sum = 0;
@@ -436,24 +541,47 @@ void count(ReportSummary& s, const Entry& e) {
 
 }  // namespace
 
-ReportSummary write_batch_report(const fs::path& run_dir) {
-  std::error_code ec;
-  if (fs::is_regular_file(run_dir / "plan.json", ec))
-    for (const char* name : kReportFiles) fs::remove(run_dir / name, ec);
-  const Plan plan = read_plan(run_dir);
+namespace {
+
+// The plan, what the run folder holds for each job, and the counts.
+struct RunFolder {
+  Plan plan;
   std::vector<Entry> entries;
-  ReportSummary s;
-  for (std::size_t k = 0; k < plan.jobs.size(); ++k) {
-    entries.push_back(read_entry(run_dir, plan.jobs[k], plan.job_problems[k]));
-    count(s, entries.back());
+  ReportSummary summary;
+};
+
+RunFolder read_run_folder(const fs::path& run_dir) {
+  RunFolder f{read_plan(run_dir), {}, {}};
+  ReportSummary& s = f.summary;
+  for (std::size_t k = 0; k < f.plan.jobs.size(); ++k) {
+    f.entries.push_back(read_entry(run_dir, f.plan.jobs[k], f.plan.job_problems[k]));
+    count(s, f.entries.back());
   }
   s.exit_code = s.failed + s.missing + s.pictures_missing_or_changed > 0 ? exit_code::kFailedJobs
                 : s.penetrating + s.too_close > 0 ? exit_code::kViolation
                 : s.undecided > 0                 ? exit_code::kUndecided
                                                   : exit_code::kOk;
+  return f;
+}
+
+}  // namespace
+
+std::string batch_report_html(const fs::path& run_dir) {
+  const RunFolder f = read_run_folder(run_dir);
+  return html_report(f.plan, f.entries, f.summary, run_dir);
+}
+
+ReportSummary write_batch_report(const fs::path& run_dir) {
+  std::error_code ec;
+  if (fs::is_regular_file(run_dir / "plan.json", ec))
+    for (const char* name : kReportFiles) fs::remove(run_dir / name, ec);
+  const RunFolder folder = read_run_folder(run_dir);
+  const Plan& plan = folder.plan;
+  const std::vector<Entry>& entries = folder.entries;
+  const ReportSummary& s = folder.summary;
   const std::string json = report_json(plan, entries, s);
   const std::string junit = junit_xml(plan, entries, s);
-  const std::string html = html_report(plan, entries, s);
+  const std::string html = html_report(plan, entries, s, run_dir);
   ojson t;
   t["format"] = "tryon-batch-timings";
   ojson jobs = ojson::object();

@@ -25,6 +25,7 @@
 #include "tryon/motion/skeleton.h"
 #include "tryon/motion/retarget.h"
 #include "tryon/refit/refit_garment.h"
+#include "tryon/render/annotate.h"
 #include "tryon/render/image.h"
 #include "tryon/render/renderer.h"
 #include "tryon/render/video.h"
@@ -618,6 +619,25 @@ std::string decimal(double v, int digits) {
 // fixed names and worst_<k>.png (k a number). The caller's violation
 // pictures have the caller's names; they are ours only where a report of
 // ours lists them.
+// A verified frame's final verdict in words.
+std::string frame_status_text(const FrameVerdict& fv) {
+  if (fv.is_clean) return "clean";
+  if (!fv.has_violation()) return "undecided";
+  return fv.is_unresolved ? "unresolved" : "penetrating";
+}
+
+// The frame's number and time in the top-left corner of its picture, and
+// its verdict when it is not clean (the video and the strip: issue 22).
+void label_frame(render::Image& picture, const FrameVerdict& fv) {
+  const int scale = std::max(1, picture.height / 240), margin = 2 * scale;
+  const std::string text = "frame " + std::to_string(fv.frame) + "  " + decimal(fv.time_s, 2) + " s";
+  render::draw_label(picture, margin, margin, text, scale, {255, 255, 255}, {40, 40, 40});
+  if (fv.garments.empty() || fv.is_clean) return;
+  const std::string verdict = frame_status_text(fv);
+  render::draw_label(picture, margin, margin + render::label_size(text, scale)[1], verdict, scale, {255, 255, 255},
+                     {200, 0, 0});
+}
+
 bool is_output_name(const std::string& name) {
   const std::vector<std::string>& fixed = output_file_names();
   if (std::find(fixed.begin(), fixed.end(), name) != fixed.end()) return true;
@@ -1453,8 +1473,11 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       report_progress(progress, stage, static_cast<int>(i), static_cast<int>(ks.size()));
       poser.pose(mo.full, mo.frames[ks[i]]);
       std::vector<const MatrixX3dR*> Vg;
+      std::vector<std::vector<int>> red;
       for (std::size_t g = 0; g < garments.size(); ++g) Vg.push_back(&poser.garment(g));
-      pictures.push_back(r.render(scene_of(in.body, poser.body(), garments, Vg, {}), camera));
+      for (const GarmentFrameVerdict& gv : result.frames[ks[i]].garments) red.push_back(gv.violating_faces);
+      pictures.push_back(r.render(scene_of(in.body, poser.body(), garments, Vg, red), camera));
+      label_frame(pictures.back(), result.frames[ks[i]]);
     }
     report_progress(progress, stage, static_cast<int>(ks.size()), static_cast<int>(ks.size()));
     return pictures;
@@ -1671,7 +1694,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     std::vector<internal::ViewerFrame> vframes;
     for (const FrameVerdict& fv : result.frames) {
       if (fv.garments.empty()) continue;
-      internal::ViewerFrame vf{fv.frame, fv.time_s, {}, std::nullopt};
+      internal::ViewerFrame vf{fv.frame, fv.time_s, frame_status_text(fv), {}, std::nullopt};
       double depth = -1;
       for (const GarmentFrameVerdict& gv : fv.garments) {
         vf.red_faces.push_back(gv.violating_faces);

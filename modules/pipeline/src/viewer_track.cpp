@@ -36,18 +36,25 @@ class Deflater {
   bool over_limit() const { return static_cast<long long>(out_.size()) > limit_; }
 
   void add(const std::string& bytes, bool last = false) {
-    z_.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
-    z_.avail_in = static_cast<uInt>(bytes.size());
-    const int flush = last ? Z_FINISH : Z_NO_FLUSH;
-    int rc = Z_OK;
+    // zlib counts input in uInt: at most 1 GiB per call.
+    constexpr std::size_t kPiece = std::size_t{1} << 30;
+    std::size_t at = 0;
     do {
-      unsigned char chunk[1 << 16];
-      z_.next_out = chunk;
-      z_.avail_out = sizeof chunk;
-      rc = deflate(&z_, flush);
-      if (rc == Z_STREAM_ERROR) throw IoError("viewer.bin: zlib's deflate failed");
-      out_.append(reinterpret_cast<const char*>(chunk), sizeof chunk - z_.avail_out);
-    } while (z_.avail_out == 0 || (last && rc != Z_STREAM_END));
+      const std::size_t n = std::min(kPiece, bytes.size() - at);
+      z_.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data() + at));
+      z_.avail_in = static_cast<uInt>(n);
+      at += n;
+      const bool finish = last && at == bytes.size();
+      int rc = Z_OK;
+      do {
+        unsigned char chunk[1 << 16];
+        z_.next_out = chunk;
+        z_.avail_out = sizeof chunk;
+        rc = deflate(&z_, finish ? Z_FINISH : Z_NO_FLUSH);
+        if (rc == Z_STREAM_ERROR) throw IoError("viewer.bin: zlib's deflate failed");
+        out_.append(reinterpret_cast<const char*>(chunk), sizeof chunk - z_.avail_out);
+      } while (z_.avail_out == 0 || (finish && rc != Z_STREAM_END));
+    } while (at < bytes.size());
   }
 
   std::string take() { return std::move(out_); }
@@ -124,24 +131,32 @@ Encoded encode(const std::vector<ViewerMesh>& meshes, const std::vector<ViewerFr
     ++e.frames_done;
     if (z.over_limit()) return e;
   }
-  piece.clear();
-  for (std::size_t i : kept)
+  static const std::vector<int> none;
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    const ViewerFrame& f = frames[kept[k]];
+    piece.clear();
     for (std::size_t g = 0; g + 1 < meshes.size(); ++g) {
-      const std::vector<int>& red = g < frames[i].red_faces.size() ? frames[i].red_faces[g] : std::vector<int>{};
+      const std::vector<int>& red = g < f.red_faces.size() ? f.red_faces[g] : none;
       put_u32(piece, static_cast<std::uint32_t>(red.size()));
-      for (int f : red) put_u32(piece, static_cast<std::uint32_t>(f));
+      for (int face : red) put_u32(piece, static_cast<std::uint32_t>(face));
     }
-  z.add(piece, true);
+    z.add(piece, k + 1 == kept.size());
+  }
   e.fits = !z.over_limit();
   e.bytes = z.take();
   return e;
 }
 
+std::string ordinal(std::size_t n) {
+  const std::size_t tens = n % 100, ones = n % 10;
+  const char* suffix = tens >= 11 && tens <= 13 ? "th" : ones == 1 ? "st" : ones == 2 ? "nd" : ones == 3 ? "rd" : "th";
+  return std::to_string(n) + suffix;
+}
+
 std::string subset_text(std::size_t n, std::size_t kept, std::size_t verified) {
   if (kept == verified) return "every verified frame";
-  const std::string nth = n == 2 ? "every 2nd" : n == 3 ? "every 3rd" : "every " + std::to_string(n) + "th";
-  return nth + " verified frame, the last, and each violation event's worst frame (" + std::to_string(kept) + " of " +
-         std::to_string(verified) + ")";
+  return "every " + ordinal(n) + " verified frame, the last, and each violation event's worst frame (" +
+         std::to_string(kept) + " of " + std::to_string(verified) + ")";
 }
 
 }  // namespace
@@ -170,10 +185,12 @@ ViewerTrack build_viewer_track(const std::vector<ViewerMesh>& meshes, const std:
     return t;
   }
   nlohmann::json kept_frames = nlohmann::json::array(), times = nlohmann::json::array(),
-                 violations = nlohmann::json::array(), mesh_json = nlohmann::json::array();
+                 statuses = nlohmann::json::array(), violations = nlohmann::json::array(),
+                 mesh_json = nlohmann::json::array();
   for (std::size_t i : kept) {
     kept_frames.push_back(frames[i].frame);
     times.push_back(frames[i].time_s);
+    statuses.push_back(frames[i].status);
     const auto& p = frames[i].violation;
     violations.push_back(p ? nlohmann::json{p->x(), p->y(), p->z()} : nlohmann::json(nullptr));
   }
@@ -188,6 +205,7 @@ ViewerTrack build_viewer_track(const std::vector<ViewerMesh>& meshes, const std:
                  {"subset", subset_text(n, kept.size(), frames.size())},
                  {"frames", kept_frames},
                  {"times_s", times},
+                 {"statuses", statuses},
                  {"violations", violations},
                  {"meshes", mesh_json},
                  {"box_min_m", {box.lo[0], box.lo[1], box.lo[2]}},

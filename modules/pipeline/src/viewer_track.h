@@ -26,6 +26,7 @@ struct ViewerMesh {
 struct ViewerFrame {
   int frame = 0;       ///< output frame index
   double time_s = 0;
+  std::string status;  ///< the final verdict in words: clean, penetrating, unresolved, undecided
   /// Per garment (meshes after the body, in order): faces to show red.
   std::vector<std::vector<int>> red_faces;
   /// The frame's worst violation's position, metres, when it has one.

@@ -2,6 +2,7 @@
 
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
+#include "tryon/render/annotate.h"
 
 #include <cmath>
 #include <limits>
@@ -89,7 +90,11 @@ render::Image violation_picture(const render::Renderer& renderer, const Triangle
   const double aspect = static_cast<double>(w) / h;
   render::CameraFit fit;
   fit.view = render::View::ThreeQuarter;
-  const render::Image whole = renderer.render(scene, render::fit_camera(render::bounding_box(scene), aspect, fit));
+  const render::Camera overview = render::fit_camera(render::bounding_box(scene), aspect, fit);
+  render::Image whole = renderer.render(scene, overview);
+  // Where the close-up looks, ringed on the overview.
+  if (const auto at = render::project_to_pixel(overview, w, h, focus))
+    render::draw_ring(whole, *at, std::max(6.0, 0.07 * h), std::max(2.0, h / 160.0), {230, 0, 0});
 
   // Close-up: the camera outside the skin point nearest the violation, along
   // the skin's normal there, looking at the violation. Every face in front

@@ -6,6 +6,7 @@
 #include "tryon/report/viewer_script.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -59,11 +60,17 @@ std::string mm(double metres) {
   return fixed(v, std::abs(v) < 1 ? 2 : std::abs(v) < 100 ? 1 : 0) + " mm";
 }
 
-// A violation's depth: crossing faces without a vertex inside have none to give.
-std::string depth_text(double metres, bool violating = true) {
-  if (!violating) return "";
-  if (std::isfinite(metres) && metres <= 0) return "crossing only";
-  return mm(metres);
+// A violation's depth. Without a vertex inside there is none to give: the
+// record has crossing faces, or vertices touching or too close, or neither
+// (an undecided frame).
+std::string depth_text(const json& record) {
+  const double metres = number(record, "max_depth_m");
+  if (!std::isfinite(metres)) return "";
+  if (metres > 0) return mm(metres);
+  if (count(record, "intersecting_pairs") > 0) return "crossing only";
+  long long close = 0;
+  for (const json& g : member(record, "garments")) close += count(g, "touching_or_too_close_vertices");
+  return close > 0 ? "touching or too close" : "";
 }
 
 std::string duration(double ms) {
@@ -127,23 +134,40 @@ struct Status {
 
 Status run_status(const json& report) {
   const json& v = member(report, "verdict");
+  const json& iv = member(v, "intervals");
   const long long verified = count(v, "frames_verified"), penetrating = count(v, "frames_penetrating"),
                   unresolved = count(v, "frames_unresolved"), undecided = count(v, "frames_undecided"),
-                  intervals_bad = count(member(v, "intervals"), "penetrating");
-  bool rest_bad = false;
-  for (const json& r : member(v, "rest_pose")) rest_bad = rest_bad || text(r, "status") != "clean";
+                  frames = static_cast<long long>(member(report, "frames").size()),
+                  intervals_bad = count(iv, "penetrating"), intervals_undecided = count(iv, "undecided"),
+                  intervals_unproven = count(iv, "unchecked") + intervals_undecided;
+  std::string rest_worst = "clean";
+  for (const json& r : member(v, "rest_pose"))
+    if (text(r, "status") != "clean" && rest_worst != "penetrating")
+      rest_worst = text(r, "status") == "undecided" ? "undecided" : "penetrating";
   const bool body_bad = count(member(report, "rest_body"), "self_intersecting_pairs") > 0;
-  if (member(v, "all_clean") == true)
-    return {"clean", "Clean: all " + grouped(verified) + " verified frames proven free of penetration"};
+  if (member(v, "all_clean") == true) {
+    // Clean, and what the proof does not cover said in the headline.
+    std::string headline = "Clean: all " + grouped(verified) + " verified frames proven free of penetration";
+    if (verified < frames)
+      return {"undecided", "Clean on the " + grouped(verified) + " verified frames only: " + grouped(frames - verified) +
+                               " of " + grouped(frames) + " frames were not verified (verify.every_frame off)"};
+    if (text(iv, "mode") == "off") headline += "; between frames not checked";
+    else if (intervals_unproven > 0) headline += "; " + grouped(intervals_unproven) + " intervals between frames not proven";
+    return {"clean", headline};
+  }
   if (body_bad) return {"undecided", "Undecided: the body intersects itself at rest, so no frame is called clean"};
-  if (unresolved > 0)
+  if (unresolved > 0 && penetrating > 0)
     return {"unresolved", "Unresolved: " + grouped(unresolved) + " of " + grouped(verified) +
                               " frames could not be made clean by the contact response"};
   if (penetrating > 0) return {"penetrating", "Penetrating: " + grouped(penetrating) + " of " + grouped(verified) + " frames"};
   if (intervals_bad > 0)
     return {"penetrating", "Penetrating between frames: " + grouped(intervals_bad) + " intervals, every frame clean"};
-  if (rest_bad) return {"penetrating", "Penetrating at rest"};
-  return {"undecided", "Undecided: " + grouped(undecided) + " frames without a proof either way"};
+  if (rest_worst == "penetrating") return {"penetrating", "Penetrating at rest"};
+  if (rest_worst == "undecided") return {"undecided", "Undecided at rest: no proof either way for the rest pose"};
+  if (undecided > 0) return {"undecided", "Undecided: " + grouped(undecided) + " frames without a proof either way"};
+  if (intervals_undecided > 0)
+    return {"undecided", "Undecided between frames: " + grouped(intervals_undecided) + " intervals without a proof"};
+  return {"undecided", "Not clean, without a violation found: see the fields below"};
 }
 
 std::string banner(const json& report) {
@@ -175,12 +199,15 @@ std::string banner(const json& report) {
         << " not checked (the proof's budget).</p>\n";
   }
   const Deepest d = deepest(frames, false);
-  if (d.frame >= 0)
+  const bool has_depths = std::any_of(frames.begin(), frames.end(), [](const json& f) { return f.contains("max_depth_m"); });
+  if (!has_depths && count(v, "frames_penetrating") > 0)
+    s << "<p>No depths: this report.json was written by a tryon that did not record them.";
+  else if (d.frame >= 0)
     s << "<p>Deepest violation: <b>" << mm(d.depth) << "</b> at frame " << d.frame
       << (d.where.empty() ? "" : " (" + html_escape(d.where) + ")") << ".";
   else if (count(v, "frames_penetrating") > 0)
     s << "<p>No garment vertex is inside the body in any frame: the violations are crossing faces (shallower than "
-         "one edge).";
+         "one edge) or vertices touching or too close.";
   else
     s << "<p>No violation in the frames as written.";
   if (member(v, "raw").is_object()) {
@@ -210,18 +237,23 @@ std::string events_table(const json& report, const std::string& key, bool with_p
     const json& e = events[i];
     const std::string at = "/" + key + "/" + std::to_string(i) + "/";
     const long long first = count(e, "first_frame"), last = count(e, "last_frame");
-    const TableCell frames = first == last ? cell(report, at + "first_frame", std::to_string(first))
-                                           : TableCell{std::to_string(first) + "–" + std::to_string(last), "", true};
-    const TableCell time = first == last ? cell(report, at + "start_s", fixed(number(e, "start_s"), 2))
-                                         : TableCell{fixed(number(e, "start_s"), 2) + "–" + fixed(number(e, "end_s"), 2), "", true};
+    // Every field of the event is on the page, each with its pointer.
+    auto span = [&](const char* key, const std::string& shown) { return field(report, shown, at + key); };
+    const TableCell frames{span("first_frame", std::to_string(first)) + "–" + span("last_frame", std::to_string(last)),
+                           "", true};
+    const TableCell time{span("start_s", fixed(number(e, "start_s"), 2)) + "–" + span("end_s", fixed(number(e, "end_s"), 2)),
+                         "", true};
+    std::string where;
+    if (e.contains("garment")) where = span("garment", text(e, "garment"));
+    if (e.contains("body_part")) where += (where.empty() ? "" : " at the ") + span("body_part", text(e, "body_part"));
     std::vector<TableCell> row = {{std::to_string(i + 1), "", true},
                                   frames,
                                   time,
                                   cell(report, at + "violating_frames", grouped(count(e, "violating_frames"))),
                                   cell(report, at + "worst_frame", std::to_string(count(e, "worst_frame"))),
-                                  cell(report, at + "max_depth_m", depth_text(number(e, "max_depth_m"))),
+                                  cell(report, at + "max_depth_m", number(e, "max_depth_m") > 0 ? mm(number(e, "max_depth_m")) : "none inside"),
                                   cell(report, at + "violations", grouped(count(e, "violations"))),
-                                  {html_escape(where_text(e)), ""}};
+                                  {where, ""}};
     if (with_pictures) {
       const std::string image = text(e, "image");
       row.push_back({image.empty() ? "" : "<a href=\"#picture-" + html_escape(image) + "\">close-up</a>", ""});
@@ -265,6 +297,8 @@ std::string events_section(const json& report) {
   const json& events = member(report, "events");
   if (events.is_array() && !events.empty())
     s << events_table(report, "events", true);
+  else if (!events.is_array())
+    s << "<p>No events: this report.json was written by a tryon that did not group violations into events.</p>\n";
   else
     s << "<p>No violation in the frames as written.</p>\n";
   if (const json& raw = member(report, "raw_events"); raw.is_array() && !raw.empty())
@@ -278,10 +312,24 @@ std::string events_section(const json& report) {
 
 // ---------------------------------------------------------------- viewer
 
+// JSON inside <script>: every '<' as \u003c (JSON's own escape), so that no
+// "</script" or "<!--" in a name can end or change the script element.
 std::string script_json(const json& j) {
-  std::string t = j.dump();
-  for (std::size_t at = t.find("</"); at != std::string::npos; at = t.find("</", at + 3)) t.replace(at, 2, "<\\/");
-  return t;
+  std::string out;
+  for (char c : j.dump()) out += c == '<' ? std::string("\\u003c") : std::string(1, c);
+  return out;
+}
+
+// The bundled script inside <script>: "</script" in any case cannot occur in
+// code outside strings and regular expressions, where "<\/" means the same.
+std::string script_code(std::string_view script) {
+  std::string code(script);
+  for (std::size_t at = 0; (at = code.find("</", at)) != std::string::npos; at += 3) {
+    std::string next = code.substr(at + 2, 6);
+    for (char& c : next) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (next == "script") code.replace(at, 2, "<\\/");
+  }
+  return code;
 }
 
 std::string viewer_section(const json& report, const ImageLoader& files) {
@@ -291,8 +339,10 @@ std::string viewer_section(const json& report, const ImageLoader& files) {
   std::string missing;
   std::optional<std::string> bytes;
   const std::string_view script = viewer_script();
-  if (!meta.is_object())
-    missing = "No 3D view: output.viewer was off for this run.";
+  if (!report.contains("viewer"))
+    missing = "No 3D view: this report.json was written by a tryon without the viewer.";
+  else if (!meta.is_object())
+    missing = "No 3D view: output.viewer was off, or no frame was verified.";
   else if (meta.contains("omitted"))
     missing = "No 3D view: " + text(meta, "omitted") + ".";
   else if (script.empty())
@@ -318,10 +368,7 @@ std::string viewer_section(const json& report, const ImageLoader& files) {
     << fixed(number(meta, "bytes") / 1e6, 1) << " MB of positions (16-bit, compressed).</p>\n"
     << "<script type=\"application/json\" id=\"tryon-viewer-meta\">" << script_json(meta) << "</script>\n"
     << "<script type=\"application/octet-stream\" id=\"tryon-viewer-data\">" << base64_encode(*bytes) << "</script>\n";
-  std::string code(script);
-  for (std::size_t at = code.find("</script"); at != std::string::npos; at = code.find("</script", at + 3))
-    code.replace(at, 2, "<\\/");
-  s << "<script>" << code << "</script>\n</section>\n";
+  s << "<script>" << script_code(script) << "</script>\n</section>\n";
   return s.str();
 }
 
@@ -394,8 +441,7 @@ std::string frames_table(const json& report) {
                                   {frame_status(f), ""},
                                   cell(report, at + "inside_vertices", grouped(count(f, "inside_vertices"))),
                                   cell(report, at + "intersecting_pairs", grouped(count(f, "intersecting_pairs"))),
-                                  violating ? cell(report, at + "max_depth_m", depth_text(number(f, "max_depth_m")))
-                                            : TableCell{"", "", true},
+                                  violating ? cell(report, at + "max_depth_m", depth_text(f)) : TableCell{"", "", true},
                                   clean ? cell(report, at + "min_clearance", mm(number(f, "min_clearance")))
                                         : TableCell{"—", "", true},
                                   {html_escape(where_text(member(f, "violation"))), ""}};
@@ -405,8 +451,7 @@ std::string frames_table(const json& report) {
       row.push_back({raw.is_object() ? (raw_violating ? "not clean" : "clean") : "", ""});
       row.push_back(cell(report, at + "raw/inside_vertices", grouped(count(raw, "inside_vertices"))));
       row.push_back(cell(report, at + "raw/intersecting_pairs", grouped(count(raw, "intersecting_pairs"))));
-      row.push_back(raw_violating ? cell(report, at + "raw/max_depth_m", depth_text(number(raw, "max_depth_m")))
-                                  : TableCell{"", "", true});
+      row.push_back(raw_violating ? cell(report, at + "raw/max_depth_m", depth_text(raw)) : TableCell{"", "", true});
     }
     rows.push_back(row);
     attributes.push_back(frame_attribute(count(f, "frame")));
@@ -571,7 +616,7 @@ std::string animate_report_html(const json& report, const ImageLoader& files) {
     << pictures_section(report, files) << inputs_section(report) << timings_section(report);
   s << "<section id=\"all-fields\">\n<h2>Every field of report.json</h2>\n<details><summary>show</summary>\n"
     << internal::generic_sections_html(report, files,
-                                       {"frames", "intervals", "images", "worst_frames"})
+                                       {"frames", "intervals", "events", "raw_events", "images", "worst_frames"}, "field-")
     << "</details>\n</section>\n</body>\n</html>\n";
   return s.str();
 }

@@ -16,8 +16,9 @@ namespace tryon::report::internal {
 extern const char* const kPageStyle;
 
 /// One <section> per top-level field of `report` not in `skip`, known
-/// sections first in reading order.
+/// sections first in reading order; each section's id is `id_prefix` and
+/// the field's name.
 std::string generic_sections_html(const nlohmann::json& report, const ImageLoader& images,
-                                  const std::set<std::string>& skip);
+                                  const std::set<std::string>& skip, const std::string& id_prefix = "");
 
 }  // namespace tryon::report::internal

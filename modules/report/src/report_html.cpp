@@ -49,7 +49,8 @@ constexpr const char* const kSeriesColours[] = {"#1f77b4", "#d62728", "#2ca02c",
 
 class PageBuilder {
  public:
-  PageBuilder(const json& report, const ImageLoader& images) : report_(report), images_(images) {}
+  PageBuilder(const json& report, const ImageLoader& images, std::string id_prefix = "")
+      : report_(report), images_(images), id_prefix_(std::move(id_prefix)) {}
 
   // A value of any kind as HTML: scalars as text, objects as key/value
   // tables (nested values inside), arrays of objects as tables with one
@@ -175,7 +176,7 @@ class PageBuilder {
     const json& v = report_[key];
     const std::string ptr = child("", key);
     std::ostringstream s;
-    s << "<section id=\"" << html_escape(key) << "\">\n<h2>" << html_escape(heading) << "</h2>\n";
+    s << "<section id=\"" << html_escape(id_prefix_ + key) << "\">\n<h2>" << html_escape(heading) << "</h2>\n";
     if (key == "frames") s << frames(v, ptr);
     else s << block(v, ptr);
     s << "</section>\n";
@@ -185,6 +186,7 @@ class PageBuilder {
  private:
   const json& report_;
   const ImageLoader& images_;
+  std::string id_prefix_;
 };
 
 }  // namespace
@@ -214,8 +216,9 @@ const char* const kPageStyle =
     ".controls input[type=range]{flex:1 1 200px;min-width:120px}"
     ".note{font-size:12px;color:#555}details{margin:8px 0}summary{cursor:pointer}";
 
-std::string generic_sections_html(const json& report, const ImageLoader& images, const std::set<std::string>& skip) {
-  PageBuilder page(report, images);
+std::string generic_sections_html(const json& report, const ImageLoader& images, const std::set<std::string>& skip,
+                                  const std::string& id_prefix) {
+  PageBuilder page(report, images, id_prefix);
   std::ostringstream s;
   // Known sections first, in reading order; then everything else.
   const std::vector<std::pair<std::string, std::string>> known = {

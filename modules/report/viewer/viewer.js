@@ -212,8 +212,9 @@ class Viewer {
     const frame = this.meta.frames[this.index];
     const time = this.meta.times_s[this.index];
     const red = this.track.red[this.index].reduce((n, f) => n + f.length, 0);
+    const status = this.meta.statuses ? this.meta.statuses[this.index] : 'verdict not recorded';
     document.getElementById('tryon-frame-label').textContent =
-      `frame ${frame} (${time.toFixed(2)} s)` + (red > 0 ? ` · ${red} violating garment faces in red` : ' · clean');
+      `frame ${frame} (${time.toFixed(2)} s) · ${status}` + (red > 0 ? `, ${red} violating garment faces in red` : '');
     document.getElementById('tryon-scrub').value = String(this.index);
     this.render();
   }

@@ -5,12 +5,10 @@
 // Usage: node report_page_test.cjs PAGE [SCREENSHOT_DIR]
 // (NODE_PATH must hold puppeteer-core; TRYON_CHROMIUM names the browser.)
 'use strict';
-const puppeteer = require('puppeteer-core');
 const path = require('path');
+const { check, openPage, checkNoOverflow, checkNoErrors, run } = require('./browser_checks.cjs');
 
 const [pagePath, shotDir] = process.argv.slice(2);
-const failures = [];
-const check = (ok, what) => { console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}`); if (!ok) failures.push(what); };
 
 async function pixels(page, predicate) {
   // The WebGL canvas drawn into a 2D one (the renderer keeps its buffer).
@@ -30,18 +28,8 @@ async function pixels(page, predicate) {
 }
 
 async function main() {
-  const browser = await puppeteer.launch({
-    executablePath: process.env.TRYON_CHROMIUM || '/usr/bin/chromium-headless-shell',
-    headless: 'shell',
-    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
-  });
+  const { browser, page, errors } = await openPage('file://' + path.resolve(pagePath));
   try {
-    const page = await browser.newPage();
-    const errors = [];
-    page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
-    page.on('pageerror', (e) => errors.push(String(e)));
-    await page.setViewport({ width: 1280, height: 900 });
-    await page.goto('file://' + path.resolve(pagePath), { waitUntil: 'load' });
     const started = await page.evaluate(async () => (await window.tryonViewer.ready) !== null);
     check(started, 'the 3D viewer starts');
     if (!started) return;
@@ -92,22 +80,16 @@ async function main() {
     }
 
     for (const width of [1280, 400]) {
-      await page.setViewport({ width, height: 900 });
-      await new Promise((r) => setTimeout(r, 200));
-      const overflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
-      check(overflow <= 0, `no horizontal overflow at ${width} px (${overflow} px)`);
+      await checkNoOverflow(page, width);
       if (shotDir) {
         await page.evaluate(() => window.scrollTo(0, 0));
         await page.screenshot({ path: path.join(shotDir, `report_top_${width}.png`) });
       }
     }
-    check(errors.length === 0, `no console errors${errors.length ? ': ' + errors.join(' | ') : ''}`);
+    checkNoErrors(errors);
   } finally {
     await browser.close();
   }
 }
 
-main().then(() => {
-  if (failures.length) { console.log(`${failures.length} check(s) failed`); process.exit(1); }
-  console.log('all checks passed');
-}, (e) => { console.error(e); process.exit(1); });
+run(main);

@@ -33,6 +33,11 @@ struct ReportSummary {
 /// failed, each with its reason. Throws InvalidInput for a bad run folder.
 ReportSummary write_batch_report(const std::filesystem::path& run_dir);
 
+/// The report.html that write_batch_report writes, from the run folder as
+/// it is now, without writing anything (`tryon report-html` of a batch
+/// report.json). Throws InvalidInput for a bad run folder.
+std::string batch_report_html(const std::filesystem::path& run_dir);
+
 /// `html` without its timings section (what compares between runs).
 std::string html_without_timings(const std::string& html);
 
