@@ -114,6 +114,15 @@ std::string where_text(const json& violation) {
   return garment.empty() ? part : garment + " at the " + part;
 }
 
+// A frame's where: its worst garment violation, and the body parts that
+// still intersect each other when the body contact left a pair.
+std::string where_of_frame(const json& f) {
+  std::string where = where_text(member(f, "violation"));
+  const std::string parts = text(member(f, "body_contact"), "parts_left");
+  if (!parts.empty()) where += (where.empty() ? "" : "; ") + std::string("body: ") + parts;
+  return where;
+}
+
 Deepest deepest(const json& frames, bool raw) {
   Deepest d;
   for (const json& f : frames) {
@@ -444,7 +453,7 @@ std::string frames_table(const json& report) {
                                   violating ? cell(report, at + "max_depth_m", depth_text(f)) : TableCell{"", "", true},
                                   clean ? cell(report, at + "min_clearance", mm(number(f, "min_clearance")))
                                         : TableCell{"—", "", true},
-                                  {html_escape(where_text(member(f, "violation"))), ""}};
+                                  {html_escape(where_of_frame(f)), ""}};
     if (any_raw) {
       const json& raw = member(f, "raw");
       const bool raw_violating = raw.is_object() && member(raw, "clean") != true;
@@ -528,6 +537,16 @@ std::string inputs_section(const json& report) {
     s << "<p>Motion: " << html_escape(text(mo, "source")) << ", " << grouped(count(mo, "frames")) << " frames at "
       << fixed(number(mo, "fps"), 1) << " fps (every " << count(mo, "step") << " of " << grouped(count(mo, "source_frames"))
       << " source frames at " << fixed(number(mo, "source_fps"), 1) << " fps).</p>\n";
+  // What the glb holds of the motion, and why when it is cut short.
+  if (const json& glb = member(report, "glb"); glb.is_object()) {
+    const json& covers = member(glb, "covers_s");
+    s << "<p>animation.glb: " << grouped(count(glb, "frames")) << " frames at " << fixed(number(glb, "fps"), 1)
+      << " fps";
+    if (covers.is_array() && covers.size() == 2)
+      s << ", covering " << fixed(covers[0].get<double>(), 1) << "–" << fixed(covers[1].get<double>(), 1) << " s of the "
+        << fixed(number(glb, "motion_duration_s"), 1) << " s motion";
+    s << (glb.contains("note") ? " (" + html_escape(text(glb, "note")) + ")" : std::string()) << ".</p>\n";
+  }
   const json& params = member(report, "parameters");
   const json& values = member(params, "body");
   if (values.is_object()) {
