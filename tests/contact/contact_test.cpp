@@ -3,6 +3,7 @@
 // proven clean by the verifier, never called clean without the proof.
 #include "tryon/contact/body_contact.h"
 #include "tryon/contact/garment_response.h"
+#include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
 #include "tryon/core/mesh.h"
@@ -324,18 +325,25 @@ TEST_CASE("Pipeline: sitting (thighs against the belly), crossed legs and kneeli
     test::ScratchDir dir;
     const pipeline::AnimationResult res = pipeline::run_animation(c, dir / "out");
     INFO(motion);
-    int raw_clean = 0, clean = 0, body_contact = 0;
+    int raw_clean = 0, clean = 0, body_contact = 0, parts_named = 0;
     for (const pipeline::FrameVerdict& f : res.frames) {
       raw_clean += f.is_raw_clean ? 1 : 0;
       clean += f.is_clean ? 1 : 0;
       body_contact += f.body_contact.pairs_before > 0 ? 1 : 0;
       CHECK(f.is_clean != f.is_unresolved);
       CHECK(f.body_contact.pairs_after <= f.body_contact.pairs_before);
+      // A pair the body contact left is named by the parts it joins.
+      CHECK((f.body_contact.pairs_after > 0) == (f.body_contact.first_pair_left[0] >= 0));
+      if (f.body_contact.pairs_after > 0) {
+        ++parts_named;
+        CHECK_THAT(f.body_contact.parts_left, Catch::Matches("[a-z ]+ against [a-z ]+"));
+      }
       if (f.is_unresolved)
         for (const pipeline::GarmentResponseSummary& g : f.responses) CHECK_FALSE(g.reason.empty());
     }
     // A hard pose: the skinned body meets itself and the raw frames penetrate.
     CHECK(body_contact > 0);
+    INFO(parts_named << " frames with body pairs left, each named");
     CHECK(raw_clean < static_cast<int>(res.frames.size()));
     CHECK(clean >= raw_clean);
   }
@@ -450,4 +458,42 @@ TEST_CASE("Animate: a garment not clean at rest is named before the frame loop, 
   CHECK(report.at("verdict").at("all_clean") == false);
   CHECK_THAT(report.at("verdict").at("rest_pose")[0].at("problem").get<std::string>(), Catch::Contains("inside"));
   CHECK(report.at("rest_body").at("self_intersecting_pairs") == 0);
+}
+
+TEST_CASE("Animate: on the MakeHuman body the self-intersections the contact leaves are named by the body parts",
+          "[contact][pipeline][makehuman]") {
+  // CMU 131_02 stands with the hands pressed against the hips: skinning
+  // drives hands into thighs, which the body contact does not always undo.
+  TRYON_REQUIRE_DATA(base, "makehuman/base.obj");
+  TRYON_REQUIRE_DATA(motion, "bvh/cmu_131_02.bvh");
+  test::ScratchDir dir;
+  test::place_makehuman_garment("male_casualsuit01", dir / "suit.obj", 0.1);
+  const test::CommandResult r = test::run_tryon(
+      {"animate", "--body", base.string(), "--group", "body", "--scale", "0.1", "--garment", (dir / "suit.obj").string(),
+       "--motion", motion.string(), "--last-frame", "60", "--fps", "10", "--no-video", "--no-glb", "--out",
+       (dir / "out").string(), "--no-fail", "-q"});
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const nlohmann::json report = test::read_json(dir / "out" / "report.json");
+  int named = 0;
+  for (const nlohmann::json& f : report.at("frames")) {
+    if (!f.contains("body_contact")) continue;
+    const nlohmann::json& bc = f.at("body_contact");
+    INFO("frame " << f.at("frame"));
+    CHECK((bc.at("pairs_after") > 0) == bc.contains("parts_left"));
+    if (!bc.contains("parts_left")) continue;
+    ++named;
+    const std::string parts = bc.at("parts_left");
+    CHECK_THAT(parts, Catch::Matches("(left |right )?[a-z ]+ against (left |right )?[a-z ]+"));
+    CHECK(bc.at("first_pair_left").size() == 2);
+  }
+  // The hands pressed into the hips: some frame keeps a pair, and it involves a hand.
+  REQUIRE(named > 0);
+  bool hand = false;
+  for (const nlohmann::json& f : report.at("frames"))
+    if (f.contains("body_contact") && f.at("body_contact").contains("parts_left"))
+      hand = hand || f.at("body_contact").at("parts_left").get<std::string>().find("hand") != std::string::npos;
+  CHECK(hand);
+  // The page's per-frame table says it.
+  CHECK_THAT(read_file_to_string(dir / "out" / "report.html"), Catch::Contains("body: right hand against"));
 }

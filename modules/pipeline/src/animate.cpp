@@ -498,6 +498,12 @@ int violation_vertex(const verify::FrameReport& r, const TriangleMesh& garment) 
 // The body part under a point of the posed body: the strongest joint of
 // the body vertex nearest to it (a linear scan: one point per violating
 // garment and frame).
+std::string body_part_of_vertex(int v, const Rig& rig) {
+  if (v < 0 || v >= rig.weights.num_vertices() || rig.weights.joint(v, 0) < 0) return "";
+  const motion::SkeletonJoint& j = rig.skeleton.joints[rig.weights.joint(v, 0)];
+  return motion::body_part_name(j.role, j.side);
+}
+
 std::string body_part_at(const Eigen::Vector3d& p, const MatrixX3dR& V_body, const Rig& rig) {
   int nearest = -1;
   double best = std::numeric_limits<double>::infinity();
@@ -505,9 +511,13 @@ std::string body_part_at(const Eigen::Vector3d& p, const MatrixX3dR& V_body, con
     const double d2 = (V_body.row(v).transpose() - p).squaredNorm();
     if (d2 < best) best = d2, nearest = v;
   }
-  if (nearest < 0 || rig.weights.joint(nearest, 0) < 0) return "";
-  const motion::SkeletonJoint& j = rig.skeleton.joints[rig.weights.joint(nearest, 0)];
-  return motion::body_part_name(j.role, j.side);
+  return body_part_of_vertex(nearest, rig);
+}
+
+// The two parts a self-intersecting face pair of the body joins, by each
+// face's first corner ("left forearm against torso").
+std::string body_parts_of_pair(const std::array<int, 2>& pair, const MatrixX3iR& F, const Rig& rig) {
+  return body_part_of_vertex(F(pair[0], 0), rig) + " against " + body_part_of_vertex(F(pair[1], 0), rig);
 }
 
 // The final verdict's where: the worst violation's vertex, position and
@@ -879,9 +889,16 @@ class ContactStep {
     const auto tp = Clock::now();
     MatrixX3dR V = poser.body();
     const contact::BodyContactResult bc = body_contact_->resolve(V);
-    fv.body_contact = {bc.pairs_before,     bc.pairs_after,           bc.contact_vertices, bc.moved_vertices,
-                       bc.max_displacement, bc.most_displaced_vertex, bc.volume_change};
+    fv.body_contact = BodyContactSummary{};
+    fv.body_contact.pairs_before = bc.pairs_before;
+    fv.body_contact.pairs_after = bc.pairs_after;
+    fv.body_contact.contact_vertices = bc.contact_vertices;
+    fv.body_contact.moved_vertices = bc.moved_vertices;
+    fv.body_contact.max_displacement = bc.max_displacement;
+    fv.body_contact.most_displaced_vertex = bc.most_displaced_vertex;
+    fv.body_contact.volume_change = bc.volume_change;
     std::string left;
+    if (!bc.is_proven_free) fv.body_contact.first_pair_left = bc.remaining_pairs.front();
     if (!bc.is_proven_free)
       left = "the body intersects itself at " + std::to_string(bc.pairs_after) + " face pairs (e.g. faces " +
              std::to_string(bc.remaining_pairs.front()[0]) + " and " + std::to_string(bc.remaining_pairs.front()[1]) +
@@ -1262,6 +1279,8 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
     fv.is_clean = false;  // until proven
     if (c.verify.every_frame || k == 0 || k == num_frames - 1) {
       const std::vector<verify::FrameReport> reports = contact_step.run(poser, mo.frames[k], fv);
+      if (fv.body_contact.first_pair_left[0] >= 0)
+        fv.body_contact.parts_left = body_parts_of_pair(fv.body_contact.first_pair_left, in.body.F, rig);
       fv.is_clean = true;
       for (std::size_t g = 0; g < garments.size(); ++g) {
         const verify::FrameReport& r = reports[g];
@@ -1320,6 +1339,9 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                              {"max_displacement_m", fv.body_contact.max_displacement},
                              {"most_displaced_vertex", fv.body_contact.most_displaced_vertex},
                              {"volume_change", fv.body_contact.volume_change}};
+      if (fv.body_contact.first_pair_left[0] >= 0)
+        f["body_contact"].update({{"first_pair_left", fv.body_contact.first_pair_left},
+                                  {"parts_left", fv.body_contact.parts_left}});
       if (fv.body_contact.gap_widened_vertices > 0)
         f["body_contact"].update({{"gap_widened_vertices", fv.body_contact.gap_widened_vertices},
                                   {"max_gap_widening_m", fv.body_contact.max_gap_widening},

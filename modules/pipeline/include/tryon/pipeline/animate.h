@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -60,6 +61,10 @@ struct BodyContactSummary {
   double max_gap_widening = 0;
   /// The largest move of a body vertex from the skinned body, both steps together, metres.
   double max_total_displacement = 0;
+  /// The first face pair the body contact left (-1 when proven free), and
+  /// the body parts it joins, in words ("left forearm against torso").
+  std::array<int, 2> first_pair_left = {-1, -1};
+  std::string parts_left;
 };
 
 /// What the garment contact response did on one frame (contact/garment_response.h).
