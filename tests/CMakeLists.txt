@@ -58,6 +58,7 @@ add_executable(tryon_tests
   report/html_test.cpp
   report/report_html_test.cpp
   report/animate_page_test.cpp
+  report/verify_page_test.cpp
   pipeline/pipeline_config_test.cpp
   pipeline/animate_test.cpp
   pipeline/viewer_track_test.cpp

@@ -37,6 +37,8 @@ tryon_module(NAME report
     src/html.cpp
     src/report_html.cpp
     src/animate_page.cpp
+    src/page_format.cpp
+    src/verify_page.cpp
     "${viewer_cpp}"
   PUBLIC_DEPS tryon::core nlohmann_json::nlohmann_json
   PRIVATE_DEPS TinyGLTF::TinyGLTF)

@@ -1,6 +1,7 @@
 #include "tryon/report/animate_page.h"
 
 #include "generic_page.h"
+#include "page_format.h"
 #include "tryon/core/errors.h"
 #include "tryon/report/html.h"
 #include "tryon/report/viewer_script.h"
@@ -20,45 +21,7 @@ using nlohmann::json;
 
 namespace {
 
-const json& member(const json& j, const char* key) {
-  static const json null_value;
-  return j.is_object() && j.contains(key) ? j[key] : null_value;
-}
-double number(const json& j, const char* key) {
-  const json& v = member(j, key);
-  return v.is_number() ? v.get<double>() : std::numeric_limits<double>::quiet_NaN();
-}
-long long count(const json& j, const char* key) {
-  const json& v = member(j, key);
-  return v.is_number() ? v.get<long long>() : 0;
-}
-std::string text(const json& j, const char* key) {
-  const json& v = member(j, key);
-  return v.is_string() ? v.get<std::string>() : "";
-}
-
-std::string grouped(long long n) {
-  std::string digits = std::to_string(n < 0 ? -n : n), out;
-  for (std::size_t i = 0; i < digits.size(); ++i) {
-    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
-    out += digits[i];
-  }
-  return n < 0 ? "-" + out : out;
-}
-
-std::string fixed(double v, int decimals) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
-// Millimetres with the digits a person reads: 0.04 mm, 1.3 mm, 27 mm.
-std::string mm(double metres) {
-  if (!std::isfinite(metres)) return "n/a";
-  const double v = metres * 1000;
-  return fixed(v, std::abs(v) < 1 ? 2 : std::abs(v) < 100 ? 1 : 0) + " mm";
-}
+using namespace internal;
 
 // A violation's depth. Without a vertex inside there is none to give: the
 // record has crossing faces, or vertices touching or too close, or neither
@@ -71,31 +34,6 @@ std::string depth_text(const json& record) {
   long long close = 0;
   for (const json& g : member(record, "garments")) close += count(g, "touching_or_too_close_vertices");
   return close > 0 ? "touching or too close" : "";
-}
-
-std::string duration(double ms) {
-  if (!std::isfinite(ms)) return "n/a";
-  if (ms < 10) return fixed(ms, 1) + " ms";
-  if (ms < 1000) return fixed(ms, 0) + " ms";
-  return fixed(ms / 1000, ms < 100000 ? 1 : 0) + " s";
-}
-
-// A shown value with the JSON pointer it comes from (and the value itself
-// when it is shown formatted): the tests read the page back against the JSON.
-std::string field(const json& report, const std::string& shown, const std::string& pointer) {
-  const json::json_pointer p(pointer);
-  std::string out = "<span data-field=\"" + html_escape(pointer) + "\"";
-  if (report.contains(p) && report_value_text(report.at(p)) != shown)
-    out += " data-value=\"" + html_escape(report_value_text(report.at(p))) + "\"";
-  return out + ">" + html_escape(shown) + "</span>";
-}
-
-// A table cell showing report.at(pointer) as `shown` (numbers right-aligned).
-TableCell cell(const json& report, const std::string& pointer, const std::string& shown, bool numeric = true) {
-  const json::json_pointer p(pointer);
-  if (!report.contains(p)) return {html_escape(shown), "", numeric};
-  const std::string value = report_value_text(report.at(p));
-  return {html_escape(shown), pointer, numeric, value == shown ? "" : value};
 }
 
 std::string frame_attribute(long long frame) { return "data-frame=\"" + std::to_string(frame) + "\""; }

@@ -2,6 +2,7 @@
 
 #include "generic_page.h"
 #include "tryon/report/animate_page.h"
+#include "tryon/report/verify_page.h"
 
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
@@ -243,6 +244,7 @@ std::string generic_sections_html(const json& report, const ImageLoader& images,
 std::string report_html(const json& report, const ImageLoader& images) {
   if (!report.is_object()) throw InvalidInput("report_html: the report is not a JSON object");
   if (is_animate_report(report)) return animate_report_html(report, images);
+  if (is_verify_report(report)) return verify_report_html(report, images);
   std::ostringstream s;
   const bool has_title = report.contains("title") && report["title"].is_string();
   const std::string title = has_title ? report["title"].get<std::string>() : "tryon report";
