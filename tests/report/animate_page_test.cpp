@@ -2,6 +2,8 @@
 // (issue 22): never green unless the run is clean on every frame, the right
 // status for undecided and unresolved runs, old reports described as old,
 // and names that cannot break out of the embedded script.
+#include "report/report_checks.h"
+
 #include "tryon/report/animate_page.h"
 
 #include <catch2/catch.hpp>
@@ -45,10 +47,7 @@ json clean_report() {
 }
 
 std::string status_of(const json& report) {
-  const std::string html = tryon::report::animate_report_html(report, {});
-  const auto at = html.find("data-status=\"");
-  REQUIRE(at != std::string::npos);
-  return html.substr(at + 13, html.find('"', at + 13) - at - 13);
+  return tryon::test::page_status(tryon::report::animate_report_html(report, {}));
 }
 
 }  // namespace

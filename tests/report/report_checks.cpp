@@ -86,6 +86,12 @@ std::string unescape(std::string s) {
 }
 }  // namespace
 
+std::string page_status(const std::string& html) {
+  const auto at = html.find("data-status=\"");
+  REQUIRE(at != std::string::npos);
+  return html.substr(at + 13, html.find('"', at + 13) - at - 13);
+}
+
 std::set<std::string> check_report_html_fields(const json& report, const std::string& html, int* plots) {
   REQUIRE(html.rfind("<!DOCTYPE html>", 0) == 0);
   // Cells and paragraphs: <tag ... data-field="ptr" [data-value="v"]>text</tag>: the

@@ -35,6 +35,9 @@ GltfValidation validate_gltf_file(const std::filesystem::path& file);
 /// Parses glb bytes with TinyGLTF (REQUIREs success).
 void load_glb(const std::string& bytes, tinygltf::Model& model);
 
+/// The data-status of a report page's verdict banner ("clean", "penetrating", ...).
+std::string page_status(const std::string& html);
+
 /// REQUIREs that every data-field of `html` names a field of `report` (cells
 /// and paragraphs show exactly that field's text; plots "/a/*/b" a field of
 /// some element of array /a). Returns the pointers of the scalar fields shown;

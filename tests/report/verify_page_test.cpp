@@ -35,19 +35,13 @@ json verify_report() {
                       verify_frame("1", "clean", 0, 0, 0)}}};
 }
 
-std::string status_of(const std::string& html) {
-  const auto at = html.find("data-status=\"");
-  REQUIRE(at != std::string::npos);
-  return html.substr(at + 13, html.find('"', at + 13) - at - 13);
-}
-
 }  // namespace
 
 TEST_CASE("tryon verify's report gets its own page: banner, every frame's counts and depth", "[report]") {
   json r = verify_report();
   REQUIRE(tryon::report::is_verify_report(r));
   const std::string html = tryon::report::report_html(r, {});
-  CHECK(status_of(html) == "penetrating");
+  CHECK(tryon::test::page_status(html) == "penetrating");
   CHECK(html.find("4.2 mm") != std::string::npos);  // the deepest inside vertex
   const std::set<std::string> shown = tryon::test::check_report_html_fields(r, html, nullptr);
   for (int k = 0; k < 3; ++k)
@@ -66,10 +60,10 @@ TEST_CASE("tryon verify's report gets its own page: banner, every frame's counts
 
   r["summary"].update({{"clean", 3}, {"penetrating", 0}});
   r["frames"][1] = verify_frame("0", "clean", 0, 0, 0);
-  CHECK(status_of(tryon::report::report_html(r, {})) == "clean");
+  CHECK(tryon::test::page_status(tryon::report::report_html(r, {})) == "clean");
   r["interval_summary"] = {{"checked", 2}, {"clean", 1}, {"penetrating", 1}, {"undecided", 0}};
-  CHECK(status_of(tryon::report::report_html(r, {})) == "penetrating");
+  CHECK(tryon::test::page_status(tryon::report::report_html(r, {})) == "penetrating");
   r["interval_summary"] = {{"checked", 2}, {"clean", 2}, {"penetrating", 0}, {"undecided", 0}};
   r["summary"].update({{"clean", 2}, {"undecided", 1}});
-  CHECK(status_of(tryon::report::report_html(r, {})) == "undecided");
+  CHECK(tryon::test::page_status(tryon::report::report_html(r, {})) == "undecided");
 }
