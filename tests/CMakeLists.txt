@@ -62,6 +62,7 @@ add_executable(tryon_tests
   pipeline/pipeline_config_test.cpp
   pipeline/animate_test.cpp
   pipeline/viewer_track_test.cpp
+  pipeline/glb_body_contact_test.cpp
   pipeline/avatar_test.cpp
   contact/contact_test.cpp
   pipeline/violation_picture_test.cpp

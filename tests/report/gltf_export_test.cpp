@@ -199,6 +199,16 @@ TEST_CASE("animation glb rejects malformed scenes naming the element", "[report]
   }
   {
     auto bad = s;
+    bad.body_displacements.resize(s.frame_times.size() - 1);
+    REQUIRE(message(bad).find("frames of body displacements, the animation has") != std::string::npos);
+    bad.body_displacements.resize(s.frame_times.size());
+    bad.body_displacements[2] = {{static_cast<int>(s.body_V.rows()), Eigen::Vector3d::Zero()}};
+    REQUIRE(message(bad).find("body displacement of frame 2 at vertex") != std::string::npos);
+    bad.body_displacements[2] = {{3, Eigen::Vector3d(std::nan(""), 0, 0)}};
+    REQUIRE(message(bad).find("is not finite") != std::string::npos);
+  }
+  {
+    auto bad = s;
     bad.frame_times[2] = bad.frame_times[1];
     REQUIRE(message(bad).find("frame 2 time") != std::string::npos);
   }

@@ -454,6 +454,11 @@ class Poser {
   /// The joints' moves from the bind pose the last skin() used (skinning.h's T_j).
   const std::vector<Eigen::Isometry3d>& joint_transforms() const { return T_; }
   void store(int source_frame, FrameCorrection correction) { corrections_[source_frame] = std::move(correction); }
+  /// The frame's stored corrections, or null.
+  const FrameCorrection* correction(int source_frame) const {
+    const auto it = corrections_.find(source_frame);
+    return it == corrections_.end() ? nullptr : &it->second;
+  }
 
  private:
   const TriangleMesh& body_;
@@ -467,6 +472,32 @@ class Poser {
   std::vector<MatrixX3dR> V_garments_;
   std::map<int, FrameCorrection> corrections_;
 };
+
+// The body contact's posed-space corrections as the glb's bind-space
+// displacements: glTF skins v + d to LBS(v) + A d, A the vertex's blended
+// rotation sum_s w_s R_j(s) over the glb's own influences (joint indices of
+// ours, or of the body file's own skeleton mapped by `our_joint`), so
+// d = A^-1 d_posed puts the vertex where it was verified. A vertex whose A
+// is nearly singular (opposed rotations blended) keeps no displacement.
+std::vector<std::pair<int, Eigen::Vector3d>> bind_space_displacements(
+    const std::vector<std::pair<int, Eigen::Vector3d>>& posed, const report::MatrixX4iR& joints,
+    const report::MatrixX4dR& weights, const std::vector<Eigen::Isometry3d>& T, const std::vector<int>& our_joint) {
+  std::vector<std::pair<int, Eigen::Vector3d>> out;
+  for (const auto& [v, d] : posed) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    double sum = 0;
+    for (int s = 0; s < 4; ++s) {
+      const double w = weights(v, s);
+      if (!(w > 0)) continue;
+      const int j = our_joint.empty() ? joints(v, s) : our_joint[static_cast<std::size_t>(joints(v, s))];
+      A += w * T[static_cast<std::size_t>(j)].linear();
+      sum += w;
+    }
+    if (!(sum > 0) || std::abs((A / sum).determinant()) < 1e-6) continue;
+    out.emplace_back(v, (A / sum).inverse() * d);
+  }
+  return out;
+}
 
 // ---------------------------------------------------------------- verdicts
 
@@ -1676,6 +1707,11 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
         scene.own_skeleton.frames.push_back(std::move(posed));
       }
       for (std::size_t g = 0; g < garments.size(); ++g) scene.garments[g].V_frames.push_back(poser.garment(g));
+      const FrameCorrection* fc = poser.correction(mo.frames[k]);
+      scene.body_displacements.push_back(
+          fc ? bind_space_displacements(fc->body, scene.skin_joints, scene.skin_weights, poser.joint_transforms(),
+                                        own ? in.avatar->our_joint : std::vector<int>())
+             : std::vector<std::pair<int, Eigen::Vector3d>>());
     }
     const report::GlbSummary s = report::write_animation_glb(out_dir / "animation.glb", scene, go);
     // The writer samples the chosen frames again: on these evenly spaced

@@ -167,6 +167,35 @@ class GlbBuilder {
     return static_cast<int>(model_.accessors.size()) - 1;
   }
 
+  /// A VEC3 float accessor of `count` elements, zero but at `indices`
+  /// (increasing) where it holds `values` (3 per index): glTF's sparse
+  /// accessor without a base buffer view; without indices, all zeros. With
+  /// min/max (a morph target's POSITION needs them).
+  int add_sparse_vec3(std::size_t count, const std::vector<std::uint32_t>& indices, const std::vector<float>& values) {
+    tinygltf::Accessor a;
+    a.bufferView = -1;
+    a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    a.type = TINYGLTF_TYPE_VEC3;
+    a.count = count;
+    a.minValues.assign(3, 0.0);
+    a.maxValues.assign(3, 0.0);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      a.minValues[i % 3] = std::min(a.minValues[i % 3], static_cast<double>(values[i]));
+      a.maxValues[i % 3] = std::max(a.maxValues[i % 3], static_cast<double>(values[i]));
+    }
+    if (!indices.empty()) {
+      a.sparse.isSparse = true;
+      a.sparse.count = static_cast<int>(indices.size());
+      a.sparse.indices.bufferView = add_view(indices.data(), indices.size() * sizeof(std::uint32_t), -1);
+      a.sparse.indices.byteOffset = 0;
+      a.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+      a.sparse.values.bufferView = add_view(values.data(), values.size() * sizeof(float), -1);
+      a.sparse.values.byteOffset = 0;
+    }
+    model_.accessors.push_back(a);
+    return static_cast<int>(model_.accessors.size()) - 1;
+  }
+
   int add_indices(const MatrixX3iR& F) {
     std::vector<std::uint32_t> idx(static_cast<std::size_t>(3 * F.rows()));
     for (Eigen::Index f = 0; f < F.rows(); ++f)
@@ -542,6 +571,17 @@ void check_animation_scene(const AnimationScene& s) {
       throw InvalidInput("animation scene: frame " + std::to_string(f) + " root translation is not finite");
   }
 
+  if (!s.body_displacements.empty()) {
+    if (s.body_displacements.size() != nf)
+      throw InvalidInput("animation scene: " + std::to_string(s.body_displacements.size()) +
+                         " frames of body displacements, the animation has " + std::to_string(nf));
+    for (std::size_t f = 0; f < nf; ++f)
+      for (const auto& [v, d] : s.body_displacements[f])
+        if (v < 0 || v >= nv || !d.allFinite())
+          throw InvalidInput("animation scene: body displacement of frame " + std::to_string(f) + " at vertex " +
+                             std::to_string(v) + (d.allFinite() ? " is out of range" : " is not finite"));
+  }
+
   std::set<std::string> garment_names;
   for (std::size_t g = 0; g < s.garments.size(); ++g) {
     const AnimatedGarment& ga = s.garments[g];
@@ -611,6 +651,40 @@ std::vector<int> morph_frame_indices(const std::vector<double>& t, const GlbOpti
   return out;
 }
 
+namespace {
+
+// The body's morph targets, one per sampled frame: its bind-space
+// displacements (AnimationScene::body_displacements) as sparse POSITION
+// accessors over the glTF vertices (a vertex split at a seam moves with its
+// copies), the mesh's initial weights and target names as for the garments.
+void add_body_targets(GlbBuilder& b, const AnimationScene& s, const SeamSplit& split, const std::vector<int>& sampled,
+                      tinygltf::Primitive& prim, tinygltf::Mesh& mesh) {
+  const std::size_t gltf_vertices = split.source.size();
+  tinygltf::Value::Array target_names;
+  std::vector<const Eigen::Vector3d*> moved(static_cast<std::size_t>(s.body_V.rows()), nullptr);
+  for (int frame : sampled) {
+    const auto& d = s.body_displacements[static_cast<std::size_t>(frame)];
+    for (const auto& [v, offset] : d) moved[static_cast<std::size_t>(v)] = &offset;
+    std::vector<std::uint32_t> indices;
+    std::vector<float> values;
+    for (std::size_t i = 0; i < gltf_vertices; ++i)
+      if (const Eigen::Vector3d* offset = moved[static_cast<std::size_t>(split.source[i])]) {
+        indices.push_back(static_cast<std::uint32_t>(i));
+        for (int k = 0; k < 3; ++k) values.push_back(static_cast<float>((*offset)[k]));
+      }
+    for (const auto& [v, offset] : d) moved[static_cast<std::size_t>(v)] = nullptr;
+    prim.targets.push_back({{"POSITION", b.add_sparse_vec3(gltf_vertices, indices, values)}});
+    target_names.push_back(tinygltf::Value("frame_" + std::to_string(frame)));
+  }
+  mesh.weights.assign(sampled.size(), 0.0);
+  mesh.weights[0] = 1.0;
+  tinygltf::Value::Object extras;
+  extras["targetNames"] = tinygltf::Value(target_names);
+  mesh.extras = tinygltf::Value(extras);
+}
+
+}  // namespace
+
 std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSummary* summary) {
   check_animation_scene(s);
   const std::vector<int> sampled = morph_frame_indices(s.frame_times, o);
@@ -639,6 +713,9 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     if (p >= 0) model.nodes[static_cast<std::size_t>(p)].children.push_back(j);
   }
 
+  const int num_targets = static_cast<int>(sampled.size());
+  const bool has_body_morphs = std::any_of(s.body_displacements.begin(), s.body_displacements.end(),
+                                           [](const auto& d) { return !d.empty(); });
   // The body: skinned mesh at the scene root without a transform (glTF 2.0, 3.7.3.3).
   GlbSummary written;
   MaterialTable materials(model, b, written);
@@ -693,6 +770,7 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     prim.attributes["WEIGHTS_0"] =
         b.add_floats(gathered(weights, 4, split), 4, TINYGLTF_TYPE_VEC4, TINYGLTF_TARGET_ARRAY_BUFFER, false);
     tinygltf::Mesh mesh;
+    if (has_body_morphs) add_body_targets(b, s, split, sampled, prim, mesh);
     mesh.name = "body";
     mesh.primitives = materials.primitives(prim, split, s.body_polygons.get(), "skin", s.body_colour, false);
     model.meshes.push_back(mesh);
@@ -722,7 +800,6 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
 
   // Garments: base shape plus one morph target per sampled frame.
   std::vector<int> garment_nodes;
-  const int num_targets = static_cast<int>(sampled.size());
   for (std::size_t g = 0; g < s.garments.size(); ++g) {
     const AnimatedGarment& ga = s.garments[g];
     tinygltf::Primitive prim;
@@ -822,7 +899,9 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
       }
       add_channel(j, "rotation", b.add_floats(q, 4, TINYGLTF_TYPE_VEC4, -1, false), "LINEAR", input);
     }
-    if (!garment_nodes.empty()) {
+    std::vector<int> morph_nodes = garment_nodes;
+    if (has_body_morphs) morph_nodes.push_back(body_node);
+    if (!morph_nodes.empty()) {
       std::vector<float> mtimes(static_cast<std::size_t>(num_targets));
       for (int k = 0; k < num_targets; ++k)
         mtimes[static_cast<std::size_t>(k)] = times[static_cast<std::size_t>(sampled[static_cast<std::size_t>(k)])];
@@ -831,7 +910,7 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
       std::vector<float> w(static_cast<std::size_t>(num_targets) * static_cast<std::size_t>(num_targets), 0.0f);
       for (int k = 0; k < num_targets; ++k) w[static_cast<std::size_t>(k) * static_cast<std::size_t>(num_targets) + static_cast<std::size_t>(k)] = 1.0f;
       const int output = b.add_floats(w, 1, TINYGLTF_TYPE_SCALAR, -1, false);
-      for (int node : garment_nodes) add_channel(node, "weights", output, "STEP", minput);
+      for (int node : morph_nodes) add_channel(node, "weights", output, "STEP", minput);
     }
   }
   model.animations.push_back(anim);
@@ -854,7 +933,7 @@ std::string animation_glb(const AnimationScene& s, const GlbOptions& o, GlbSumma
     summary->textures_embedded = written.textures_embedded;
     summary->textures_not_embedded = written.textures_not_embedded;
     summary->num_frames = num_frames;
-    summary->num_morph_frames = garment_nodes.empty() ? 0 : num_targets;
+    summary->num_morph_frames = garment_nodes.empty() && !has_body_morphs ? 0 : num_targets;
     summary->duration = s.frame_times[static_cast<std::size_t>(last_frame)] - t0;
     summary->morph_frame_indices = sampled;
     summary->bytes = bytes.size();

@@ -96,6 +96,14 @@ struct AnimationScene {
   std::vector<std::vector<Eigen::Quaterniond>> joint_rotations;
   std::vector<Eigen::Vector3d> root_translations;  ///< #frames world positions of the root joint
 
+  /// Empty, or #frames sparse lists (body vertex, displacement, metres) of
+  /// bind-space offsets added to the body before skinning: the body contact's
+  /// corrections, which the pipeline takes back to bind space by the inverse
+  /// of each vertex's blended skinning rotation, so that glTF's skinning of
+  /// the displaced vertex lands where the corrected body was verified. Only
+  /// the frames that become morph targets are read; a frame's list may be empty.
+  std::vector<std::vector<std::pair<int, Eigen::Vector3d>>> body_displacements;
+
   std::vector<AnimatedGarment> garments;
 };
 
