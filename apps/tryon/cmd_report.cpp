@@ -1,6 +1,7 @@
 // tryon report-html: report.html from a report.json (docs/report.md).
 #include "cli_common.h"
 
+#include "tryon/batch/manifest.h"
 #include "tryon/batch/report.h"
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
@@ -33,7 +34,13 @@ int run_report_html(const ReportCliOptions& o, const GlobalOptions& global) {
   if (format == "tryon-batch-report") {
     // A batch report's page is made from its run folder (plan, results, pictures).
     if (o.no_embed) throw InvalidInput(o.json_path + ": a batch report's page always embeds its pictures (drop --no-embed)");
-    html = batch::batch_report_html(folder.empty() ? "." : folder);
+    const std::string run_dir = folder.empty() ? "." : folder;
+    // The page comes from the run folder: the report must be that folder's.
+    const batch::Plan plan = batch::read_plan(run_dir);
+    if (!report.contains("manifest_sha256") || report["manifest_sha256"] != plan.manifest_sha256)
+      throw InvalidInput(o.json_path + ": a batch report of another plan than the one in " + run_dir +
+                         " (manifest_sha256 differs): run tryon batch report on the run folder it belongs to");
+    html = batch::batch_report_html(run_dir);
   } else if (format.empty() || format == "tryon-verify-report" || report::is_animate_report(report)) {
     html = report::report_html(report, o.no_embed ? report::ImageLoader{}
                                                   : report::image_loader_from_folder(folder.empty() ? "." : folder));

@@ -59,6 +59,15 @@ TEST_CASE("tryon batch plan, run, report and slurm on a small batch", "[batch][c
   REQUIRE(html.exit_code == 0);
   REQUIRE(batch::html_without_timings(read_file_to_string(page)) ==
           batch::html_without_timings(read_file_to_string(dir / "run" / "report.html")));
+  // A batch report of another plan is refused: the page would come from the folder, not from it.
+  nlohmann::json other = j;
+  other["manifest_sha256"] = std::string(64, '0');
+  write_file_atomically(dir / "run" / "other.json", other.dump(2));
+  const test::CommandResult refused =
+      test::run_tryon({"report-html", (dir / "run" / "other.json").string(), "-o", (dir / "other.html").string()});
+  REQUIRE(refused.exit_code == 1);
+  REQUIRE_THAT(refused.output, Catch::Contains("another plan"));
+  REQUIRE_FALSE(fs::exists(dir / "other.html"));
   const test::CommandResult slurm = test::run_tryon({"batch", "slurm", run, "--partition", "debug", "--max-parallel", "2"});
   REQUIRE(slurm.exit_code == 0);
   const std::string script = read_file_to_string(dir / "run" / "slurm" / "batch.sbatch");

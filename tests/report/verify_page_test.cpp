@@ -65,5 +65,18 @@ TEST_CASE("tryon verify's report gets its own page: banner, every frame's counts
   CHECK(tryon::test::page_status(tryon::report::report_html(r, {})) == "penetrating");
   r["interval_summary"] = {{"checked", 2}, {"clean", 2}, {"penetrating", 0}, {"undecided", 0}};
   r["summary"].update({{"clean", 2}, {"undecided", 1}});
+  r["frames"][1]["status"] = "undecided";
   CHECK(tryon::test::page_status(tryon::report::report_html(r, {})) == "undecided");
+  // Only too close: not green, and said so.
+  r["summary"].update({{"undecided", 0}, {"too_close", 1}});
+  r["frames"][1]["status"] = "too_close";
+  const std::string close = tryon::report::report_html(r, {});
+  CHECK(tryon::test::page_status(close) == "penetrating");
+  CHECK(close.find("Too close: 1 of 3 frames") != std::string::npos);
+  // A summary that says clean over a penetrating frame (an edited report) is never shown clean.
+  r["summary"].update({{"clean", 3}, {"too_close", 0}});
+  r["frames"][1]["status"] = "penetrating";
+  const std::string edited = tryon::report::report_html(r, {});
+  CHECK(tryon::test::page_status(edited) == "undecided");
+  CHECK(edited.find("does not match its frames") != std::string::npos);
 }

@@ -304,28 +304,39 @@ constexpr const char* kJobsTableScript = R"js(
       const up = th.dataset.order !== 'up';
       table.tHead.querySelectorAll('th').forEach(function (h) { delete h.dataset.order; });
       th.dataset.order = up ? 'up' : 'down';
+      // A cell is a number only when all of it is one (job ids such as
+      // "3fa0..." are text); empty cells stay last in both orders.
       const key = function (row) {
         const cell = row.cells[column];
-        const v = cell.dataset.sort !== undefined ? cell.dataset.sort : cell.textContent;
-        const x = parseFloat(v);
-        return isNaN(x) ? v : x;
+        const v = (cell.dataset.sort !== undefined ? cell.dataset.sort : cell.textContent).trim();
+        return v !== '' && Number.isFinite(Number(v)) ? Number(v) : v;
       };
       const rows = Array.from(body.rows);
       rows.sort(function (a, b) {
         const x = key(a), y = key(b);
+        if ((x === '') !== (y === '')) return x === '' ? 1 : -1;
         const c = typeof x === typeof y ? (x < y ? -1 : x > y ? 1 : 0) : (typeof x === 'number' ? -1 : 1);
         return up ? c : -c;
       });
       for (const row of rows) body.appendChild(row);
     });
   });
+  // #status=S filters to S; #job-ID shows that row even if a filter hid it.
   function from_hash() {
-    if (!location.hash.startsWith('#status=')) return;
-    status.value = location.hash.slice(8);
-    filter();
-    table.scrollIntoView();
+    if (location.hash.startsWith('#status=')) {
+      status.value = location.hash.slice(8);
+      filter();
+      table.scrollIntoView();
+    } else if (location.hash.startsWith('#job-')) {
+      const row = document.getElementById(decodeURIComponent(location.hash.slice(1)));
+      if (row && row.hidden) { status.value = ''; text.value = ''; filter(); row.scrollIntoView(); }
+    }
   }
   window.addEventListener('hashchange', from_hash);
+  document.addEventListener('click', function (event) {
+    const link = event.target.closest('a[href^="#status="], a[href^="#job-"]');
+    if (link && link.getAttribute('href') === location.hash) setTimeout(from_hash, 0);  // the same link again
+  });
   filter();
   from_hash();
 })();
@@ -405,7 +416,7 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     h << "<div class=\"scroll\"><table><tr><th>job</th><th>body</th><th>garment</th><th>motion</th><th>frame</th>"
          "<th>item</th><th>kind</th><th>element</th><th>position (m)</th><th>depth (mm)</th><th>picture</th></tr>\n";
     for (const WorstCase& w : worst)
-      h << "<tr><td><a href=\"#" << job_anchor(*w.entry->spec) << "\">" << w.entry->spec->id << "</a></td><td>"
+      h << "<tr><td><a href=\"#" << job_anchor(*w.entry->spec) << "\">" << xml_escape(w.entry->spec->id) << "</a></td><td>"
         << xml_escape(w.entry->spec->body.id) << "</td><td>"
         << xml_escape(w.entry->spec->garments.id) << "</td><td>" << xml_escape(w.entry->spec->motion.id)
         << "</td><td class=\"num\">" << (w.v.frame < 0 ? std::string("rest") : std::to_string(w.v.frame))
@@ -425,7 +436,7 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     if (e.status() == "failed") {
       if (!any_failed) h << "<table><tr><th>job</th><th>body</th><th>garment</th><th>motion</th><th>error</th></tr>\n";
       any_failed = true;
-      h << "<tr><td>" << e.spec->id << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>"
+      h << "<tr><td>" << xml_escape(e.spec->id) << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>"
         << xml_escape(e.spec->garments.id) << "</td><td>" << xml_escape(e.spec->motion.id) << "</td><td>"
         << xml_escape(e.error()) << "</td></tr>\n";
     }
@@ -457,9 +468,13 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     const std::string shown = clearance_or_depth(e);
     // Sorted as the signed clearance: a depth counts below every clearance.
     std::string sort_key = shown;
-    if (e.result() && e.result()->status == JobStatus::Penetrating && !e.result()->worst.empty())
-      sort_key = fixed(-e.result()->worst.front().depth * 1000, 3);
-    h << "<tr id=\"" << job_anchor(*e.spec) << "\" data-status=\"" << e.status() << "\"><td>" << e.spec->id
+    if (e.result() && e.result()->status == JobStatus::Penetrating) {
+      const JobResult& r = *e.result();
+      // Below every clearance; crossing faces without a depth below every depth.
+      sort_key = !r.worst.empty() && r.worst.front().kind == "inside_vertex" ? fixed(-r.worst.front().depth * 1000, 3)
+                                                                             : "-1000000";
+    }
+    h << "<tr id=\"" << job_anchor(*e.spec) << "\" data-status=\"" << e.status() << "\"><td>" << xml_escape(e.spec->id)
       << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>" << xml_escape(e.spec->garments.id) << "</td><td>"
       << xml_escape(e.spec->motion.id) << "</td><td style=\"background:" << status_colour(e.status()) << "\">"
       << e.status() << "</td><td class=\"num\">"
@@ -478,7 +493,7 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     const nlohmann::json stage_times = e.timings->value("stages_ms", nlohmann::json::object());
     for (const auto& [k, v] : stage_times.items())
       stages += (stages.empty() ? "" : ", ") + k + " " + fixed(v.get<double>(), 0);
-    h << "<tr><td>" << e.spec->id << "</td><td class=\"num\">" << fixed(total / 1000, 2) << "</td><td>"
+    h << "<tr><td>" << xml_escape(e.spec->id) << "</td><td class=\"num\">" << fixed(total / 1000, 2) << "</td><td>"
       << xml_escape(stages) << "</td></tr>\n";
   }
   h << "</table>\n<p>Sum of job times: " << fixed(sum / 1000, 1) << " s.</p>\n<!-- timings:end -->\n";

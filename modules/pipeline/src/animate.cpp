@@ -481,7 +481,8 @@ class Poser {
 // is nearly singular (opposed rotations blended) keeps no displacement.
 std::vector<std::pair<int, Eigen::Vector3d>> bind_space_displacements(
     const std::vector<std::pair<int, Eigen::Vector3d>>& posed, const report::MatrixX4iR& joints,
-    const report::MatrixX4dR& weights, const std::vector<Eigen::Isometry3d>& T, const std::vector<int>& our_joint) {
+    const report::MatrixX4dR& weights, const std::vector<Eigen::Isometry3d>& T, const std::vector<int>& our_joint,
+    int& dropped) {
   std::vector<std::pair<int, Eigen::Vector3d>> out;
   for (const auto& [v, d] : posed) {
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -493,7 +494,10 @@ std::vector<std::pair<int, Eigen::Vector3d>> bind_space_displacements(
       A += w * T[static_cast<std::size_t>(j)].linear();
       sum += w;
     }
-    if (!(sum > 0) || std::abs((A / sum).determinant()) < 1e-6) continue;
+    if (!(sum > 0) || std::abs((A / sum).determinant()) < 1e-6) {
+      ++dropped;
+      continue;
+    }
     out.emplace_back(v, (A / sum).inverse() * d);
   }
   return out;
@@ -548,7 +552,11 @@ std::string body_part_at(const Eigen::Vector3d& p, const MatrixX3dR& V_body, con
 // The two parts a self-intersecting face pair of the body joins, by each
 // face's first corner ("left forearm against torso").
 std::string body_parts_of_pair(const std::array<int, 2>& pair, const MatrixX3iR& F, const Rig& rig) {
-  return body_part_of_vertex(F(pair[0], 0), rig) + " against " + body_part_of_vertex(F(pair[1], 0), rig);
+  auto part = [&](int face) {
+    const std::string p = body_part_of_vertex(F(face, 0), rig);
+    return p.empty() ? std::string("unweighted skin") : p;
+  };
+  return part(pair[0]) + " against " + part(pair[1]);
 }
 
 // The final verdict's where: the worst violation's vertex, position and
@@ -673,8 +681,8 @@ void label_frame(render::Image& picture, const FrameVerdict& fv) {
   const int scale = std::max(1, picture.height / 240), margin = 2 * scale;
   const std::string text = "frame " + std::to_string(fv.frame) + "  " + decimal(fv.time_s, 2) + " s";
   render::draw_label(picture, margin, margin, text, scale, {255, 255, 255}, {40, 40, 40});
-  if (fv.garments.empty() || fv.is_clean) return;
-  const std::string verdict = frame_status_text(fv);
+  if (fv.is_clean) return;
+  const std::string verdict = fv.garments.empty() ? "not verified" : frame_status_text(fv);
   render::draw_label(picture, margin, margin + render::label_size(text, scale)[1], verdict, scale, {255, 255, 255},
                      {200, 0, 0});
 }
@@ -1693,6 +1701,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       scene.garments.push_back(std::move(ag));
     }
     const int nj = rig.skeleton.num_joints();
+    int displacements_dropped = 0;  // body contact moves the glb cannot carry (see bind_space_displacements)
     for (int k : ks) {
       poser.pose(mo.full, mo.frames[k]);
       scene.frame_times.push_back(result.frames[k].time_s);
@@ -1710,7 +1719,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
       const FrameCorrection* fc = poser.correction(mo.frames[k]);
       scene.body_displacements.push_back(
           fc ? bind_space_displacements(fc->body, scene.skin_joints, scene.skin_weights, poser.joint_transforms(),
-                                        own ? in.avatar->our_joint : std::vector<int>())
+                                        own ? in.avatar->our_joint : std::vector<int>(), displacements_dropped)
              : std::vector<std::pair<int, Eigen::Vector3d>>());
     }
     const report::GlbSummary s = report::write_animation_glb(out_dir / "animation.glb", scene, go);
@@ -1732,7 +1741,11 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                      {"covers_s", {0.0, held_s}},
                      {"textures_embedded", s.textures_embedded},
                      {"textures_not_embedded", s.textures_not_embedded},
-                     {"bytes", s.bytes}};
+                     {"bytes", s.bytes},
+                     {"body_contact_moves_left_out", displacements_dropped}};
+    if (c.rig.skinning == "dqs")
+      report["glb"]["skinning_note"] = "glTF skins by linear blending only: the glb's body differs from the frames as "
+                                       "verified, which used dual-quaternion skinning";
     if (static_cast<int>(ks.size()) == c.output.glb_max_frames && held_s + 1e-9 < motion_s)
       report["glb"]["note"] = "at most output.glb_max_frames = " + std::to_string(c.output.glb_max_frames) +
                               " frames at " + decimal(c.output.glb_fps, 3) + " fps: the file holds " +

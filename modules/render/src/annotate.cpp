@@ -66,8 +66,13 @@ constexpr int kCellWidth = 6, kCellHeight = 9;  // a glyph, one column of space 
 std::optional<Eigen::Vector2d> project_to_pixel(const Camera& camera, int width, int height,
                                                 const Eigen::Vector3d& point) {
   if (width <= 0 || height <= 0) throw InvalidInput("project_to_pixel: the picture has no pixels");
-  // The renderer's basis: w from the target to the eye, r right, u up.
+  if (!point.allFinite()) return std::nullopt;
+  // The renderer's basis: w from the target to the eye, r right, u up (the
+  // renderer refuses these cameras too).
+  if (!((camera.eye - camera.target).norm() > 0)) throw InvalidInput("project_to_pixel: eye and target coincide");
   const Eigen::Vector3d w = (camera.eye - camera.target).normalized();
+  if (!(camera.up.cross(w).norm() > 1e-12 * camera.up.norm()))
+    throw InvalidInput("project_to_pixel: up is parallel to the view direction");
   const Eigen::Vector3d r = camera.up.cross(w).normalized();
   const Eigen::Vector3d u = w.cross(r);
   const Eigen::Vector3d d = point - camera.eye;
@@ -91,6 +96,10 @@ std::optional<Eigen::Vector2d> project_to_pixel(const Camera& camera, int width,
 void draw_ring(Image& image, const Eigen::Vector2d& centre, double radius, double thickness, Rgb colour) {
   const Rgb white = {255, 255, 255};
   const double outer = radius + 1, inner = radius - thickness - 1;
+  // Nothing to draw (and no out-of-range integers) when the ring misses the picture.
+  if (!centre.allFinite() || !std::isfinite(outer) || centre.x() + outer < 0 || centre.y() + outer < 0 ||
+      centre.x() - outer > image.width || centre.y() - outer > image.height)
+    return;
   const int x0 = static_cast<int>(std::floor(centre.x() - outer)), x1 = static_cast<int>(std::ceil(centre.x() + outer));
   const int y0 = static_cast<int>(std::floor(centre.y() - outer)), y1 = static_cast<int>(std::ceil(centre.y() + outer));
   for (int y = y0; y <= y1; ++y)

@@ -177,8 +177,10 @@ class GlbBuilder {
     a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
     a.type = TINYGLTF_TYPE_VEC3;
     a.count = count;
-    a.minValues.assign(3, 0.0);
-    a.maxValues.assign(3, 0.0);
+    // The zeros count unless every element is listed.
+    const double start = indices.size() == count ? std::numeric_limits<double>::infinity() : 0.0;
+    a.minValues.assign(3, start);
+    a.maxValues.assign(3, start == 0 ? 0.0 : -start);
     for (std::size_t i = 0; i < values.size(); ++i) {
       a.minValues[i % 3] = std::min(a.minValues[i % 3], static_cast<double>(values[i]));
       a.maxValues[i % 3] = std::max(a.maxValues[i % 3], static_cast<double>(values[i]));

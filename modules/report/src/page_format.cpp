@@ -61,6 +61,7 @@ std::string duration(double ms) {
 // when it is shown formatted): the tests read the page back against the JSON.
 std::string field(const json& report, const std::string& shown, const std::string& pointer) {
   const json::json_pointer p(pointer);
+  if (!report.contains(p)) return html_escape(shown);  // an older report without the field: shown, not tied
   std::string out = "<span data-field=\"" + html_escape(pointer) + "\"";
   if (report.contains(p) && report_value_text(report.at(p)) != shown)
     out += " data-value=\"" + html_escape(report_value_text(report.at(p))) + "\"";

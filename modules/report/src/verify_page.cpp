@@ -22,14 +22,42 @@ double deepest_inside(const json& frame) {
   return inside.is_array() && !inside.empty() ? number(inside[0], "depth") : std::nan("");
 }
 
+// The frames' own statuses, counted (the banner trusts them, not a summary
+// that an edit could have left behind).
+struct StatusCounts {
+  long long frames = 0, clean = 0, penetrating = 0, too_close = 0, undecided = 0;
+};
+
+StatusCounts counted_statuses(const json& report) {
+  StatusCounts c;
+  for (const json& f : member(report, "frames")) {
+    ++c.frames;
+    const std::string st = text(f, "status");
+    if (st == "clean") ++c.clean;
+    else if (st == "penetrating") ++c.penetrating;
+    else if (st == "too_close") ++c.too_close;
+    else ++c.undecided;  // undecided, or a status this page does not know
+  }
+  return c;
+}
+
 std::string banner(const json& report) {
   const json& s = member(report, "summary");
   const json& iv = member(report, "interval_summary");
-  const long long frames = count(s, "frames"), clean = count(s, "clean"), undecided = count(s, "undecided"),
-                  violating = count(s, "penetrating") + count(s, "too_close");
+  const StatusCounts c = counted_statuses(report);
+  const long long frames = c.frames, clean = c.clean, undecided = c.undecided;
+  const bool summary_agrees = count(s, "frames") == c.frames && count(s, "clean") == c.clean &&
+                              count(s, "penetrating") == c.penetrating && count(s, "too_close") == c.too_close &&
+                              count(s, "undecided") == c.undecided;
   std::string key, headline;
-  if (violating > 0) {
-    key = "penetrating", headline = "Penetrating: " + grouped(violating) + " of " + grouped(frames) + " frames";
+  if (!summary_agrees) {
+    key = "undecided", headline = "Undecided: the report's summary does not match its frames (edited or incomplete)";
+  } else if (c.penetrating > 0) {
+    key = "penetrating", headline = "Penetrating: " + grouped(c.penetrating) + " of " + grouped(frames) + " frames" +
+                                    (c.too_close > 0 ? ", " + grouped(c.too_close) + " more too close" : "");
+  } else if (c.too_close > 0) {
+    key = "penetrating", headline = "Too close: " + grouped(c.too_close) + " of " + grouped(frames) +
+                                    " frames closer than the clearance threshold";
   } else if (count(iv, "penetrating") > 0) {
     key = "penetrating", headline = "Penetrating between frames: " + grouped(count(iv, "penetrating")) + " intervals";
   } else if (undecided > 0 || count(iv, "undecided") > 0 || frames == 0) {

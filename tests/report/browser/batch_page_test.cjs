@@ -48,6 +48,11 @@ async function main() {
     check(byText.length === 1 && byText[0] === first.id, `the text filter finds job ${first.id}`);
     await page.$eval('#jobs-text', (i) => { i.value = ''; i.dispatchEvent(new Event('input')); });
 
+    // Sorting by job id: as text (ids such as "3fa0..." are not numbers).
+    await (await page.$('#jobs thead th:first-child')).click();
+    const ids = await page.$$eval('#jobs tbody tr td:first-child', (c) => c.map((x) => x.textContent));
+    check(ids.every((id, i) => i === 0 || ids[i - 1] <= id), 'sorting by job id orders the ids as text');
+
     // Sorting by the clearance or depth column: the deepest first (a depth sorts below every clearance).
     const header = await page.$('#jobs thead th:last-child');
     await header.click();
