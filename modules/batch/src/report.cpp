@@ -9,6 +9,7 @@
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/exit_codes.h"
+#include "tryon/core/number_text.h"
 #include "tryon/report/html.h"
 
 #include <nlohmann/json.hpp>
@@ -67,11 +68,6 @@ std::string intervals_text(const JobResult::IntervalCounts& c) {
   return t;
 }
 
-std::string fixed(double v, int digits) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 // Bins of the clearance distribution (per job minimum), millimetres.
 const std::vector<double> kClearanceEdgesMm = {0, 2, 5, 10, 15, 20, 30, 50};
@@ -89,7 +85,7 @@ std::vector<int> clearance_histogram(const std::vector<Entry>& entries) {
 }
 
 std::string bin_label(std::size_t b) {
-  const auto edge = [](double v) { return fixed(v, 0); };
+  const auto edge = [](double v) { return fixed_text(v, 0); };
   if (b + 1 == kClearanceEdgesMm.size()) return ">= " + edge(kClearanceEdgesMm[b]) + " mm";
   return edge(kClearanceEdgesMm[b]) + "-" + edge(kClearanceEdgesMm[b + 1]) + " mm";
 }
@@ -223,7 +219,7 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
       if (r.intervals) msg += "; " + intervals_text(*r.intervals);
       if (!r.worst.empty())
         msg += "; worst: " + r.worst.front().kind + " " + std::to_string(r.worst.front().element) + " of " +
-               r.worst.front().garment + (r.worst.front().depth > 0 ? ", depth " + fixed(r.worst.front().depth * 1000, 2) + " mm" : "");
+               r.worst.front().garment + (r.worst.front().depth > 0 ? ", depth " + fixed_text(r.worst.front().depth * 1000, 2) + " mm" : "");
       if (r.status == JobStatus::Penetrating || r.status == JobStatus::TooClose)
         x << "\n      <failure message=\"" << xml_escape(msg) << "\">" << xml_escape(msg) << "</failure>\n    ";
       else if (r.status == JobStatus::Failed || r.status == JobStatus::Undecided)
@@ -272,9 +268,9 @@ std::string clearance_or_depth(const Entry& e) {
   if (!r) return "";
   if (r->status == JobStatus::Penetrating && !r->worst.empty()) {
     const Violation& v = r->worst.front();
-    return v.kind == "inside_vertex" ? "depth " + fixed(v.depth * 1000, 2) : "crossing faces";
+    return v.kind == "inside_vertex" ? "depth " + fixed_text(v.depth * 1000, 2) : "crossing faces";
   }
-  return r->has_clearance ? fixed(r->min_clearance * 1000, 2) : "";
+  return r->has_clearance ? fixed_text(r->min_clearance * 1000, 2) : "";
 }
 
 // Sorting and filtering of the jobs table (plain JavaScript, no library):
@@ -421,8 +417,8 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
         << xml_escape(w.entry->spec->garments.id) << "</td><td>" << xml_escape(w.entry->spec->motion.id)
         << "</td><td class=\"num\">" << (w.v.frame < 0 ? std::string("rest") : std::to_string(w.v.frame))
         << "</td><td>" << xml_escape(w.v.garment) << "</td><td>" << w.v.kind << "</td><td class=\"num\">"
-        << w.v.element << "</td><td>" << fixed(w.v.x, 4) << ", " << fixed(w.v.y, 4) << ", " << fixed(w.v.z, 4)
-        << "</td><td class=\"num\">" << fixed(w.v.depth * 1000, 2) << "</td><td>" << picture_cell(*w.entry, run_dir)
+        << w.v.element << "</td><td>" << fixed_text(w.v.x, 4) << ", " << fixed_text(w.v.y, 4) << ", " << fixed_text(w.v.z, 4)
+        << "</td><td class=\"num\">" << fixed_text(w.v.depth * 1000, 2) << "</td><td>" << picture_cell(*w.entry, run_dir)
         << "</td></tr>\n";
     h << "</table></div>\n";
     h << "<p>Each picture: the figure in the violation's pose (garment faces of every violation and body faces a "
@@ -471,7 +467,7 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     if (e.result() && e.result()->status == JobStatus::Penetrating) {
       const JobResult& r = *e.result();
       // Below every clearance; crossing faces without a depth below every depth.
-      sort_key = !r.worst.empty() && r.worst.front().kind == "inside_vertex" ? fixed(-r.worst.front().depth * 1000, 3)
+      sort_key = !r.worst.empty() && r.worst.front().kind == "inside_vertex" ? fixed_text(-r.worst.front().depth * 1000, 3)
                                                                              : "-1000000";
     }
     h << "<tr id=\"" << job_anchor(*e.spec) << "\" data-status=\"" << e.status() << "\"><td>" << xml_escape(e.spec->id)
@@ -492,11 +488,11 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     std::string stages;
     const nlohmann::json stage_times = e.timings->value("stages_ms", nlohmann::json::object());
     for (const auto& [k, v] : stage_times.items())
-      stages += (stages.empty() ? "" : ", ") + k + " " + fixed(v.get<double>(), 0);
-    h << "<tr><td>" << xml_escape(e.spec->id) << "</td><td class=\"num\">" << fixed(total / 1000, 2) << "</td><td>"
+      stages += (stages.empty() ? "" : ", ") + k + " " + fixed_text(v.get<double>(), 0);
+    h << "<tr><td>" << xml_escape(e.spec->id) << "</td><td class=\"num\">" << fixed_text(total / 1000, 2) << "</td><td>"
       << xml_escape(stages) << "</td></tr>\n";
   }
-  h << "</table>\n<p>Sum of job times: " << fixed(sum / 1000, 1) << " s.</p>\n<!-- timings:end -->\n";
+  h << "</table>\n<p>Sum of job times: " << fixed_text(sum / 1000, 1) << " s.</p>\n<!-- timings:end -->\n";
   h << "</body></html>\n";
   return h.str();
 }

@@ -1,7 +1,10 @@
 #include "tryon/pipeline/animate.h"
 
 #include "frame_events.h"
+#include "frame_records.h"
+#include "glb_output.h"
 #include "interval_proof.h"
+#include "posing.h"
 #include "viewer_track.h"
 #include "cached_stages.h"
 
@@ -15,6 +18,7 @@
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
+#include "tryon/core/number_text.h"
 #include "tryon/core/shared_cache.h"
 #include "tryon/core/timing.h"
 #include "tryon/io/assimp_reader.h"
@@ -58,6 +62,12 @@ namespace tryon::pipeline {
 namespace {
 
 using nlohmann::json;
+using internal::add_sparse;
+using internal::FrameCorrection;
+using internal::Motion;
+using internal::Poser;
+using internal::Rig;
+using internal::sparse_difference;
 void report_progress(const ProgressCallback& progress, const std::string& stage, int done, int total) {
   if (progress) progress(stage, done, total);
 }
@@ -227,41 +237,9 @@ Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& temp
   return in;
 }
 
-// The glb's four influences per vertex over the body file's own joints, exact:
-// avatar joints that follow the same joint of ours move alike, so their
-// weights are merged (on the strongest of them) before the strongest four are
-// kept, and the glb skins the body exactly as it was verified (unless a
-// vertex moves with more than four of our joints).
-void own_skin_influences(const io::MeshSkin& skin, const std::vector<int>& our_joint, report::MatrixX4iR& joints,
-                         report::MatrixX4dR& weights) {
-  const Eigen::Index nv = skin.joint.rows();
-  joints = report::MatrixX4iR::Zero(nv, 4);
-  weights = report::MatrixX4dR::Zero(nv, 4);
-  for (Eigen::Index v = 0; v < nv; ++v) {
-    std::vector<std::pair<double, int>> merged;  // (weight, avatar joint), one per joint of ours
-    std::map<int, std::size_t> slot_of;          // joint of ours -> index into merged
-    for (Eigen::Index s = 0; s < skin.joint.cols() && skin.joint(v, s) >= 0; ++s) {
-      const int a = skin.joint(v, s);
-      const auto [it, added] = slot_of.emplace(our_joint[a], merged.size());
-      if (added) merged.push_back({0.0, a});  // slots are strongest first: the first is the strongest
-      merged[it->second].first += skin.weight(v, s);
-    }
-    std::stable_sort(merged.begin(), merged.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-    for (std::size_t k = 0; k < std::min<std::size_t>(4, merged.size()); ++k) {
-      joints(v, static_cast<Eigen::Index>(k)) = merged[k].second;
-      weights(v, static_cast<Eigen::Index>(k)) = merged[k].first;
-    }
-  }
-}
 
 // ---------------------------------------------------------------- rig (cached)
 
-struct Rig {
-  motion::Skeleton skeleton;
-  rig::SkinWeights weights;
-  bool from_cache = false;
-  json info;
-};
 
 // The body file's own rig (rig/avatar_rig.h), with what the report says of it.
 Rig own_rig(const rig::AvatarRig& avatar, const io::MeshSkin& skin, const std::string& file) {
@@ -341,11 +319,6 @@ Rig rig_body(const TriangleMesh& body, const PipelineConfig& c, const std::files
 
 // ---------------------------------------------------------------- motion
 
-struct Motion {
-  motion::RetargetedMotion full;  // every source frame
-  std::vector<int> frames;        // source frames kept, in order
-  json info;
-};
 
 Motion prepare_motion(const PipelineConfig& c, const std::optional<motion::BvhMotion>& source,
                       const motion::Skeleton& skeleton) {
@@ -388,121 +361,6 @@ Motion prepare_motion(const PipelineConfig& c, const std::optional<motion::BvhMo
 }
 
 // ---------------------------------------------------------------- posing
-
-// A frame's contact corrections as sparse displacements (vertex, offset):
-// of the skinned body, and of each garment after its deformation. Kept per
-// verified frame so that the pictures, the video and the glb show each
-// frame exactly as it was verified (the response carries corrections from
-// frame to frame, so a frame cannot be made again on its own).
-struct FrameCorrection {
-  std::vector<std::pair<int, Eigen::Vector3d>> body;
-  std::vector<std::vector<std::pair<int, Eigen::Vector3d>>> garments;
-};
-
-std::vector<std::pair<int, Eigen::Vector3d>> sparse_difference(const MatrixX3dR& after, const MatrixX3dR& before) {
-  std::vector<std::pair<int, Eigen::Vector3d>> d;
-  for (int v = 0; v < after.rows(); ++v)
-    if (after.row(v) != before.row(v)) d.emplace_back(v, (after.row(v) - before.row(v)).transpose());
-  return d;
-}
-
-void add_sparse(MatrixX3dR& V, const std::vector<std::pair<int, Eigen::Vector3d>>& d) {
-  for (const auto& [v, offset] : d) V.row(v) += offset.transpose();
-}
-
-// Skins the body and deforms every garment for one source frame, into
-// caller-owned buffers (no allocation once they have their size); with a
-// frame's corrections stored, applies them as the frame loop made them.
-class Poser {
- public:
-  Poser(const TriangleMesh& body, const Rig& rig, const std::vector<bind::GarmentBinding>& bindings, bool dqs)
-      : body_(body), skeleton_(rig.skeleton) {
-    if (dqs)
-      dqs_ = std::make_unique<rig::DualQuaternionSkinning>(body.V, rig.weights);
-    else
-      lbs_ = std::make_unique<rig::LinearBlendSkinning>(body.V, rig.weights);
-    for (const bind::GarmentBinding& b : bindings) deformers_.emplace_back(b, body.F);
-    V_garments_.resize(bindings.size());
-    V_body_.resize(body.V.rows(), 3);
-  }
-
-  // The frame as the loop verified it (skinning, then the stored corrections).
-  void pose(const motion::RetargetedMotion& m, int source_frame) {
-    skin(m, source_frame);
-    const auto it = corrections_.find(source_frame);
-    if (it != corrections_.end()) add_sparse(V_body_, it->second.body);
-    deform();
-    if (it != corrections_.end())
-      for (std::size_t g = 0; g < V_garments_.size(); ++g) add_sparse(V_garments_[g], it->second.garments[g]);
-  }
-
-  void skin(const motion::RetargetedMotion& m, int source_frame) {
-    q_.assign(m.q_local.begin() + static_cast<std::ptrdiff_t>(source_frame) * m.num_joints(),
-              m.q_local.begin() + static_cast<std::ptrdiff_t>(source_frame + 1) * m.num_joints());
-    T_ = rig::skinning_transforms_from_local(skeleton_, q_, m.root_position[source_frame]);
-    if (lbs_)
-      lbs_->apply(T_, V_body_);
-    else
-      dqs_->apply(T_, V_body_);
-  }
-  void deform() {
-    for (std::size_t g = 0; g < deformers_.size(); ++g) deformers_[g].deform(V_body_, V_garments_[g]);
-  }
-
-  MatrixX3dR& body() { return V_body_; }
-  MatrixX3dR& garment(std::size_t g) { return V_garments_[g]; }
-  /// The joints' moves from the bind pose the last skin() used (skinning.h's T_j).
-  const std::vector<Eigen::Isometry3d>& joint_transforms() const { return T_; }
-  void store(int source_frame, FrameCorrection correction) { corrections_[source_frame] = std::move(correction); }
-  /// The frame's stored corrections, or null.
-  const FrameCorrection* correction(int source_frame) const {
-    const auto it = corrections_.find(source_frame);
-    return it == corrections_.end() ? nullptr : &it->second;
-  }
-
- private:
-  const TriangleMesh& body_;
-  const motion::Skeleton& skeleton_;
-  std::unique_ptr<rig::LinearBlendSkinning> lbs_;
-  std::unique_ptr<rig::DualQuaternionSkinning> dqs_;
-  std::vector<bind::GarmentDeformer> deformers_;
-  std::vector<Eigen::Quaterniond> q_;
-  std::vector<Eigen::Isometry3d> T_;
-  MatrixX3dR V_body_;
-  std::vector<MatrixX3dR> V_garments_;
-  std::map<int, FrameCorrection> corrections_;
-};
-
-// The body contact's posed-space corrections as the glb's bind-space
-// displacements: glTF skins v + d to LBS(v) + A d, A the vertex's blended
-// rotation sum_s w_s R_j(s) over the glb's own influences (joint indices of
-// ours, or of the body file's own skeleton mapped by `our_joint`), so
-// d = A^-1 d_posed puts the vertex where it was verified. A vertex whose A
-// is nearly singular (opposed rotations blended) keeps no displacement.
-std::vector<std::pair<int, Eigen::Vector3d>> bind_space_displacements(
-    const std::vector<std::pair<int, Eigen::Vector3d>>& posed, const report::MatrixX4iR& joints,
-    const report::MatrixX4dR& weights, const std::vector<Eigen::Isometry3d>& T, const std::vector<int>& our_joint,
-    int& dropped) {
-  std::vector<std::pair<int, Eigen::Vector3d>> out;
-  for (const auto& [v, d] : posed) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    double sum = 0;
-    for (int s = 0; s < 4; ++s) {
-      const double w = weights(v, s);
-      if (!(w > 0)) continue;
-      const int j = our_joint.empty() ? joints(v, s) : our_joint[static_cast<std::size_t>(joints(v, s))];
-      A += w * T[static_cast<std::size_t>(j)].linear();
-      sum += w;
-    }
-    if (!(sum > 0) || std::abs((A / sum).determinant()) < 1e-6) {
-      ++dropped;
-      continue;
-    }
-    out.emplace_back(v, (A / sum).inverse() * d);
-  }
-  return out;
-}
-
 // ---------------------------------------------------------------- verdicts
 
 GarmentFrameVerdict garment_frame_verdict(const verify::FrameReport& r) {
@@ -570,40 +428,6 @@ void locate_violation(GarmentFrameVerdict& gv, const verify::FrameReport& r, con
   gv.violating_faces = violating_garment_faces(garment, r);
 }
 
-// A frame's totals over its garments and each garment's counts.
-json garment_totals_json(const std::vector<GarmentFrameVerdict>& garments, const std::vector<std::string>& names) {
-  int inside = 0, pairs = 0;
-  double clearance = std::numeric_limits<double>::infinity(), depth = 0;
-  json g = json::array(), where = nullptr;
-  for (std::size_t i = 0; i < garments.size(); ++i) {
-    const GarmentFrameVerdict& gv = garments[i];
-    inside += gv.inside_vertices;
-    pairs += gv.intersecting_pairs;
-    if (std::isfinite(gv.min_clearance)) clearance = std::min(clearance, gv.min_clearance);
-    json record = {{"garment", names[i]},
-                   {"status", gv.status},
-                   {"inside_vertices", gv.inside_vertices},
-                   {"intersecting_pairs", gv.intersecting_pairs},
-                   {"touching_or_too_close_vertices", gv.other_violations},
-                   {"max_depth_m", gv.max_depth}};
-    if (gv.violation_vertex >= 0) {
-      record["violation"] = {{"vertex", gv.violation_vertex},
-                             {"position", {gv.violation_position.x(), gv.violation_position.y(), gv.violation_position.z()}},
-                             {"body_part", gv.violation_body_part}};
-      // The frame's violation: the deepest garment's (the first one on ties).
-      if (where.is_null() || gv.max_depth > depth) where = record["violation"], where["garment"] = names[i];
-    }
-    depth = std::max(depth, gv.max_depth);
-    g.push_back(record);
-  }
-  json totals = {{"inside_vertices", inside},
-                 {"intersecting_pairs", pairs},
-                 {"max_depth_m", depth},
-                 {"min_clearance", std::isfinite(clearance) ? json(clearance) : json(nullptr)},
-                 {"garments", g}};
-  if (!where.is_null()) totals["violation"] = where;
-  return totals;
-}
 
 // What a rest-pose report found, in words, naming the first elements.
 std::string rest_problem_text(const verify::FrameReport& r) {
@@ -653,16 +477,6 @@ std::vector<render::SceneMesh> scene_of(const TriangleMesh& body, const MatrixX3
 // ---------------------------------------------------------------- outputs
 
 // A number for a sentence of the report: at most `digits` decimals, no trailing zeros.
-std::string decimal(double v, int digits) {
-  char buf[48];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  std::string s = buf;
-  if (s.find('.') != std::string::npos) {
-    while (s.back() == '0') s.pop_back();
-    if (s.back() == '.') s.pop_back();
-  }
-  return s;
-}
 
 // A file name the run writes into its folder under a name of its own: the
 // fixed names and worst_<k>.png (k a number). The caller's violation
@@ -679,7 +493,7 @@ std::string frame_status_text(const FrameVerdict& fv) {
 // its verdict when it is not clean (the video and the strip: issue 22).
 void label_frame(render::Image& picture, const FrameVerdict& fv) {
   const int scale = std::max(1, picture.height / 240), margin = 2 * scale;
-  const std::string text = "frame " + std::to_string(fv.frame) + "  " + decimal(fv.time_s, 2) + " s";
+  const std::string text = "frame " + std::to_string(fv.frame) + "  " + short_decimal(fv.time_s, 2) + " s";
   render::draw_label(picture, margin, margin, text, scale, {255, 255, 255}, {40, 40, 40});
   if (fv.is_clean) return;
   const std::string verdict = fv.garments.empty() ? "not verified" : frame_status_text(fv);
@@ -1356,83 +1170,6 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   // The verdict, per frame (totals over the garments, the plots of the
   // report) and overall; the raw verdict beside it with what contact did.
   const bool contact_on = contact_step.is_on();
-  json frames_json = json::array();
-  for (const FrameVerdict& fv : result.frames) {
-    json f = {{"frame", fv.frame},
-              {"time", fv.time_s},
-              {"verified", !fv.garments.empty()},
-              {"clean", fv.garments.empty() ? json(nullptr) : json(fv.is_clean)}};
-    if (!fv.garments.empty()) {
-      f.update(garment_totals_json(fv.garments, in.garment_names));
-      if (contact_on) {
-        json raw = garment_totals_json(fv.raw_garments, in.garment_names);
-        raw["clean"] = fv.is_raw_clean;
-        f["raw"] = raw;
-        f["unresolved"] = fv.is_unresolved;
-      }
-      if (c.rig.contact == "resolve" && fv.body_contact.pairs_before > 0)
-        f["body_contact"] = {{"pairs_before", fv.body_contact.pairs_before},
-                             {"pairs_after", fv.body_contact.pairs_after},
-                             {"contact_vertices", fv.body_contact.contact_vertices},
-                             {"moved_vertices", fv.body_contact.moved_vertices},
-                             {"max_displacement_m", fv.body_contact.max_displacement},
-                             {"most_displaced_vertex", fv.body_contact.most_displaced_vertex},
-                             {"volume_change", fv.body_contact.volume_change}};
-      if (fv.body_contact.first_pair_left[0] >= 0)
-        f["body_contact"].update({{"first_pair_left", fv.body_contact.first_pair_left},
-                                  {"parts_left", fv.body_contact.parts_left}});
-      if (fv.body_contact.gap_widened_vertices > 0)
-        f["body_contact"].update({{"gap_widened_vertices", fv.body_contact.gap_widened_vertices},
-                                  {"max_gap_widening_m", fv.body_contact.max_gap_widening},
-                                  {"max_total_displacement_m", fv.body_contact.max_total_displacement}});
-      json responses = json::array();
-      for (std::size_t g = 0; g < fv.responses.size(); ++g) {
-        const GarmentResponseSummary& r = fv.responses[g];
-        if (r.moved_vertices == 0 && r.reason.empty()) continue;
-        json j = {{"garment", in.garment_names[g]},
-                  {"rounds", r.rounds},
-                  {"pushed_vertices", r.pushed_vertices},
-                  {"moved_vertices", r.moved_vertices},
-                  {"max_correction_m", r.max_correction},
-                  {"mean_correction_m", r.mean_correction},
-                  {"max_correction_change_m", r.max_correction_change},
-                  {"ease_change_median_m", r.ease_change_median},
-                  {"ease_change_max_m", r.ease_change_max}};
-        if (!r.reason.empty()) j["unresolved_reason"] = r.reason;
-        if (r.violation_vertex >= 0) j["violation_vertex"] = r.violation_vertex;
-        responses.push_back(j);
-      }
-      if (!responses.empty()) f["response"] = responses;
-    }
-    frames_json.push_back(f);
-  }
-  int verified = 0, clean = 0, undecided = 0, raw_clean = 0, raw_undecided = 0, unresolved = 0, body_contact_frames = 0,
-      responded_frames = 0, widened_frames = 0;
-  double max_correction = 0, max_correction_change = 0, max_body_displacement = 0;
-  for (const FrameVerdict& fv : result.frames)
-    if (!fv.garments.empty()) {
-      ++verified;
-      clean += fv.is_clean ? 1 : 0;
-      undecided += !fv.is_clean && fv.is_undecided && !fv.has_violation() ? 1 : 0;
-      raw_clean += fv.is_raw_clean ? 1 : 0;
-      bool raw_violation = false, raw_undecided_here = false;
-      for (const GarmentFrameVerdict& g : fv.raw_garments) {
-        raw_violation = raw_violation || g.status == "penetrating" || g.status == "too_close";
-        raw_undecided_here = raw_undecided_here || g.status == "undecided";
-      }
-      raw_undecided += !fv.is_raw_clean && raw_undecided_here && !raw_violation ? 1 : 0;
-      unresolved += fv.is_unresolved ? 1 : 0;
-      body_contact_frames += fv.body_contact.pairs_before > 0 ? 1 : 0;
-      widened_frames += fv.body_contact.gap_widened_vertices > 0 ? 1 : 0;
-      max_body_displacement = std::max(max_body_displacement, fv.body_contact.max_total_displacement);
-      bool responded = false;
-      for (const GarmentResponseSummary& r : fv.responses) {
-        responded = responded || r.moved_vertices > 0;
-        max_correction = std::max(max_correction, r.max_correction);
-        max_correction_change = std::max(max_correction_change, r.max_correction_change);
-      }
-      responded_frames += responded ? 1 : 0;
-    }
   json rest = json::array();
   for (std::size_t g = 0; g < garments.size(); ++g)
     rest.push_back({{"garment", in.garment_names[g]},
@@ -1443,28 +1180,10 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                                                                               : json(nullptr)}});
   for (std::size_t g = 0; g < garments.size(); ++g)
     if (rest_reports[g].status != verify::FrameStatus::Clean) rest[g]["problem"] = rest_problem_text(rest_reports[g]);
-  report["verdict"] = {{"all_clean", result.all_clean},
-                       {"frames_verified", verified},
-                       {"frames_clean", clean},
-                       {"frames_penetrating", verified - clean - undecided},
-                       {"frames_undecided", undecided},
-                       {"rest_pose", rest}};
-  report["verdict"]["contact"] = {{"body_contact", c.rig.contact},
-                                  {"garment_response", c.verify.contact_response}};
-  if (contact_on) {
-    report["verdict"]["raw"] = {{"frames_clean", raw_clean},
-                                {"frames_penetrating", verified - raw_clean - raw_undecided},
-                                {"frames_undecided", raw_undecided}};
-    report["verdict"]["frames_unresolved"] = unresolved;
-    report["verdict"]["contact"].update({{"frames_with_body_self_contact", body_contact_frames},
-                                         {"frames_with_garment_response", responded_frames},
-                                         {"frames_with_gaps_widened", widened_frames},
-                                         {"max_body_displacement_m", max_body_displacement},
-                                         {"max_garment_correction_m", max_correction},
-                                         {"max_garment_correction_change_m", max_correction_change}});
-  }
+  report["verdict"] = internal::frames_verdict_json(result.frames, result.all_clean, contact_on, c);
+  report["verdict"]["rest_pose"] = rest;
   report["verdict"]["intervals"] = intervals.verdict_json();
-  report["frames"] = frames_json;
+  report["frames"] = internal::frame_records_json(result.frames, in.garment_names, contact_on, c.rig.contact == "resolve");
   report["intervals"] = intervals.records_json(in.garment_names);
 
   // Worst frames: the worst frame of each of the worst events (runs of
@@ -1652,104 +1371,9 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
   if (c.output.glb && num_frames > 0) {
     t = Clock::now();
     report_progress(progress, "glb", 0, 0);
-    report::AnimationScene scene;
-    scene.body_V = in.body.V;
-    scene.body_F = in.body.F;
-    scene.body_polygons = in.body.polygons;
-    for (const motion::SkeletonJoint& j : rig.skeleton.joints) {
-      scene.joint_names.push_back(j.name);
-      scene.joint_parents.push_back(j.parent);
-      scene.joint_positions.push_back(j.position);
-    }
-    // The body file's own skeleton when it came with one (posed below, each
-    // joint as the joint of ours it follows), with its own weights.
-    const bool own = in.avatar.has_value();
-    if (own) {
-      for (const io::SkinJoint& j : in.body_skin.joints) {
-        scene.own_skeleton.names.push_back(j.name);
-        scene.own_skeleton.parents.push_back(j.parent);
-        scene.own_skeleton.bind.push_back(j.bind);
-      }
-      own_skin_influences(in.body_skin, in.avatar->our_joint, scene.skin_joints, scene.skin_weights);
-    } else {
-      const int nv = in.body.num_vertices();
-      scene.skin_joints = report::MatrixX4iR::Zero(nv, 4);
-      scene.skin_weights = report::MatrixX4dR::Zero(nv, 4);
-      for (int v = 0; v < nv; ++v)
-        for (int s = 0; s < std::min(4, rig.weights.max_influences()); ++s)
-          if (rig.weights.joint(v, s) >= 0) {
-            scene.skin_joints(v, s) = rig.weights.joint(v, s);
-            scene.skin_weights(v, s) = rig.weights.weight(v, s);
-          }
-    }
-    // Frames at the glb rate, at most glb_max_frames, chosen once by the
-    // writer's own rule (report::morph_frame_indices): choosing here too, by
-    // another rounding, halved the rate (46 frames at 5 fps for 10).
-    report::GlbOptions go;
-    go.morph_frames_per_second = c.output.glb_fps;
-    go.max_morph_frames = c.output.glb_max_frames;
-    std::vector<double> times;
-    for (const FrameVerdict& fv : result.frames) times.push_back(fv.time_s);
-    const std::vector<int> ks = report::morph_frame_indices(times, go);
-    for (std::size_t g = 0; g < garments.size(); ++g) {
-      report::AnimatedGarment ag;
-      ag.name = in.garment_names[g];
-      ag.V_rest = garments[g].V;
-      ag.F = garments[g].F;
-      ag.polygons = garments[g].polygons;
-      ag.colour = render::cloth_colour(static_cast<int>(g));
-      scene.garments.push_back(std::move(ag));
-    }
-    const int nj = rig.skeleton.num_joints();
-    int displacements_dropped = 0;  // body contact moves the glb cannot carry (see bind_space_displacements)
-    for (int k : ks) {
-      poser.pose(mo.full, mo.frames[k]);
-      scene.frame_times.push_back(result.frames[k].time_s);
-      scene.joint_rotations.emplace_back(mo.full.q_local.begin() + static_cast<std::ptrdiff_t>(mo.frames[k]) * nj,
-                                         mo.full.q_local.begin() + static_cast<std::ptrdiff_t>(mo.frames[k] + 1) * nj);
-      scene.root_translations.push_back(mo.full.root_position[mo.frames[k]]);
-      if (own) {
-        std::vector<Eigen::Isometry3d> posed;
-        for (std::size_t a = 0; a < in.body_skin.joints.size(); ++a)
-          posed.push_back(poser.joint_transforms()[static_cast<std::size_t>(in.avatar->our_joint[a])] *
-                          in.body_skin.joints[a].bind);
-        scene.own_skeleton.frames.push_back(std::move(posed));
-      }
-      for (std::size_t g = 0; g < garments.size(); ++g) scene.garments[g].V_frames.push_back(poser.garment(g));
-      const FrameCorrection* fc = poser.correction(mo.frames[k]);
-      scene.body_displacements.push_back(
-          fc ? bind_space_displacements(fc->body, scene.skin_joints, scene.skin_weights, poser.joint_transforms(),
-                                        own ? in.avatar->our_joint : std::vector<int>(), displacements_dropped)
-             : std::vector<std::pair<int, Eigen::Vector3d>>());
-    }
-    const report::GlbSummary s = report::write_animation_glb(out_dir / "animation.glb", scene, go);
-    // The writer samples the chosen frames again: on these evenly spaced
-    // frames it keeps every one (checked, as the report's numbers rest on it).
-    TRYON_ASSERT(static_cast<std::size_t>(s.num_morph_frames) == ks.size(),
-                 "the glb writer dropped frames the pipeline chose");
-    // Which part of the motion the file holds, and why not all of it.
-    const double motion_s = times.back() - times.front();
-    const double held_s = result.frames[ks.back()].time_s - times.front();
-    const json fps = ks.size() > 1 ? json((ks.size() - 1) / held_s) : json(nullptr);
-    report["glb"] = {{"file", "animation.glb"},
-                     {"frames", s.num_frames},
-                     {"morph_frames", s.num_morph_frames},
-                     {"duration_s", s.duration},
-                     {"fps_requested", c.output.glb_fps},
-                     {"fps", fps},
-                     {"motion_duration_s", motion_s},
-                     {"covers_s", {0.0, held_s}},
-                     {"textures_embedded", s.textures_embedded},
-                     {"textures_not_embedded", s.textures_not_embedded},
-                     {"bytes", s.bytes},
-                     {"body_contact_moves_left_out", displacements_dropped}};
-    if (c.rig.skinning == "dqs")
-      report["glb"]["skinning_note"] = "glTF skins by linear blending only: the glb's body differs from the frames as "
-                                       "verified, which used dual-quaternion skinning";
-    if (static_cast<int>(ks.size()) == c.output.glb_max_frames && held_s + 1e-9 < motion_s)
-      report["glb"]["note"] = "at most output.glb_max_frames = " + std::to_string(c.output.glb_max_frames) +
-                              " frames at " + decimal(c.output.glb_fps, 3) + " fps: the file holds " +
-                              decimal(held_s, 2) + " s of the " + decimal(motion_s, 2) + " s motion";
+    const internal::GlbInputs gi{c, in.body, garments, in.garment_names, rig, mo, result.frames,
+                                 in.avatar ? &*in.avatar : nullptr, in.avatar ? &in.body_skin : nullptr};
+    report["glb"] = internal::write_glb(gi, poser, out_dir / "animation.glb");
     result.written.push_back("animation.glb");
     timings["glb_ms"] = ms_since(t);
   }

@@ -1,5 +1,6 @@
 #include "page_format.h"
 
+#include "tryon/core/number_text.h"
 #include "tryon/report/report_html.h"
 
 #include <cmath>
@@ -36,12 +37,7 @@ std::string grouped(long long n) {
   return n < 0 ? "-" + out : out;
 }
 
-std::string fixed(double v, int decimals) {
-  if (!std::isfinite(v)) return "n/a";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
+std::string fixed(double v, int decimals) { return std::isfinite(v) ? fixed_text(v, decimals) : "n/a"; }
 
 // Millimetres with the digits a person reads: 0.04 mm, 1.3 mm, 27 mm.
 std::string mm(double metres) {
