@@ -492,7 +492,7 @@ std::string frame_status_text(const FrameVerdict& fv) {
 // The frame's number and time in the top-left corner of its picture, and
 // its verdict when it is not clean (the video and the strip: issue 22).
 void label_frame(render::Image& picture, const FrameVerdict& fv) {
-  const int scale = std::max(1, picture.height / 240), margin = 2 * scale;
+  const int scale = std::max(1, picture.height / 180), margin = 2 * scale;
   const std::string text = "frame " + std::to_string(fv.frame) + "  " + short_decimal(fv.time_s, 2) + " s";
   render::draw_label(picture, margin, margin, text, scale, {255, 255, 255}, {40, 40, 40});
   if (fv.is_clean) return;
