@@ -117,35 +117,10 @@ TEST_CASE("animation glb re-read with TinyGLTF has the scene's counts and data",
   // (node TRS from the animation's key 6, times the inverse bind matrices)
   // applied to the rest positions give the LBS positions of frame 6.
   const std::size_t key = 6;
-  std::vector<Eigen::Matrix4d> local(nj, Eigen::Matrix4d::Identity());
-  for (std::size_t j = 0; j < nj; ++j)
-    for (int k = 0; k < 3; ++k) local[j](k, 3) = m.nodes[j].translation[static_cast<std::size_t>(k)];
-  for (const auto& c : m.animations[0].channels) {
-    const auto& sampler = m.animations[0].samplers[static_cast<std::size_t>(c.sampler)];
-    const float* out = accessor_data<float>(m, sampler.output);
-    const auto j = static_cast<std::size_t>(c.target_node);
-    if (c.target_path == "rotation") {
-      const float* q = out + 4 * key;
-      local[j].topLeftCorner<3, 3>() = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).toRotationMatrix();
-    } else if (c.target_path == "translation") {
-      for (int k = 0; k < 3; ++k) local[j](k, 3) = out[3 * key + static_cast<std::size_t>(k)];
-    }
-  }
-  std::vector<Eigen::Matrix4d> global(nj);
-  for (std::size_t j = 0; j < nj; ++j)
-    global[j] = s.joint_parents[j] < 0 ? local[j] : Eigen::Matrix4d(global[static_cast<std::size_t>(s.joint_parents[j])] * local[j]);
-  const float* ibm = accessor_data<float>(m, m.skins[0].inverseBindMatrices);
-  const std::uint8_t* jt = accessor_data<std::uint8_t>(m, body.attributes.at("JOINTS_0"));
+  const std::vector<Eigen::Vector3d> skinned = test::gltf_skinned(m, test::gltf_vec3s(m, pos), key);
   const MatrixX3dR expected = test::skin_positions(s, s.body_V, s.skin_joints, s.skin_weights, key);
-  for (Eigen::Index i = 0; i < s.body_V.rows(); i += 13) {
-    Eigen::Vector4d x = Eigen::Vector4d::Zero();
-    for (int k = 0; k < 4; ++k) {
-      const std::size_t j = jt[4 * i + k];
-      const Eigen::Matrix4d inverse_bind = Eigen::Map<const Eigen::Matrix4f>(ibm + 16 * j).cast<double>();
-      x += w[4 * i + k] * global[j] * inverse_bind * Eigen::Vector4d(p[3 * i], p[3 * i + 1], p[3 * i + 2], 1.0);
-    }
-    for (int k = 0; k < 3; ++k) REQUIRE(x[k] == Approx(expected(i, k)).margin(1e-5));
-  }
+  for (Eigen::Index i = 0; i < s.body_V.rows(); i += 13)
+    for (int k = 0; k < 3; ++k) REQUIRE(skinned[static_cast<std::size_t>(i)][k] == Approx(expected(i, k)).margin(1e-5));
 
   // Deterministic, and the morph-target limit cuts the whole animation.
   o.morph_frames_per_second = 24;

@@ -2,11 +2,13 @@
 // Checks shared by the report tests and the pipeline tests: the Khronos glTF
 // validator, re-reading a glb, and "every value report.html shows is the JSON
 // field its data-field attribute names".
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace tinygltf {
 class Model;
@@ -34,6 +36,16 @@ GltfValidation validate_gltf_file(const std::filesystem::path& file);
 
 /// Parses glb bytes with TinyGLTF (REQUIREs success).
 void load_glb(const std::string& bytes, tinygltf::Model& model);
+
+/// A float VEC3 accessor's values, dense or sparse over zeros (glTF 2.0 5.1.7).
+std::vector<Eigen::Vector3d> gltf_vec3s(const tinygltf::Model& m, int accessor);
+
+/// glTF's linear-blend skinning of `positions` (the glTF vertices of mesh 0,
+/// skin 0) at animation key `key`: node TRS, overridden by the animation's
+/// channels at that key, composed along the node tree, times the inverse
+/// bind matrices (JOINTS_0 as unsigned bytes).
+std::vector<Eigen::Vector3d> gltf_skinned(const tinygltf::Model& m, const std::vector<Eigen::Vector3d>& positions,
+                                          std::size_t key);
 
 /// The data-status of a report page's verdict banner ("clean", "penetrating", ...).
 std::string page_status(const std::string& html);
