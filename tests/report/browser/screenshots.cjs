@@ -4,19 +4,13 @@
 // (the 3D view at the frame with the most raw violations), report_plots_1280.png
 // and report_top_400.png.
 'use strict';
-const puppeteer = require('puppeteer-core');
 const path = require('path');
+const { openPage } = require('./browser_checks.cjs');
 
 (async () => {
   const [pagePath, outDir] = process.argv.slice(2);
-  const browser = await puppeteer.launch({
-    executablePath: process.env.TRYON_CHROMIUM || '/usr/bin/chromium-headless-shell',
-    headless: 'shell',
-    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-  });
-  const page = await browser.newPage();
+  const { browser, page } = await openPage('file://' + path.resolve(pagePath));
   await page.setViewport({ width: 1280, height: 800 });
-  await page.goto('file://' + path.resolve(pagePath), { waitUntil: 'load' });
   await page.evaluate(() => window.tryonViewer.ready);
   await page.screenshot({ path: path.join(outDir, 'report_banner_1280.png') });
   const raw = await page.evaluate(() => {
