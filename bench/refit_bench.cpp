@@ -15,6 +15,9 @@
 //    (default 100) adults of the survey law (seed 3) reshaped with the
 //    anthropometric MakeHuman model (issue 28's sweep): time, verdict, why it
 //    stopped, self-intersection and ease changes, openings.
+//  - `refit_bench --untangle-passes N MODE ...`: any mode below with that
+//    RefitOptions::untangle_passes (0: without the separating-axis
+//    untangling, for comparison).
 //  - `refit_bench --diag GARMENT BODY_INDEX [MIN_CLEARANCE]`: one refit of
 //    the sweep with its rounds, ease regions and introduced self-intersections;
 //    `--people-diag GARMENT INDEX [MIN_CLEARANCE [SMOOTHING_RINGS]]` the same on
@@ -160,7 +163,7 @@ FitQuality judge(const TriangleMesh& body, const TriangleMesh& garment, const st
   return q;
 }
 
-int run_sweep() {
+int run_sweep(const refit::RefitOptions& options) {
   const auto& d = data();
   if (!d) {
     std::cerr << "MakeHuman data not found (set TRYON_DATA_DIR)\n";
@@ -175,7 +178,7 @@ int run_sweep() {
     for (const test::MakehumanSweepBody& shape : test::makehuman_shape_sweep()) {
       const Body b = reshaped(*d, shape.shape);
       const TriangleMesh& body = b.mesh;
-      const refit::RefitResult r = refit::refit_garment(d->template_body, body, g.mesh);
+      const refit::RefitResult r = refit::refit_garment(d->template_body, body, g.mesh, options);
       TriangleMesh mh = g.mesh;
       mh.V = io::place_mhclo_garment(g.fit, b.V_all);
       const FitQuality q = judge(body, mh, r.template_ease, c_min);
@@ -217,7 +220,7 @@ int run_sweep() {
     const body::Garment g = body::generate_garment(tmpl, type);
     for (const Named& b : bodies) {
       const body::Mannequin m = body::generate_mannequin(b.p);
-      const refit::RefitResult r = refit::refit_garment(tmpl.mesh, m.mesh, g.mesh);
+      const refit::RefitResult r = refit::refit_garment(tmpl.mesh, m.mesh, g.mesh, options);
       ++total;
       clean += r.is_clean;
       std::printf("| %s | %s | %d | %s | %.2f | %.2f / %.2f | %d / %d | %.0f |\n", b.name, body::to_string(type),
@@ -333,6 +336,12 @@ int diag_refit(const char* garment, const std::string& body_name, const Triangle
   for (const auto& it : r.rounds) std::printf("  round: cand %d inside %d tooclose %d c2 %d pushed %d smoothed %d boosted %d selfpairs %d guarded %d -> %s pairs %d inside %d tooclose %d min %.3f mm\n", it.case_one_candidates, it.case_one_inside, it.too_close, it.case_two_body_vertices, it.pushed_vertices, it.smoothed_vertices, it.boosted_vertices, it.self_intersection_pairs, it.guarded_vertices, verify::to_string(it.status), it.intersecting_pairs, it.inside_vertices, it.too_close_vertices, 1e3*it.min_clearance);
   for (const auto& e : r.ease_regions) std::printf("  %-12s n %5d template %.2f fitted %.2f change %.2f |change| %.2f p95 %.2f max %.2f same %.2f\n", e.name.c_str(), e.vertices, 1e3*e.template_median, 1e3*e.fitted_median, 1e3*e.change_median, 1e3*e.abs_change_median, 1e3*e.abs_change_p95, 1e3*e.abs_change_max, e.same_class_fraction);
   std::printf("  self-int before %d after global %d after repair %d (%d attempts) after %d introduced %zu\n", r.self_intersections_before, r.self_intersections_after_global, r.self_intersections_after_repair, r.global_repair_attempts, r.self_intersections_after, r.introduced_self_intersections.size());
+  std::printf("  untangling: %d runs (%d kept), %d passes, %d reverts, crossings %d -> %d, %d vertices moved%s\n",
+              r.untangling.runs, r.untangling.kept, r.untangling.passes, r.untangling.reverts, r.untangling.pairs_before,
+              r.untangling.pairs_after, r.untangling.moved_vertices,
+              !r.untangling.second_way_run    ? ""
+              : r.untangling.second_way_kept ? "; second way run and kept"
+                                             : "; second way run, first kept");
   int shown = 0;
   for (const auto& pr : r.introduced_self_intersections) {
     if (shown++ > 15) break;
@@ -344,9 +353,9 @@ int diag_refit(const char* garment, const std::string& body_name, const Triangle
   return 0;
 }
 
-int run_diag(const char* garment, int shape_index, double clearance) {
+int run_diag(const char* garment, int shape_index, double clearance, const refit::RefitOptions& options) {
   const test::MakehumanSweepBody shape = test::makehuman_shape_sweep()[shape_index];
-  refit::RefitOptions o;
+  refit::RefitOptions o = options;
   o.min_clearance = clearance;
   return diag_refit(garment, shape.name, reshaped(*data(), shape.shape).mesh, o);
 }
@@ -374,7 +383,7 @@ std::vector<std::pair<bool, reshape::ReshapeResult>> people_bodies(int count, in
   return bodies;
 }
 
-int run_people(int count) {
+int run_people(int count, const refit::RefitOptions& options) {
   if (count < 1 || count > 10000) {
     std::cerr << "--people COUNT must be in [1, 10000]\n";
     return 1;
@@ -398,7 +407,7 @@ int run_people(int count) {
     std::vector<double> seconds, ease;
     std::map<std::string, int> stops;
     for (std::size_t j = 0; j < bodies.size(); ++j) {
-      const refit::RefitResult r = refit::refit_garment(d->template_body, bodies[j].second.body, g.mesh);
+      const refit::RefitResult r = refit::refit_garment(d->template_body, bodies[j].second.body, g.mesh, options);
       seconds.push_back(r.timings.total_ms / 1000);
       clean += r.is_clean;
       self_ok += r.self_intersections_after <= r.self_intersections_before;
@@ -460,24 +469,34 @@ int run_people(int count) {
 }
 
 int main(int argc, char** argv) {
-  if (argc >= 4 && std::strcmp(argv[1], "--diag") == 0) return run_diag(argv[2], std::atoi(argv[3]), argc > 4 ? std::atof(argv[4]) : 0.002);
+  // `--untangle-passes N` first, for any mode below (0: the refit without
+  // the separating-axis untangling, for comparison).
+  refit::RefitOptions options;
+  if (argc >= 3 && std::strcmp(argv[1], "--untangle-passes") == 0) {
+    options.untangle_passes = std::atoi(argv[2]);
+    argv[2] = argv[0];
+    argc -= 2;
+    argv += 2;
+  }
+  if (argc >= 4 && std::strcmp(argv[1], "--diag") == 0)
+    return run_diag(argv[2], std::atoi(argv[3]), argc > 4 ? std::atof(argv[4]) : 0.002, options);
   if (argc >= 4 && std::strcmp(argv[1], "--people-diag") == 0) {
     const int index = std::atoi(argv[3]);
     int drawn = 0;
     const auto bodies = people_bodies(index + 1, drawn);
-    refit::RefitOptions o;
+    refit::RefitOptions o = options;
     if (argc > 4) o.min_clearance = std::atof(argv[4]);
     if (argc > 5) o.smoothing_rings = std::atoi(argv[5]);
     return diag_refit(argv[2], "survey adult " + std::to_string(index), bodies.at(index).second.body, o);
   }
   for (int i = 1; i < argc; ++i)
-    if (std::strcmp(argv[i], "--sweep") == 0) return run_sweep();
+    if (std::strcmp(argv[i], "--sweep") == 0) return run_sweep(options);
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--bodies") == 0) return run_bodies();
   for (int i = 1; i < argc; ++i)
     if (std::strcmp(argv[i], "--people") == 0) {
       try {
-        return run_people(i + 1 < argc ? std::atoi(argv[i + 1]) : 100);
+        return run_people(i + 1 < argc ? std::atoi(argv[i + 1]) : 100, options);
       } catch (const std::exception& e) {
         std::cerr << "refit_bench --people: " << e.what() << "\n";
         return 1;

@@ -133,6 +133,16 @@ nlohmann::json result_to_json(const RefitCliOptions& o, const refit::RefitResult
           {"global_repair_attempts", r.global_repair_attempts},
           {"self_intersections_after", r.self_intersections_after},
           {"introduced_self_intersections", r.introduced_self_intersections.size()},
+          {"untangling",
+           {{"runs", r.untangling.runs},
+            {"kept", r.untangling.kept},
+            {"passes", r.untangling.passes},
+            {"reverts", r.untangling.reverts},
+            {"introduced_at_starts", r.untangling.pairs_before},
+            {"introduced_at_ends", r.untangling.pairs_after},
+            {"moved_vertices", r.untangling.moved_vertices},
+            {"second_way_run", r.untangling.second_way_run},
+            {"second_way_kept", r.untangling.second_way_kept}}},
           {"boundary_loops", r.boundary_loops},
           {"boundary_length_ratio", {r.boundary_length_ratio_min, r.boundary_length_ratio_max}},
           {"openings", openings_to_json(r.openings)},
@@ -238,6 +248,10 @@ Subcommand register_refit(CLI::App& app, const GlobalOptions& global) {
       ->check(number_above_at_most(0, 10));
   cmd->add_option("--smoothing-rings", o->refit.smoothing_rings, "Rings of the Laplacian smoothing (0: none)")
       ->check(number_in(0, 100));
+  cmd->add_option("--untangle-passes", o->refit.untangle_passes,
+                  "Passes of the separating-axis moves that undo crossings the refit made in the garment (0: none; "
+                  "docs/refit.md)")
+      ->check(number_in(0, 1000));
   cmd->add_option("--group", o->body_groups, "Keep only these OBJ groups of both bodies (repeatable, or comma-separated)")
       ->delimiter(',');
   cmd->add_option("--garment-group", o->garment_groups, "Keep only these OBJ groups of the garment")->delimiter(',');

@@ -10,7 +10,8 @@ TEST_CASE("tryon refit --help lists its options", "[refit][cli]") {
   const auto r = test::run_tryon({"refit", "--help"});
   REQUIRE(r.exit_code == 0);
   CHECK_THAT(r.out, Catch::Contains("--template-body") && Catch::Contains("--min-clearance") &&
-                        Catch::Contains("--report") && Catch::Contains("--scale"));
+                        Catch::Contains("--report") && Catch::Contains("--scale") &&
+                        Catch::Contains("--untangle-passes"));
 }
 
 TEST_CASE("tryon refit fits a garment and writes the report", "[refit][cli]") {
@@ -39,6 +40,17 @@ TEST_CASE("tryon refit fits a garment and writes the report", "[refit][cli]") {
   CHECK(j["ease"][0]["region"] == "all");
   CHECK(j.contains("timings_ms"));
   CHECK(j.contains("inside_template"));
+  // The trousers cross nothing here, so the untangling had nothing to do.
+  CHECK(j["introduced_self_intersections"] == 0);
+  CHECK(j["untangling"]["runs"] == 0);
+  CHECK(j["untangling"]["moved_vertices"] == 0);
+  // A number out of range is refused by name, before any work.
+  const auto bad = test::run_tryon({"refit", "--template-body", (dir / "t.obj").string(), "--body",
+                                    (dir / "b.obj").string(), "--garment", (dir / "g.obj").string(), "-o",
+                                    (dir / "fit2.obj").string(), "--untangle-passes", "-1"});
+  CHECK(bad.exit_code == 1);
+  CHECK_THAT(bad.output, Catch::Contains("--untangle-passes"));
+  CHECK_FALSE(std::filesystem::exists(dir / "fit2.obj"));
 }
 
 TEST_CASE("tryon refit refuses a body of another topology and writes nothing", "[refit][cli]") {

@@ -70,6 +70,28 @@ const MannequinCase& mannequin_case(body::GarmentType type) {
   return it->second;
 }
 
+// A MakeHuman garment placed by its .mhclo on the default human (the
+// template) and one body of the slider sweep (tests/support/makehuman_sweep.h).
+struct MakehumanRefitCase {
+  TriangleMesh template_body, body, garment;
+};
+
+MakehumanRefitCase makehuman_refit_case(const std::filesystem::path& dir, const std::string& garment_name,
+                                        const std::string& body_name) {
+  const reshape::MakehumanData& mh = *test::makehuman_data();
+  const MatrixX3dR V_template = reshape::makehuman_vertices(mh, reshape::MakehumanShape{});
+  MakehumanRefitCase c;
+  c.template_body = reshape::makehuman_body_mesh(mh, V_template);
+  const auto sweep = test::makehuman_shape_sweep();
+  const auto it = std::find_if(sweep.begin(), sweep.end(), [&](const auto& s) { return s.name == body_name; });
+  REQUIRE(it != sweep.end());
+  c.body = reshape::makehuman_body_mesh(mh, reshape::makehuman_vertices(mh, it->shape));
+  const std::filesystem::path folder = dir / "clothes" / garment_name;
+  c.garment = io::read_mesh(folder / (garment_name + ".obj"));
+  c.garment.V = io::place_mhclo_garment(io::read_mhclo(folder / (garment_name + ".mhclo")), V_template);
+  return c;
+}
+
 }  // namespace
 
 TEST_CASE("refit moves a mannequin shirt onto reshaped mannequins with no penetration", "[refit]") {
@@ -190,10 +212,6 @@ TEST_CASE("refit fits a MakeHuman garment to a reshaped MakeHuman body", "[refit
 
 TEST_CASE("refit adds no garment self-intersection where the fine tuning or the global adjustment made them", "[refit][makehuman]") {
   TRYON_REQUIRE_DATA(dir, "makehuman");
-  const reshape::MakehumanData& mh = *test::makehuman_data();
-  const MatrixX3dR V_template = reshape::makehuman_vertices(mh, reshape::MakehumanShape{});
-  const TriangleMesh template_body = reshape::makehuman_body_mesh(mh, V_template);
-  const auto sweep = test::makehuman_shape_sweep();
   // male_casualsuit01 on waist-large: the cuff's layers crossed in the fine
   // tuning (smoothing, pushes beside the turned-back cuff); female_sportsuit01
   // on short: the global adjustment folds the shoulders' offsets (11 pairs);
@@ -203,12 +221,7 @@ TEST_CASE("refit adds no garment self-intersection where the fine tuning or the 
       {"male_casualsuit01", "waist-large"}, {"female_sportsuit01", "short"}, {"male_casualsuit03", "bust-large"}};
   for (const auto& [garment_name, body_name] : cases) {
     INFO(garment_name << " on " << body_name);
-    TriangleMesh garment = io::read_mesh(dir / "clothes" / garment_name / (std::string(garment_name) + ".obj"));
-    garment.V = io::place_mhclo_garment(io::read_mhclo(dir / "clothes" / garment_name / (std::string(garment_name) + ".mhclo")),
-                                        V_template);
-    const auto it = std::find_if(sweep.begin(), sweep.end(), [&](const auto& s) { return s.name == body_name; });
-    REQUIRE(it != sweep.end());
-    const TriangleMesh body = reshape::makehuman_body_mesh(mh, reshape::makehuman_vertices(mh, it->shape));
+    const auto [template_body, body, garment] = makehuman_refit_case(dir, garment_name, body_name);
     const refit::RefitResult r = refit::refit_garment(template_body, body, garment);
     check_refit_bars(body, garment, r, 0.002, 0.4);
     CHECK(median_abs_ease_change(r) < 0.003);
@@ -227,6 +240,42 @@ TEST_CASE("refit adds no garment self-intersection where the fine tuning or the 
       CHECK(refit::refit_garment(template_body, body, garment).garment.V == r.garment.V);
     }
   }
+}
+
+TEST_CASE("refit moves apart, along separating axes, the crossings its pushes make at the armpits", "[refit][makehuman]") {
+  TRYON_REQUIRE_DATA(dir, "makehuman");
+  const auto [template_body, body, garment] = makehuman_refit_case(dir, "female_sportsuit01", "bust-large");
+
+  // Without the untangling the lift rounds leave crossings at the armpits
+  // (the sleeve and the side panel pushed towards the two sides of the
+  // crease): the case needs it.
+  refit::RefitOptions without_untangling;
+  without_untangling.untangle_passes = 0;
+  const refit::RefitResult lifted = refit::refit_garment(template_body, body, garment, without_untangling);
+  REQUIRE(lifted.is_clean);
+  REQUIRE(!lifted.introduced_self_intersections.empty());
+  CHECK(lifted.untangling.runs == 0);
+  CHECK(lifted.untangling.moved_vertices == 0);
+
+  const refit::RefitResult r = refit::refit_garment(template_body, body, garment);
+  // Clean by a fresh verifier (every vertex at least the clearance away:
+  // the untangling's moves keep it), openings as for every MakeHuman refit.
+  check_refit_bars(body, garment, r, 0.002, 0.4);
+  CHECK(median_abs_ease_change(r) < 0.003);
+  const auto before = validate::self_intersecting_face_pairs(garment);
+  const auto after = validate::self_intersecting_face_pairs(r.garment);
+  INFO("self-intersections: input " << before.size() << ", without the untangling "
+                                    << lifted.self_intersections_after << ", with it " << after.size());
+  CHECK(after.size() <= before.size());
+  CHECK(static_cast<int>(after.size()) == r.self_intersections_after);
+  CHECK(r.introduced_self_intersections.empty());
+  // The untangling did it: runs kept, vertices moved.
+  CHECK(r.untangling.kept >= 1);
+  CHECK(r.untangling.moved_vertices > 0);
+  CHECK(r.untangling.pairs_after < r.untangling.pairs_before);
+  // Deterministic for any thread count.
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  CHECK(refit::refit_garment(template_body, body, garment).garment.V == r.garment.V);
 }
 
 TEST_CASE("refit pushes a garment vertex out of a sphere and a sphere bump out of a garment", "[refit]") {
@@ -306,6 +355,9 @@ TEST_CASE("refit refuses bodies of another topology, open bodies and far garment
     o = {};
     o.time_budget_s = std::numeric_limits<double>::quiet_NaN();
     CHECK_THROWS_WITH(refit::refit_garment(body, body, garment, o), Catch::Contains("time_budget_s"));
+    o = {};
+    o.untangle_passes = -1;
+    CHECK_THROWS_WITH(refit::refit_garment(body, body, garment, o), Catch::Contains("untangle_passes"));
   }
   SECTION("a body in other units than its template (a metre body read at 0.1)") {
     TriangleMesh small = body;

@@ -49,7 +49,7 @@ void add_options(std::string& key, const refit::RefitOptions& o) {
                          o.binding.max_distance})
     add(key, v);
   for (const int v : {o.max_iterations, o.rays, o.smoothing_rings, o.smoothing_steps, o.max_self_intersection_rounds,
-                      o.global_repair_attempts, o.binding.max_triangles})
+                      o.untangle_passes, o.global_repair_attempts, o.binding.max_triangles})
     add(key, v);
   for (const bool v : {o.scale_offsets_with_area, o.check_self_intersections}) add(key, v);
   add(key, static_cast<int>(o.binding.spatial.backend));
@@ -120,6 +120,7 @@ json fit_entry(const refit::RefitResult& r) {
           {"moved_case_one", r.moved_case_one},
           {"moved_case_two", r.moved_case_two},
           {"moved_by_smoothing", r.moved_by_smoothing},
+          {"moved_by_untangling", r.untangling.moved_vertices},
           {"ease_abs_change_median_m", abs_change_median},
           {"min_clearance_m", r.verdict.clearance.is_computed ? json(r.verdict.clearance.min) : json(nullptr)}};
 }

@@ -40,7 +40,7 @@ GarmentRefit refit_with_cache(const TriangleMesh& template_body, const TriangleM
                               const std::filesystem::path& cache_dir);
 
 /// Part of every refit cache key.
-constexpr int kRefitCacheVersion = 1;
+constexpr int kRefitCacheVersion = 2;
 
 struct GarmentBind {
   bind::GarmentBinding binding;

@@ -1,5 +1,7 @@
 #include "tryon/refit/refit_garment.h"
 
+#include "untangle.h"
+
 #include "tryon/core/embree_scene.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
@@ -29,6 +31,7 @@ namespace tryon::refit {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
+using detail::made_crossings;
 
 // A wall-clock limit (RefitOptions::time_budget_s; 0: none).
 struct TimeBudget {
@@ -42,6 +45,8 @@ struct TimeBudget {
 // Passes of the self-intersection guard per round (each reverts or carries
 // at least one vertex; what is left after this many counts as introduced).
 constexpr int kMaxGuardPasses = 64;
+// Runs of the separating-axis untangling on the best clean state (step 6).
+constexpr int kUntangleRuns = 4;
 // Rounds of growing violations that, far past the best round, are
 // divergence; and the crossings a garment may gain beyond ten times its own
 // before their growth is (the fine tuning makes some crossings on the way,
@@ -361,6 +366,7 @@ void check_refit_options(const RefitOptions& o) {
   if (!(o.min_clearance > 0) || !std::isfinite(o.min_clearance)) bad("min_clearance must be finite and > 0 (metres)");
   if (o.max_iterations < 1) bad("max_iterations must be >= 1");
   if (o.max_self_intersection_rounds < 0) bad("max_self_intersection_rounds must be >= 0");
+  if (o.untangle_passes < 0) bad("untangle_passes must be >= 0");
   if (o.global_repair_attempts < 0) bad("global_repair_attempts must be >= 0");
   if (!(o.time_budget_s >= 0) || !std::isfinite(o.time_budget_s)) bad("time_budget_s must be finite and >= 0 (0: none)");
   if (!(o.opening_tolerance >= 0 && o.opening_tolerance <= 1)) bad("opening_tolerance must be in [0, 1]");
@@ -374,8 +380,13 @@ void check_refit_options(const RefitOptions& o) {
   if (!(o.smoothing_lambda > 0 && o.smoothing_lambda <= 1)) bad("smoothing_lambda must lie in (0, 1]");
 }
 
-RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,
-                          const RefitOptions& o) {
+namespace {
+
+// How step 6 acts on the clean states between rounds (refit_garment).
+enum class UntangleBetweenRounds { any_gain, complete_only };
+
+RefitResult refit_one_way(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,
+                          const RefitOptions& o, UntangleBetweenRounds between_rounds) {
   const auto t_total = Clock::now();
   RefitResult result;
   RefitTimings& tm = result.timings;
@@ -501,7 +512,8 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   std::vector<char> inside_global(n, 0);  // an opening inside the skin must grow to clear it
   for (const verify::InsideVertex& iv : report.inside_vertices) inside_global[iv.vertex] = 1;
 
-  std::vector<char> ever_case_one(n, 0), ever_case_two(n, 0), ever_smoothed(n, 0), ever_boosted(n, 0), ever_spread(n, 0);
+  std::vector<char> ever_case_one(n, 0), ever_case_two(n, 0), ever_smoothed(n, 0), ever_boosted(n, 0), ever_spread(n, 0),
+      ever_untangled(n, 0);
   std::vector<char> needs_ray_test(n, 1);  // first round: every vertex; later: the moved ones
   const int nb = B.num_vertices();
 
@@ -524,9 +536,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     // held. A patch whose displacement is nearly uniform moves almost
     // rigidly, and the input had no such crossing there. Each attempt is checked exactly (incremental); the
     // fine tuning then resolves what this brings into the body.
-    std::vector<std::array<int, 2>> created;
-    std::set_difference(pairs_now.begin(), pairs_now.end(), self_before.begin(), self_before.end(),
-                        std::back_inserter(created));
+    std::vector<std::array<int, 2>> created = made_crossings(pairs_now, self_before);
     if (!created.empty()) {
       std::vector<Vec3> U(n);
       for (int v = 0; v < n; ++v) U[v] = row(V, v) - row(garment.V, v);
@@ -575,25 +585,9 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
             for (int v : cl) U[v] = mean / static_cast<double>(cl.size());
           }
         }
-        std::vector<char> moved_face(garment.num_faces(), 0);
-        std::vector<int> touched;
-        for (int f = 0; f < garment.num_faces(); ++f)
-          if (in_region[garment.F(f, 0)] || in_region[garment.F(f, 1)] || in_region[garment.F(f, 2)]) {
-            moved_face[f] = 1;
-            touched.push_back(f);
-          }
         for (int v : region) V.row(v) = (row(garment.V, v) + U[v]).transpose();
-        std::vector<std::array<int, 2>> kept;
-        for (const auto& pr : pairs_now)
-          if (!moved_face[pr[0]] && !moved_face[pr[1]]) kept.push_back(pr);
-        const std::vector<std::array<int, 2>> local =
-            validate::self_intersecting_face_pairs(current_with(V), garment_si_topology, touched);
-        pairs_now.clear();
-        std::merge(kept.begin(), kept.end(), local.begin(), local.end(), std::back_inserter(pairs_now));
-        pairs_now.erase(std::unique(pairs_now.begin(), pairs_now.end()), pairs_now.end());
-        created.clear();
-        std::set_difference(pairs_now.begin(), pairs_now.end(), self_before.begin(), self_before.end(),
-                            std::back_inserter(created));
+        pairs_now = detail::crossings_after_moving(current_with(V), garment_si_topology, pairs_now, in_region);
+        created = made_crossings(pairs_now, self_before);
         ++result.global_repair_attempts;
         if (created.size() < best_created) {
           best_created = created.size();
@@ -613,6 +607,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     verify::FrameReport report;
     std::vector<std::array<int, 2>> introduced;
     int self_after = 0, iterations = 0;
+    std::vector<std::array<int, 2>> pairs;  // every crossing of the garment with itself there (exact)
   };
   // The guard's incremental update: only the faces that use a vertex whose
   // displacement changed since `next` was computed can have gained or lost a
@@ -620,28 +615,15 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   auto recheck_changed = [&](const std::vector<Vec3>& D_current, std::vector<Vec3>& D_checked, MatrixX3dR& X,
                              std::vector<std::array<int, 2>>& next) {
     std::vector<char> changed(n, 0);
+    bool any = false;
     for (int v = 0; v < n; ++v)
       if (D_checked[v] != D_current[v]) {
         changed[v] = 1;
+        any = true;
         D_checked[v] = D_current[v];
         X.row(v) = V.row(v) + D_current[v].transpose();
       }
-    std::vector<int> faces;
-    std::vector<char> is_changed_face(garment.num_faces(), 0);
-    for (int f = 0; f < garment.num_faces(); ++f)
-      if (changed[garment.F(f, 0)] || changed[garment.F(f, 1)] || changed[garment.F(f, 2)]) {
-        faces.push_back(f);
-        is_changed_face[f] = 1;
-      }
-    if (faces.empty()) return;
-    std::vector<std::array<int, 2>> unchanged;
-    for (const auto& pr : next)
-      if (!is_changed_face[pr[0]] && !is_changed_face[pr[1]]) unchanged.push_back(pr);
-    const std::vector<std::array<int, 2>> local =
-        validate::self_intersecting_face_pairs(current_with(X), garment_si_topology, faces);
-    next.clear();
-    std::merge(unchanged.begin(), unchanged.end(), local.begin(), local.end(), std::back_inserter(next));
-    next.erase(std::unique(next.begin(), next.end()), next.end());
+    if (any) next = detail::crossings_after_moving(current_with(X), garment_si_topology, next, changed);
   };
   std::optional<Snapshot> best;
   // The best state that is not clean (fewest violations, then fewest garment
@@ -650,15 +632,10 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   std::optional<Snapshot> best_unclean;
   int best_violations = std::numeric_limits<int>::max();
   std::size_t best_crossings = 0;
-  auto made_by_refit = [&]() {
-    std::vector<std::array<int, 2>> made;
-    std::set_difference(pairs_now.begin(), pairs_now.end(), self_before.begin(), self_before.end(),
-                        std::back_inserter(made));
-    return made;
-  };
+  auto made_by_refit = [&]() { return made_crossings(pairs_now, self_before); };
   // Round 0 (the global adjustment and its repair) is a candidate too.
   if (report.status != verify::FrameStatus::Clean) {
-    best_unclean = Snapshot{V, report, made_by_refit(), static_cast<int>(pairs_now.size()), 0};
+    best_unclean = Snapshot{V, report, made_by_refit(), static_cast<int>(pairs_now.size()), 0, pairs_now};
     best_violations = refit_violation_count(report);
     best_crossings = pairs_now.size();
   }
@@ -669,6 +646,46 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   bool self_checked = false;  // the current positions' introduced pairs are known
   int self_after_count = 0;
 
+  // Step 6 (untangle.h): the crossings the refit made in a clean state
+  // moved apart along the axes that separated them in the input, no vertex
+  // coming nearer the body than the clearance, judged again; true only when
+  // proven clean with fewer crossings made by the refit. X and pairs are
+  // the state's positions and crossings, replaced then, with the verdict
+  // and the vertices moved; `take` counts a result the caller keeps.
+  detail::UntangleOptions untangle_options;
+  untangle_options.min_distance = c_min + 0.5 * margin;
+  untangle_options.gap = 0.5 * c_min;
+  untangle_options.max_passes = o.untangle_passes;
+  const detail::GarmentLinks links{topo.clusters, topo.cluster_of, topo.adj_offsets, topo.adj};
+  auto untangle = [&](MatrixX3dR& X, std::vector<std::array<int, 2>>& pairs, verify::FrameReport& verdict,
+                      std::vector<char>& moved) {
+    const auto t_start = Clock::now();
+    double judge_ms = 0;
+    auto judge = [&](const MatrixX3dR& Y) {
+      const auto t_judge = Clock::now();
+      verify::FrameReport r = verifier.verify(B.V, Y);
+      judge_ms += ms_since(t_judge);
+      return r;
+    };
+    const detail::JudgedUntangle ju = detail::untangle_keeping_clean(
+        garment.V, garment.F, garment_si_topology, self_before, links, scene_b, untangle_options, judge, X, pairs,
+        moved);
+    RefitResult::Untangling& ut = result.untangling;
+    ++ut.runs;
+    ut.passes += ju.moves.passes;
+    ut.reverts += ju.reverts;
+    ut.pairs_before += ju.moves.pairs_before;
+    ut.pairs_after += ju.kept ? ju.moves.pairs_after : ju.moves.pairs_before;
+    if (ju.kept) verdict = ju.report;
+    tm.verify_ms += judge_ms;
+    tm.self_intersection_ms += ms_since(t_start) - judge_ms;
+    return ju.kept;
+  };
+  auto take = [&](const std::vector<char>& moved) {
+    ++result.untangling.kept;
+    for (int v = 0; v < n; ++v) ever_untangled[v] = ever_untangled[v] || moved[v];
+  };
+
   result.stop_reason = "the iteration limit (" + std::to_string(o.max_iterations) + " rounds) was reached";
   for (int it = 1; it <= o.max_iterations; ++it) {
     if (report.status == verify::FrameStatus::Clean) {
@@ -677,19 +694,42 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
       if (!o.check_self_intersections) break;
       t0 = Clock::now();
       const std::vector<std::array<int, 2>>& after = pairs_now;
-      introduced.clear();
-      std::set_difference(after.begin(), after.end(), self_before.begin(), self_before.end(),
-                          std::back_inserter(introduced));
+      introduced = made_crossings(after, self_before);
       tm.self_intersection_ms += ms_since(t0);
       self_checked = true;
       self_after_count = static_cast<int>(after.size());
       // Keep the best clean state: undoing crossings must never cost the
       // clean verdict, and gives up after a few rounds.
       if (!best || introduced.size() < best->introduced.size())
-        best = Snapshot{V, report, introduced, self_after_count, it - 1};
+        best = Snapshot{V, report, introduced, self_after_count, it - 1, pairs_now};
       if (introduced.empty()) {
         result.stop_reason = "clean";
         break;
+      }
+      // Step 6 between rounds: kept on any gain, or only when it clears
+      // every crossing the refit made (then the lift rounds below go the
+      // way they go without it); see refit_garment.
+      if (o.untangle_passes > 0) {
+        MatrixX3dR X = V;
+        std::vector<std::array<int, 2>> pairs = pairs_now;
+        verify::FrameReport verdict;
+        std::vector<char> moved;
+        if (untangle(X, pairs, verdict, moved) &&
+            (between_rounds == UntangleBetweenRounds::any_gain || made_crossings(pairs, self_before).empty())) {
+          take(moved);
+          V = std::move(X);
+          pairs_now = std::move(pairs);
+          report = std::move(verdict);
+          introduced = made_crossings(pairs_now, self_before);
+          self_after_count = static_cast<int>(pairs_now.size());
+          for (int v = 0; v < n; ++v) needs_ray_test[v] = 1;
+          if (introduced.size() < best->introduced.size())
+            best = Snapshot{V, report, introduced, self_after_count, it - 1, pairs_now};
+          if (introduced.empty()) {
+            result.stop_reason = "clean";
+            break;
+          }
+        }
       }
       if (++self_rounds > o.max_self_intersection_rounds) {
         result.stop_reason = "clean; the crossings the refit made in the garment were undone for " +
@@ -1006,25 +1046,12 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     tm.smoothing_ms += ms_since(t0);
     t0 = Clock::now();
     if (o.check_self_intersections) {
-      std::vector<char> moved_face(garment.num_faces(), 0);
-      std::vector<int> touched;
-      for (int f = 0; f < garment.num_faces(); ++f)
-        for (int k = 0; k < 3; ++k)
-          if (D[garment.F(f, k)].squaredNorm() > 0) moved_face[f] = 1;
-      for (int f = 0; f < garment.num_faces(); ++f)
-        if (moved_face[f]) touched.push_back(f);
-      std::vector<std::array<int, 2>> kept;  // current pairs between two unmoved faces: unchanged
-      for (const auto& pr : pairs_now)
-        if (!moved_face[pr[0]] && !moved_face[pr[1]]) kept.push_back(pr);
+      std::vector<char> moving(n, 0);
+      for (int v = 0; v < n; ++v) moving[v] = D[v].squaredNorm() > 0;
       MatrixX3dR X = V;
       for (int v = 0; v < n; ++v) X.row(v) = V.row(v) + D[v].transpose();
-      std::vector<std::array<int, 2>> next;
-      {
-        const std::vector<std::array<int, 2>> local =
-            validate::self_intersecting_face_pairs(current_with(X), garment_si_topology, touched);
-        std::merge(kept.begin(), kept.end(), local.begin(), local.end(), std::back_inserter(next));
-        next.erase(std::unique(next.begin(), next.end()), next.end());
-      }
+      std::vector<std::array<int, 2>> next =
+          detail::crossings_after_moving(current_with(X), garment_si_topology, pairs_now, moving);
       std::vector<char> guard_level(n, 0), carried(n, 0);
       std::vector<Vec3> D_checked = D;  // the displacement `next` was computed for
       for (int pass = 0;; ++pass) {
@@ -1155,7 +1182,7 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     const bool decided = report.status != verify::FrameStatus::Undecided;
     if (report.status != verify::FrameStatus::Clean &&
         (violations < best_violations || (violations == best_violations && crossings < best_crossings))) {
-      best_unclean = Snapshot{V, report, made_by_refit(), static_cast<int>(crossings), it};
+      best_unclean = Snapshot{V, report, made_by_refit(), static_cast<int>(crossings), it, pairs_now};
       best_violations = violations;
       best_crossings = crossings;
     }
@@ -1189,7 +1216,23 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
     const std::vector<std::array<int, 2>> made =
         o.check_self_intersections ? made_by_refit() : std::vector<std::array<int, 2>>{};
     if (!best || made.size() < best->introduced.size())
-      best = Snapshot{V, report, made, static_cast<int>(pairs_now.size()), result.iterations};
+      best = Snapshot{V, report, made, static_cast<int>(pairs_now.size()), result.iterations, pairs_now};
+  }
+  // Step 6 on the best clean state, when the rounds left crossings there:
+  // each run starts from the last one kept (its passes stopped without a
+  // gain; a new start measures again), at most kUntangleRuns.
+  for (int run = 0; best && !best->introduced.empty() && o.check_self_intersections && o.untangle_passes > 0 &&
+                    run < kUntangleRuns;
+       ++run) {
+    MatrixX3dR X = best->V;
+    std::vector<std::array<int, 2>> pairs = best->pairs;
+    verify::FrameReport verdict;
+    std::vector<char> moved;
+    if (!untangle(X, pairs, verdict, moved)) break;
+    take(moved);
+    std::vector<std::array<int, 2>> made = made_crossings(pairs, self_before);
+    const int count = static_cast<int>(pairs.size());
+    best = Snapshot{std::move(X), std::move(verdict), std::move(made), count, best->iterations, std::move(pairs)};
   }
   if (best) {
     // A clean state exists: the one with the fewest crossings the refit made
@@ -1224,15 +1267,14 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   result.moved_by_smoothing = static_cast<int>(std::count(ever_smoothed.begin(), ever_smoothed.end(), 1));
   result.moved_by_spread = static_cast<int>(std::count(ever_spread.begin(), ever_spread.end(), 1));
   result.moved_by_boost = static_cast<int>(std::count(ever_boosted.begin(), ever_boosted.end(), 1));
+  result.untangling.moved_vertices = static_cast<int>(std::count(ever_untangled.begin(), ever_untangled.end(), 1));
 
   // ---- Self-intersections before and after (exact).
   if (o.check_self_intersections) {
     if (!self_checked) {
       t0 = Clock::now();
       const std::vector<std::array<int, 2>>& after = pairs_now;  // exact: kept up to date by step 4c
-      introduced.clear();
-      std::set_difference(after.begin(), after.end(), self_before.begin(), self_before.end(),
-                          std::back_inserter(introduced));
+      introduced = made_crossings(after, self_before);
       result.self_intersections_after = static_cast<int>(after.size());
       tm.self_intersection_ms += ms_since(t0);
     } else {
@@ -1319,6 +1361,50 @@ RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh&
   result.verdict = std::move(report);
   tm.total_ms = ms_since(t_total);
   return result;
+}
+
+// Better for a user: clean before not clean, then fewer crossings made by
+// the refit, then fewer violations.
+bool better_refit(const RefitResult& a, const RefitResult& b) {
+  if (a.is_clean != b.is_clean) return a.is_clean;
+  if (a.introduced_self_intersections.size() != b.introduced_self_intersections.size())
+    return a.introduced_self_intersections.size() < b.introduced_self_intersections.size();
+  return refit_violation_count(a.verdict) < refit_violation_count(b.verdict);
+}
+
+}  // namespace
+
+// Two ways with step 6 between the rounds (docs/refit.md, "Undoing
+// crossings"): keeping every gain reaches no crossings on more garments
+// (the sleeve and side panel of a crease, which the lift alone cannot
+// part), but a partial gain kept can send the lift rounds where they no
+// longer clear what they cleared before. So the first way keeps every gain
+// and, only when crossings the refit made remain, the second keeps only
+// complete untanglings and the better result is returned. The second way's
+// rounds go as they go without step 6 until an untangling clears
+// everything, and step 6 after the rounds only lowers the count, so the
+// result never has more crossings made by the refit than the refit without
+// step 6 (untangle_passes = 0). Both are deterministic.
+RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,
+                          const RefitOptions& o) {
+  RefitResult first = refit_one_way(template_body, body, garment, o, UntangleBetweenRounds::any_gain);
+  // Not clean, no clean state was reached, so step 6 never ran and the
+  // second way would repeat the first. With a time budget, the second way
+  // gets what the first left, if that is at least as much as it took.
+  const double first_s = first.timings.total_ms / 1000;
+  if (o.untangle_passes == 0 || !o.check_self_intersections || !first.is_clean ||
+      first.introduced_self_intersections.empty() || first.budget_reached ||
+      (o.time_budget_s > 0 && o.time_budget_s - first_s < first_s))
+    return first;
+  RefitOptions o_second = o;
+  if (o.time_budget_s > 0) o_second.time_budget_s = o.time_budget_s - first_s;
+  RefitResult second = refit_one_way(template_body, body, garment, o_second, UntangleBetweenRounds::complete_only);
+  const double both_ms = first.timings.total_ms + second.timings.total_ms;
+  RefitResult& kept = better_refit(second, first) ? second : first;
+  kept.untangling.second_way_run = true;
+  kept.untangling.second_way_kept = &kept == &second;
+  kept.timings.total_ms = both_ms;
+  return std::move(kept);
 }
 
 }  // namespace tryon::refit

@@ -93,6 +93,10 @@ struct RefitOptions {
   /// Once clean against the body, rounds spent undoing garment
   /// self-intersections the refit introduced (the best clean state is kept).
   int max_self_intersection_rounds = 8;
+  /// Once clean, passes of moving apart each pair of garment faces the refit
+  /// made cross, along the axis that separated them in the input (before the
+  /// rounds above; docs/refit.md, "Undoing crossings"); 0: none. >= 0.
+  int untangle_passes = 24;
   /// Attempts of the local repair of crossings made by the global adjustment
   /// (smoothing of its displacement over the crossing faces and rings around
   /// them, wider each attempt, checked exactly); 0: no repair. >= 0.
@@ -202,6 +206,22 @@ struct RefitResult {
   /// After the local repair of those (-1 when none was needed) and its attempts.
   int self_intersections_after_repair = -1, global_repair_attempts = 0;
   std::vector<std::array<int, 2>> introduced_self_intersections;
+  /// The separating-axis moves of crossings the refit made (untangle_passes):
+  /// how often they ran (on clean states with such crossings), their
+  /// passes, how often moved vertices went back around a violation the
+  /// verifier found, how many runs' results were kept, the crossings made
+  /// by the refit at the runs' starts and after them (summed over the runs;
+  /// a run not judged clean with fewer ends where it began), and the
+  /// distinct vertices moved by kept runs.
+  /// `second_way_run`: crossings made by the refit remained after the first
+  /// way (every gain kept between rounds), so the refit ran again keeping
+  /// only complete untanglings between rounds; `second_way_kept`: that
+  /// result is the one returned (these counts are its own; timings.total_ms
+  /// is both ways' time).
+  struct Untangling {
+    int runs = 0, passes = 0, reverts = 0, kept = 0, pairs_before = 0, pairs_after = 0, moved_vertices = 0;
+    bool second_way_run = false, second_way_kept = false;
+  } untangling;
 
   /// Boundary loops (vertex cycles, from validate::analyse_mesh) and the
   /// ratio of each loop's length after the refit to its length after the
