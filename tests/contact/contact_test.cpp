@@ -213,6 +213,18 @@ TEST_CASE("Garment response: a dent pushed into the body is pushed out and prove
   CHECK(r1.max_correction > 0.005);
   CHECK(r1.max_correction < 0.03);
   CHECK(r1.ease_change_max > 0);  // the dent's ease grew back
+  // The garment against itself, from the meshes alone: the pairs crossing
+  // after the response that did not before it.
+  {
+    TriangleMesh raw_garment = garment;
+    raw_garment.V = dented;
+    const auto pairs_raw = validate::self_intersecting_face_pairs(raw_garment);
+    const auto pairs_now = validate::self_intersecting_face_pairs(garment);
+    std::vector<std::array<int, 2>> made;
+    std::set_difference(pairs_now.begin(), pairs_now.end(), pairs_raw.begin(), pairs_raw.end(),
+                        std::back_inserter(made));
+    CHECK(r1.self_intersections_made == static_cast<int>(made.size()));
+  }
 
   // The same frame again: the carried correction keeps it clean without a jump.
   const contact::GarmentResponseResult r2 = responder.respond(body, dented, raw, verifier, verifier, V);
@@ -308,6 +320,20 @@ TEST_CASE("Pipeline: hard poses (arms against the torso, deep elbow and knee fle
     CHECK(v.at("frames_clean") == clean);
     CHECK(v.at("frames_unresolved") == static_cast<int>(res.frames.size()) - clean);
     CHECK(clean >= raw_clean);
+    // The garment against itself: the totals are the frames' own counts,
+    // and a frame the response did not move made none.
+    int crossing_frames = 0, most = 0;
+    for (const pipeline::FrameVerdict& f : res.frames) {
+      int made = 0;
+      for (const pipeline::GarmentResponseSummary& g : f.responses) {
+        made += g.self_intersections_made;
+        if (g.moved_vertices == 0) CHECK(g.self_intersections_made == 0);
+      }
+      crossing_frames += made > 0 ? 1 : 0;
+      most = std::max(most, made);
+    }
+    CHECK(v.at("contact").at("frames_with_garment_self_intersections_made") == crossing_frames);
+    CHECK(v.at("contact").at("max_garment_self_intersections_made") == most);
   }
 }
 

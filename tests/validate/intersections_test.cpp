@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <random>
 
 using namespace tryon;
@@ -154,6 +155,42 @@ TEST_CASE("self-intersections of a subset of faces are the full pairs that invol
     if (q[p[0]] || q[p[1]]) flat_expected.push_back(p);
   CHECK(validate::self_intersecting_face_pairs(flat, queries) == flat_expected);
   for (const auto& p : validate::self_intersecting_face_pairs(flat, queries)) CHECK((p[0] != d && p[1] != d));
+}
+
+TEST_CASE("the self-intersections a move made are those of the full test after it, less those before",
+          "[validate][intersections]") {
+  // Two spheres side by side, not touching; then moved into each other in
+  // steps, with a dent pushed through one of them: at each step the pairs
+  // made are the full test's difference, asked about the moved faces only.
+  const TriangleMesh sphere = make_icosphere(2);
+  TriangleMesh other = sphere;
+  other.V.col(0).array() += 2.5;
+  TriangleMesh before = test::concatenate(sphere, other);
+  const validate::SelfIntersectionTopology topology(before);
+  REQUIRE(validate::self_intersecting_face_pairs(before).empty());
+  for (const double shift : {0.3, 0.6, 1.0, 0.2}) {
+    TriangleMesh after = before;
+    for (int v = sphere.num_vertices(); v < after.num_vertices(); ++v) after.V(v, 0) -= shift;
+    // A dent: the first sphere's far side pushed through its centre.
+    for (int v = 0; v < sphere.num_vertices(); ++v)
+      if (after.V(v, 0) < -0.8) after.V(v, 0) += 0.5 * shift;
+    const auto full_before = validate::self_intersecting_face_pairs(before);
+    const auto full_after = validate::self_intersecting_face_pairs(after);
+    std::vector<std::array<int, 2>> expected;
+    std::set_difference(full_after.begin(), full_after.end(), full_before.begin(), full_before.end(),
+                        std::back_inserter(expected));
+    INFO("shift " << shift << ": " << full_before.size() << " pairs before, " << full_after.size() << " after");
+    CHECK(validate::self_intersecting_pairs_made(before.F, topology, before.V, after.V) == expected);
+    before = after;
+  }
+  // The spheres cross after the first steps: some pairs were made.
+  CHECK_FALSE(validate::self_intersecting_face_pairs(before).empty());
+  // Nothing moved: nothing made; positions that do not fit: refused.
+  CHECK(validate::self_intersecting_pairs_made(before.F, topology, before.V, before.V).empty());
+  CHECK_THROWS_AS(validate::self_intersecting_pairs_made(before.F, topology, before.V, sphere.V), InvalidInput);
+  MatrixX3dR not_a_number = before.V;
+  not_a_number(3, 1) = std::nan("");
+  CHECK_THROWS_AS(validate::self_intersecting_pairs_made(before.F, topology, before.V, not_a_number), InvalidInput);
 }
 
 namespace {

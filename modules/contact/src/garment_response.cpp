@@ -298,6 +298,11 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
     r.ease_change_median = median(change);
     for (double c : change)
       if (std::abs(c) > std::abs(r.ease_change_max)) r.ease_change_max = c;
+    // Positions that are not numbers (an undecided frame) cross nothing
+    // that can be said.
+    if (V_deformed.allFinite() && V_out.allFinite())
+      r.self_intersections_made =
+          static_cast<int>(validate::self_intersecting_pairs_made(garment_.F, topology_, V_deformed, V_out).size());
   }
   if (r.report.status != verify::FrameStatus::Clean)
     r.reason = r.report.status == verify::FrameStatus::Undecided

@@ -875,7 +875,7 @@ class ContactStep {
     if (!reason.empty() && !body_left.empty()) reason += "; " + body_left;
     fv.responses.push_back({gr.rounds, gr.pushed_vertices, gr.moved_vertices, gr.max_correction, gr.mean_correction,
                             gr.max_correction_change, gr.ease_change_median, gr.ease_change_max, reason,
-                            violation_vertex(report, garments_[g])});
+                            violation_vertex(report, garments_[g]), gr.self_intersections_made});
   }
 
   const TriangleMesh& body_;

@@ -96,6 +96,11 @@ struct GarmentResponseResult {
   /// distance to the body after minus before (signed, negative inside),
   /// median and largest, metres.
   double ease_change_median = 0, ease_change_max = 0;
+  /// The garment against itself: face pairs that cross at the returned
+  /// positions but did not as coat-to-mesh deformed the garment (exact;
+  /// validate::self_intersecting_pairs_made over the faces of the moved
+  /// vertices). Not a verdict against the body: reported beside it.
+  int self_intersections_made = 0;
   /// The uncorrected garment was returned (no correction, or a carried one
   /// that could not be kept clean).
   bool is_uncorrected = true;

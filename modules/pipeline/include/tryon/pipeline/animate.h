@@ -76,6 +76,9 @@ struct GarmentResponseSummary {
   /// A violation left (garment vertex of the deepest inside vertex, else
   /// a corner of the first crossing face), -1 when clean.
   int violation_vertex = -1;
+  /// Garment face pairs crossing each other after the response that did not
+  /// before it (exact; contact::GarmentResponseResult::self_intersections_made).
+  int self_intersections_made = 0;
 };
 
 struct FrameVerdict {
