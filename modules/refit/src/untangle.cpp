@@ -140,6 +140,125 @@ std::vector<std::array<int, 2>> made_crossings(const std::vector<std::array<int,
   return made;
 }
 
+namespace {
+
+// Where the corners of the crossing faces stand against the body.
+std::vector<BodySide> body_sides(const MatrixX3dR& V, const MatrixX3iR& F,
+                                 const std::vector<std::array<int, 2>>& made, const EmbreeScene& body) {
+  std::vector<BodySide> side(static_cast<std::size_t>(V.rows()));
+  std::vector<char> measured(static_cast<std::size_t>(V.rows()), 0);
+  for (const auto& pr : made)
+    for (int f : pr)
+      for (int k = 0; k < 3; ++k) {
+        const int v = F(f, k);
+        if (measured[v]) continue;
+        measured[v] = 1;
+        const Vec3 x = V.row(v).transpose();
+        const ClosestSurfacePoint c = body.closest_point(x);
+        side[v].distance = c.distance;
+        if (c.distance > 0) side[v].away = (x - c.point) / c.distance;
+      }
+  return side;
+}
+
+// One pass's moves (zero where none): for each pair, the axis with the
+// shortest move the body leaves room for (to first order; when none has
+// room, the one that gets furthest), split between the two faces; each
+// vertex by the mean of what its crossing faces ask of it (the longest ask
+// instead overshoots where several pairs share corners); split-seam copies
+// by the longest of their cluster. `asked` marks the vertices asked to move;
+// `sharing` counts the pairs left alone.
+std::vector<Vec3> pass_moves(const MatrixX3dR& V_input, const MatrixX3dR& V, const MatrixX3iR& F,
+                             const std::vector<std::array<int, 2>>& made, const std::vector<BodySide>& side,
+                             const GarmentLinks& links, const UntangleOptions& options, std::vector<char>& asked,
+                             int& sharing) {
+  const int n = static_cast<int>(V.rows());
+  std::vector<Vec3> move(n, Vec3::Zero());
+  std::vector<int> requests(n, 0);
+  sharing = 0;
+  for (const auto& pr : made) {
+    if (share_a_vertex(F, pr[0], pr[1])) {
+      ++sharing;
+      continue;
+    }
+    const std::vector<AxisMove> moves = separating_moves(triangle(V_input, F, pr[0]), triangle(V_input, F, pr[1]),
+                                                         triangle(V, F, pr[0]), triangle(V, F, pr[1]), options.gap);
+    const AxisMove* chosen = nullptr;
+    double chosen_p = 0, chosen_q = 0, chosen_score = -1;
+    for (const AxisMove& m : moves) {
+      const double room_p = room_along(F, pr[0], -m.q_direction, side, options.min_distance, options.max_step);
+      const double room_q = room_along(F, pr[1], m.q_direction, side, options.min_distance, options.max_step);
+      // Half each, the rest to whichever face has room.
+      double move_p = std::min(0.5 * m.shift, room_p);
+      const double move_q = std::min(m.shift - move_p, room_q);
+      move_p = std::min(m.shift - move_q, room_p);
+      const bool enough = move_p + move_q >= m.shift;
+      // Enough room: the shorter the better; else the larger fraction done.
+      const double score = enough ? 2 + 1 / (1 + m.shift / options.max_step) : (move_p + move_q) / m.shift;
+      if (score > chosen_score) {
+        chosen = &m;
+        chosen_score = score;
+        chosen_p = move_p;
+        chosen_q = move_q;
+      }
+    }
+    if (chosen == nullptr || chosen_p + chosen_q <= 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      move[F(pr[0], k)] -= chosen_p * chosen->q_direction;
+      move[F(pr[1], k)] += chosen_q * chosen->q_direction;
+      ++requests[F(pr[0], k)];
+      ++requests[F(pr[1], k)];
+    }
+  }
+  for (int v = 0; v < n; ++v)
+    if (requests[v] > 1) move[v] /= requests[v];
+  for (const std::vector<int>& cl : links.clusters) {
+    int longest = -1;
+    for (int v : cl)
+      if (requests[v] > 0 && (longest < 0 || move[v].squaredNorm() > move[longest].squaredNorm())) longest = v;
+    if (longest < 0) continue;
+    for (int v : cl) {
+      move[v] = move[longest];
+      requests[v] = std::max(requests[v], 1);
+    }
+  }
+  asked.assign(n, 0);
+  for (int v = 0; v < n; ++v) asked[v] = requests[v] > 0 && move[v].squaredNorm() > 0;
+  return move;
+}
+
+// Applies each asked move that the body allows: its way clear of the body
+// (a ray along it) and its end at least min_distance from it; else halved,
+// at most four times, then dropped. Marks the vertices moved in `moved` and
+// those shortened or dropped in `held`; false when none moved.
+bool apply_checked_moves(const std::vector<Vec3>& move, const std::vector<char>& asked, const EmbreeScene& body,
+                         double min_distance, MatrixX3dR& V, std::vector<char>& moved, std::vector<char>& held) {
+  const int n = static_cast<int>(V.rows());
+  moved.assign(n, 0);
+  bool any = false;
+  for (int v = 0; v < n; ++v) {
+    if (!asked[v]) continue;
+    const Vec3 x = V.row(v).transpose();
+    Vec3 m = move[v];
+    bool safe = false;
+    for (int tries = 0; tries < 5; ++tries, m *= 0.5) {
+      if (tries > 0) held[v] = 1;
+      safe = !body.first_hit(x, m, 0.0, 1.0).is_hit && body.closest_point(x + m).distance >= min_distance;
+      if (safe) break;
+    }
+    if (!safe) {
+      held[v] = 1;
+      continue;
+    }
+    V.row(v) = (x + m).transpose();
+    moved[v] = 1;
+    any = true;
+  }
+  return any;
+}
+
+}  // namespace
+
 UntangleStats untangle_introduced_pairs(const MatrixX3dR& V_input, const MatrixX3iR& F,
                                         const validate::SelfIntersectionTopology& topology,
                                         const std::vector<std::array<int, 2>>& pairs_input,
@@ -153,106 +272,17 @@ UntangleStats untangle_introduced_pairs(const MatrixX3dR& V_input, const MatrixX
   const MatrixX3dR V_start = V;
   MatrixX3dR best_V = V;
   std::vector<std::array<int, 2>> best_pairs = pairs_now;
-  std::vector<char> ever_moved(n, 0), ever_held(n, 0);
+  std::vector<char> held(n, 0), asked, step_moved;
   TriangleMesh mesh;
   mesh.F = F;
   mesh.V = V;
   int passes_without_gain = 0;
   for (int pass = 0; pass < options.max_passes && !made.empty(); ++pass) {
-    // Where the corners of the crossing faces stand against the body.
-    std::vector<BodySide> side(n);
-    std::vector<char> measured(n, 0);
-    for (const auto& pr : made)
-      for (int f : pr)
-        for (int k = 0; k < 3; ++k) {
-          const int v = F(f, k);
-          if (measured[v]) continue;
-          measured[v] = 1;
-          const Vec3 x = mesh.V.row(v).transpose();
-          const ClosestSurfacePoint c = body.closest_point(x);
-          side[v].distance = c.distance;
-          if (c.distance > 0) side[v].away = (x - c.point) / c.distance;
-        }
-    // Each vertex moves by the mean of what its crossing faces ask of it (the
-    // longest of them instead overshoots where several pairs share corners).
-    std::vector<Vec3> move(n, Vec3::Zero());
-    std::vector<int> requests(n, 0);
-    int sharing = 0;
-    for (const auto& pr : made) {
-      if (share_a_vertex(F, pr[0], pr[1])) {
-        ++sharing;
-        continue;
-      }
-      // The axis with the shortest move the body leaves room for (to first
-      // order); when none has room, the one that gets furthest.
-      const std::vector<AxisMove> moves = separating_moves(triangle(V_input, F, pr[0]), triangle(V_input, F, pr[1]),
-                                                           triangle(mesh.V, F, pr[0]), triangle(mesh.V, F, pr[1]),
-                                                           options.gap);
-      const AxisMove* chosen = nullptr;
-      double chosen_p = 0, chosen_q = 0, chosen_score = -1;
-      for (const AxisMove& m : moves) {
-        const double room_p = room_along(F, pr[0], -m.q_direction, side, options.min_distance, options.max_step);
-        const double room_q = room_along(F, pr[1], m.q_direction, side, options.min_distance, options.max_step);
-        // Half each, the rest to whichever face has room.
-        double move_p = std::min(0.5 * m.shift, room_p);
-        const double move_q = std::min(m.shift - move_p, room_q);
-        move_p = std::min(m.shift - move_q, room_p);
-        const bool enough = move_p + move_q >= m.shift;
-        // Enough room: the shorter the better; else the larger fraction done.
-        const double score = enough ? 2 + 1 / (1 + m.shift / options.max_step) : (move_p + move_q) / m.shift;
-        if (score > chosen_score) {
-          chosen = &m;
-          chosen_score = score;
-          chosen_p = move_p;
-          chosen_q = move_q;
-        }
-      }
-      if (chosen == nullptr || chosen_p + chosen_q <= 0) continue;
-      for (int k = 0; k < 3; ++k) {
-        move[F(pr[0], k)] -= chosen_p * chosen->q_direction;
-        move[F(pr[1], k)] += chosen_q * chosen->q_direction;
-        ++requests[F(pr[0], k)];
-        ++requests[F(pr[1], k)];
-      }
-    }
-    for (int v = 0; v < n; ++v)
-      if (requests[v] > 1) move[v] /= requests[v];
-    stats.sharing_vertices = sharing;
-    // Split-seam copies move as one: the longest move of the cluster.
-    for (const std::vector<int>& cl : links.clusters) {
-      int longest = -1;
-      for (int v : cl)
-        if (requests[v] > 0 && (longest < 0 || move[v].squaredNorm() > move[longest].squaredNorm())) longest = v;
-      if (longest < 0) continue;
-      for (int v : cl) {
-        move[v] = move[longest];
-        requests[v] = std::max(requests[v], 1);
-      }
-    }
-    // Each move checked: the way clear of the body (a ray along it) and the
-    // end at least min_distance from it; else halved, at most four times.
-    std::vector<char> step_moved(n, 0);
-    bool any = false;
-    for (int v = 0; v < n; ++v) {
-      if (requests[v] == 0 || move[v].squaredNorm() == 0) continue;
-      const Vec3 x = mesh.V.row(v).transpose();
-      Vec3 m = move[v];
-      bool safe = false;
-      for (int tries = 0; tries < 5 && !safe; ++tries, m *= 0.5) {
-        if (tries > 0) ever_held[v] = 1;
-        safe = !body.first_hit(x, m, 0.0, 1.0).is_hit && body.closest_point(x + m).distance >= options.min_distance;
-        if (safe) break;
-      }
-      if (!safe) {
-        ever_held[v] = 1;
-        continue;
-      }
-      mesh.V.row(v) = (x + m).transpose();
-      step_moved[v] = ever_moved[v] = 1;
-      any = true;
-    }
+    const std::vector<BodySide> side = body_sides(mesh.V, F, made, body);
+    const std::vector<Vec3> move =
+        pass_moves(V_input, mesh.V, F, made, side, links, options, asked, stats.sharing_vertices);
     ++stats.passes;
-    if (!any) break;
+    if (!apply_checked_moves(move, asked, body, options.min_distance, mesh.V, step_moved, held)) break;
     pairs_now = crossings_after_moving(mesh, topology, pairs_now, step_moved);
     made = made_crossings(pairs_now, pairs_input);
     if (static_cast<int>(made.size()) < stats.pairs_after) {
@@ -271,7 +301,7 @@ UntangleStats untangle_introduced_pairs(const MatrixX3dR& V_input, const MatrixX
     moved[v] = V.row(v) != V_start.row(v);
     stats.moved_vertices += moved[v];
   }
-  stats.held_by_body = static_cast<int>(std::count(ever_held.begin(), ever_held.end(), 1));
+  stats.held_by_body = static_cast<int>(std::count(held.begin(), held.end(), 1));
   return stats;
 }
 
