@@ -92,6 +92,32 @@ TEST_CASE("The animate page's banner: green only for a run clean on every frame"
   }
 }
 
+TEST_CASE("The animate page's frames table gives each frame's verdict in the pipeline's words", "[report]") {
+  json r = clean_report();
+  r["verdict"].update({{"all_clean", false}, {"frames_clean", 0}, {"frames_penetrating", 2}, {"frames_undecided", 1},
+                       {"frames_unresolved", 3}});
+  // Frame 0 as the pipeline writes it now: its own status, shown and tied
+  // to its field. Frames 1 and 2 as an older report.json has them: the
+  // same rule on the page (no violation found: undecided, even when the
+  // contact response counted it unresolved; a violation left: unresolved).
+  r["frames"][0] = frame(0, false, "penetrating");
+  r["frames"][0].update({{"unresolved", true}, {"status", "unresolved"}});
+  r["frames"][1] = frame(1, false, "undecided");
+  r["frames"][1]["unresolved"] = true;
+  r["frames"][2] = frame(2, false, "penetrating");
+  r["frames"][2]["unresolved"] = true;
+  const std::string html = tryon::report::animate_report_html(r, {});
+  CHECK(html.find("data-field=\"/frames/0/status\">unresolved</td>") != std::string::npos);
+  auto row = [&](int k) {
+    const auto at = html.find("<tr data-frame=\"" + std::to_string(k) + "\"");
+    REQUIRE(at != std::string::npos);
+    return html.substr(at, html.find("</tr>", at) - at);
+  };
+  CHECK(row(1).find(">undecided</td>") != std::string::npos);
+  CHECK(row(1).find(">unresolved</td>") == std::string::npos);
+  CHECK(row(2).find(">unresolved</td>") != std::string::npos);
+}
+
 TEST_CASE("The animate page says what an older report.json lacks, and names cannot break its script", "[report]") {
   json r = clean_report();
   r["verdict"].update({{"all_clean", false}, {"frames_clean", 2}, {"frames_penetrating", 1}});

@@ -64,6 +64,7 @@ namespace {
 using nlohmann::json;
 using internal::add_sparse;
 using internal::FrameCorrection;
+using internal::frame_status_text;
 using internal::Motion;
 using internal::Poser;
 using internal::Rig;
@@ -477,17 +478,6 @@ std::vector<render::SceneMesh> scene_of(const TriangleMesh& body, const MatrixX3
 // ---------------------------------------------------------------- outputs
 
 // A number for a sentence of the report: at most `digits` decimals, no trailing zeros.
-
-// A file name the run writes into its folder under a name of its own: the
-// fixed names and worst_<k>.png (k a number). The caller's violation
-// pictures have the caller's names; they are ours only where a report of
-// ours lists them.
-// A verified frame's final verdict in words.
-std::string frame_status_text(const FrameVerdict& fv) {
-  if (fv.is_clean) return "clean";
-  if (!fv.has_violation()) return "undecided";
-  return fv.is_unresolved ? "unresolved" : "penetrating";
-}
 
 // The frame's number and time in the top-left corner of its picture, and
 // its verdict when it is not clean (the video and the strip: issue 22).

@@ -47,6 +47,12 @@ json garment_totals_json(const std::vector<GarmentFrameVerdict>& garments, const
 
 }  // namespace
 
+std::string frame_status_text(const FrameVerdict& fv) {
+  if (fv.is_clean) return "clean";
+  if (!fv.has_violation()) return "undecided";
+  return fv.is_unresolved ? "unresolved" : "penetrating";
+}
+
 json frame_records_json(const std::vector<FrameVerdict>& frames, const std::vector<std::string>& names, bool contact_on,
                         bool resolve_body) {
   json frames_json = json::array();
@@ -56,6 +62,7 @@ json frame_records_json(const std::vector<FrameVerdict>& frames, const std::vect
               {"verified", !fv.garments.empty()},
               {"clean", fv.garments.empty() ? json(nullptr) : json(fv.is_clean)}};
     if (!fv.garments.empty()) {
+      f["status"] = frame_status_text(fv);
       f.update(garment_totals_json(fv.garments, names));
       if (contact_on) {
         json raw = garment_totals_json(fv.raw_garments, names);

@@ -12,6 +12,13 @@
 
 namespace tryon::pipeline::internal {
 
+/// A verified frame's final verdict in words: "clean"; "undecided" when no
+/// violation was found but it is not proven clean; else "unresolved" (the
+/// contact response could not clear it) or "penetrating". The video's
+/// labels, the viewer and report.json's `frames[].status` use it, so the
+/// page shows what the pictures say.
+std::string frame_status_text(const FrameVerdict& fv);
+
 /// "frames": per output frame its verdict totals and per garment counts,
 /// the raw verdict when contact handling is on, the body contact when it
 /// resolved anything (`resolve_body`: rig.contact "resolve"), the response.

@@ -321,13 +321,17 @@ std::string viewer_section(const json& report, const ImageLoader& files) {
 
 // ---------------------------------------------------------------- frames
 
+// The frame's own `status` (the pipeline's words, as on its video labels);
+// a report.json written before frames had one gets the same rule here.
 std::string frame_status(const json& f) {
   if (member(f, "verified") != true) return "not verified";
+  if (member(f, "status").is_string()) return member(f, "status").get<std::string>();
   if (member(f, "clean") == true) return "clean";
-  if (member(f, "unresolved") == true) return "unresolved";
+  bool violation = false;
   for (const json& g : member(f, "garments"))
-    if (text(g, "status") == "penetrating" || text(g, "status") == "too_close") return "penetrating";
-  return "undecided";
+    violation = violation || text(g, "status") == "penetrating" || text(g, "status") == "too_close";
+  if (!violation) return "undecided";
+  return member(f, "unresolved") == true ? "unresolved" : "penetrating";
 }
 
 std::string frame_plots(const json& frames) {
@@ -385,7 +389,7 @@ std::string frames_table(const json& report) {
     const bool clean = member(f, "clean") == true, violating = frame_status(f) != "clean";
     std::vector<TableCell> row = {cell(report, at + "frame", std::to_string(count(f, "frame"))),
                                   cell(report, at + "time", fixed(number(f, "time"), 2)),
-                                  {frame_status(f), ""},
+                                  cell(report, at + "status", frame_status(f), false),
                                   cell(report, at + "inside_vertices", grouped(count(f, "inside_vertices"))),
                                   cell(report, at + "intersecting_pairs", grouped(count(f, "intersecting_pairs"))),
                                   violating ? cell(report, at + "max_depth_m", depth_text(f)) : TableCell{"", "", true},
