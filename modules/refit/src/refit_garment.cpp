@@ -1384,7 +1384,10 @@ bool better_refit(const RefitResult& a, const RefitResult& b) {
 // rounds go as they go without step 6 until an untangling clears
 // everything, and step 6 after the rounds only lowers the count, so the
 // result never has more crossings made by the refit than the refit without
-// step 6 (untangle_passes = 0). Both are deterministic.
+// step 6 (untangle_passes = 0) when that one is clean: the first way is
+// clean then too (both go the same way up to the first clean state, and a
+// clean state once reached is kept). Without a time budget; both ways are
+// deterministic.
 RefitResult refit_garment(const TriangleMesh& template_body, const TriangleMesh& body, const TriangleMesh& garment,
                           const RefitOptions& o) {
   RefitResult first = refit_one_way(template_body, body, garment, o, UntangleBetweenRounds::any_gain);
