@@ -41,14 +41,6 @@ std::vector<int> corners_of(const TriangleMesh& m, const std::vector<std::array<
   return vs;
 }
 
-// The faces using a vertex flagged in `moved`, by index.
-std::vector<int> faces_using(const TriangleMesh& m, const std::vector<char>& moved) {
-  std::vector<int> fs;
-  for (int f = 0; f < m.num_faces(); ++f)
-    if (moved[m.F(f, 0)] || moved[m.F(f, 1)] || moved[m.F(f, 2)]) fs.push_back(f);
-  return fs;
-}
-
 }  // namespace
 
 void check_body_contact_options(const BodyContactOptions& o) {
@@ -70,19 +62,7 @@ BodyContactResolver::BodyContactResolver(const TriangleMesh& rest_body, const Bo
 
 std::vector<std::array<int, 2>> BodyContactResolver::pairs_after_moving(const std::vector<std::array<int, 2>>& pairs,
                                                                         const std::vector<char>& moved) const {
-  // A pair of two unmoved faces is as it was; the moved faces are tested again.
-  const std::vector<int> moved_faces = faces_using(mesh_, moved);
-  std::vector<std::array<int, 2>> next;
-  for (const auto& p : pairs) {
-    const bool touched = std::binary_search(moved_faces.begin(), moved_faces.end(), p[0]) ||
-                         std::binary_search(moved_faces.begin(), moved_faces.end(), p[1]);
-    if (!touched) next.push_back(p);
-  }
-  const std::vector<std::array<int, 2>> fresh = validate::self_intersecting_face_pairs(mesh_, topology_, moved_faces);
-  next.insert(next.end(), fresh.begin(), fresh.end());
-  std::sort(next.begin(), next.end());
-  next.erase(std::unique(next.begin(), next.end()), next.end());
-  return next;
+  return validate::self_intersecting_face_pairs_after_moving(mesh_, topology_, pairs, moved);
 }
 
 std::vector<std::array<int, 2>> BodyContactResolver::push_round(std::vector<int> candidates,

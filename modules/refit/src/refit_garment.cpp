@@ -586,7 +586,7 @@ RefitResult refit_one_way(const TriangleMesh& template_body, const TriangleMesh&
           }
         }
         for (int v : region) V.row(v) = (row(garment.V, v) + U[v]).transpose();
-        pairs_now = detail::crossings_after_moving(current_with(V), garment_si_topology, pairs_now, in_region);
+        pairs_now = validate::self_intersecting_face_pairs_after_moving(current_with(V), garment_si_topology, pairs_now, in_region);
         created = made_crossings(pairs_now, self_before);
         ++result.global_repair_attempts;
         if (created.size() < best_created) {
@@ -623,7 +623,7 @@ RefitResult refit_one_way(const TriangleMesh& template_body, const TriangleMesh&
         D_checked[v] = D_current[v];
         X.row(v) = V.row(v) + D_current[v].transpose();
       }
-    if (any) next = detail::crossings_after_moving(current_with(X), garment_si_topology, next, changed);
+    if (any) next = validate::self_intersecting_face_pairs_after_moving(current_with(X), garment_si_topology, next, changed);
   };
   std::optional<Snapshot> best;
   // The best state that is not clean (fewest violations, then fewest garment
@@ -722,7 +722,7 @@ RefitResult refit_one_way(const TriangleMesh& template_body, const TriangleMesh&
           report = std::move(verdict);
           introduced = made_crossings(pairs_now, self_before);
           self_after_count = static_cast<int>(pairs_now.size());
-          for (int v = 0; v < n; ++v) needs_ray_test[v] = 1;
+          for (int v = 0; v < n; ++v) needs_ray_test[v] = needs_ray_test[v] || moved[v];
           if (introduced.size() < best->introduced.size())
             best = Snapshot{V, report, introduced, self_after_count, it - 1, pairs_now};
           if (introduced.empty()) {
@@ -1051,7 +1051,7 @@ RefitResult refit_one_way(const TriangleMesh& template_body, const TriangleMesh&
       MatrixX3dR X = V;
       for (int v = 0; v < n; ++v) X.row(v) = V.row(v) + D[v].transpose();
       std::vector<std::array<int, 2>> next =
-          detail::crossings_after_moving(current_with(X), garment_si_topology, pairs_now, moving);
+          validate::self_intersecting_face_pairs_after_moving(current_with(X), garment_si_topology, pairs_now, moving);
       std::vector<char> guard_level(n, 0), carried(n, 0);
       std::vector<Vec3> D_checked = D;  // the displacement `next` was computed for
       for (int pass = 0;; ++pass) {

@@ -112,27 +112,6 @@ bool share_a_vertex(const MatrixX3iR& F, int f, int g) {
 
 }  // namespace
 
-std::vector<std::array<int, 2>> crossings_after_moving(const TriangleMesh& mesh,
-                                                       const validate::SelfIntersectionTopology& topology,
-                                                       const std::vector<std::array<int, 2>>& before,
-                                                       const std::vector<char>& moved) {
-  std::vector<char> changed_face(mesh.num_faces(), 0);
-  std::vector<int> faces;
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    if (moved[mesh.F(f, 0)] || moved[mesh.F(f, 1)] || moved[mesh.F(f, 2)]) {
-      changed_face[f] = 1;
-      faces.push_back(f);
-    }
-  std::vector<std::array<int, 2>> kept, next;
-  for (const auto& pr : before)
-    if (!changed_face[pr[0]] && !changed_face[pr[1]]) kept.push_back(pr);
-  if (faces.empty()) return kept;
-  const std::vector<std::array<int, 2>> local = validate::self_intersecting_face_pairs(mesh, topology, faces);
-  std::merge(kept.begin(), kept.end(), local.begin(), local.end(), std::back_inserter(next));
-  next.erase(std::unique(next.begin(), next.end()), next.end());
-  return next;
-}
-
 std::vector<std::array<int, 2>> made_crossings(const std::vector<std::array<int, 2>>& now,
                                                const std::vector<std::array<int, 2>>& input) {
   std::vector<std::array<int, 2>> made;
@@ -283,7 +262,7 @@ UntangleStats untangle_introduced_pairs(const MatrixX3dR& V_input, const MatrixX
         pass_moves(V_input, mesh.V, F, made, side, links, options, asked, stats.sharing_vertices);
     ++stats.passes;
     if (!apply_checked_moves(move, asked, body, options.min_distance, mesh.V, step_moved, held)) break;
-    pairs_now = crossings_after_moving(mesh, topology, pairs_now, step_moved);
+    pairs_now = validate::self_intersecting_face_pairs_after_moving(mesh, topology, pairs_now, step_moved);
     made = made_crossings(pairs_now, pairs_input);
     if (static_cast<int>(made.size()) < stats.pairs_after) {
       stats.pairs_after = static_cast<int>(made.size());
@@ -361,7 +340,7 @@ JudgedUntangle untangle_keeping_clean(const MatrixX3dR& V_input, const MatrixX3i
     if (!any) return out;  // nothing of the untangling is near the violations
     ++out.reverts;
     mesh.V = X;
-    pairs = crossings_after_moving(mesh, topology, pairs, back);
+    pairs = validate::self_intersecting_face_pairs_after_moving(mesh, topology, pairs, back);
     if (made_crossings(pairs, pairs_input).size() >= made_crossings(pairs_start, pairs_input).size()) return out;
   }
   out.kept = true;

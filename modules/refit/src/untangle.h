@@ -72,17 +72,6 @@ UntangleStats untangle_introduced_pairs(const MatrixX3dR& V_input, const MatrixX
                                         const UntangleOptions& options, MatrixX3dR& V,
                                         std::vector<std::array<int, 2>>& pairs_now, std::vector<char>& moved);
 
-/// The exact self-intersecting face pairs of `mesh` after the vertices
-/// marked in `moved` moved, from `before` (those of the positions before,
-/// sorted): the pairs of unchanged faces are kept, those of the faces using
-/// a moved vertex are recomputed against the whole garment. Sorted. Its
-/// cost grows with the faces using a moved vertex (validate's incremental
-/// test).
-std::vector<std::array<int, 2>> crossings_after_moving(const TriangleMesh& mesh,
-                                                       const validate::SelfIntersectionTopology& topology,
-                                                       const std::vector<std::array<int, 2>>& before,
-                                                       const std::vector<char>& moved);
-
 /// The pairs of `now` that `input` does not have (both sorted): the
 /// crossings the refit made.
 std::vector<std::array<int, 2>> made_crossings(const std::vector<std::array<int, 2>>& now,

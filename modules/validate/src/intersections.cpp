@@ -625,6 +625,30 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
   return out;
 }
 
+std::vector<std::array<int, 2>> self_intersecting_face_pairs_after_moving(const TriangleMesh& mesh,
+                                                                          const SelfIntersectionTopology& topology,
+                                                                          const std::vector<std::array<int, 2>>& before,
+                                                                          const std::vector<char>& moved) {
+  if (static_cast<int>(moved.size()) != mesh.num_vertices())
+    throw InvalidInput("self_intersecting_face_pairs_after_moving: " + std::to_string(moved.size()) +
+                       " flags for " + std::to_string(mesh.num_vertices()) + " vertices");
+  std::vector<char> changed_face(static_cast<std::size_t>(mesh.num_faces()), 0);
+  std::vector<int> faces;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (moved[mesh.F(f, 0)] || moved[mesh.F(f, 1)] || moved[mesh.F(f, 2)]) {
+      changed_face[f] = 1;
+      faces.push_back(f);
+    }
+  std::vector<std::array<int, 2>> kept, next;
+  for (const auto& pr : before)
+    if (!changed_face[pr[0]] && !changed_face[pr[1]]) kept.push_back(pr);
+  if (faces.empty()) return kept;
+  const std::vector<std::array<int, 2>> fresh = self_intersecting_face_pairs(mesh, topology, faces);
+  std::merge(kept.begin(), kept.end(), fresh.begin(), fresh.end(), std::back_inserter(next));
+  next.erase(std::unique(next.begin(), next.end()), next.end());
+  return next;
+}
+
 std::vector<std::array<int, 2>> self_intersecting_pairs_made(const MatrixX3iR& F,
                                                              const SelfIntersectionTopology& topology,
                                                              const MatrixX3dR& V_before, const MatrixX3dR& V_after) {

@@ -67,6 +67,17 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs(const TriangleMesh&
                                                              const SelfIntersectionTopology& topology,
                                                              const std::vector<int>& faces);
 
+/// The self-intersecting pairs of `mesh` after the vertices flagged in
+/// `moved` changed position, from `before` (the pairs of the positions
+/// before, sorted): a pair of two faces that use no moved vertex is as it
+/// was; the faces that do are tested again against the whole mesh (the
+/// incremental test above). Sorted. Its cost grows with the faces using a
+/// moved vertex.
+std::vector<std::array<int, 2>> self_intersecting_face_pairs_after_moving(const TriangleMesh& mesh,
+                                                                          const SelfIntersectionTopology& topology,
+                                                                          const std::vector<std::array<int, 2>>& before,
+                                                                          const std::vector<char>& moved);
+
 /// The face pairs that self-intersect with the positions `V_after` but not
 /// with `V_before` (both over the faces F of `topology`): only faces using
 /// a vertex whose position differs can have gained a pair, so only they are
