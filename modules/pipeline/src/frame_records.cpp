@@ -121,11 +121,10 @@ json frames_verdict_json(const std::vector<FrameVerdict>& frames, bool all_clean
       clean += fv.is_clean ? 1 : 0;
       undecided += !fv.is_clean && fv.is_undecided && !fv.has_violation() ? 1 : 0;
       raw_clean += fv.is_raw_clean ? 1 : 0;
-      bool raw_violation = false, raw_undecided_here = false;
-      for (const GarmentFrameVerdict& g : fv.raw_garments) {
-        raw_violation = raw_violation || g.status == "penetrating" || g.status == "too_close";
+      const bool raw_violation = FrameVerdict::has_violation(fv.raw_garments);
+      bool raw_undecided_here = false;
+      for (const GarmentFrameVerdict& g : fv.raw_garments)
         raw_undecided_here = raw_undecided_here || g.status == "undecided";
-      }
       raw_undecided += !fv.is_raw_clean && raw_undecided_here && !raw_violation ? 1 : 0;
       unresolved += fv.is_unresolved ? 1 : 0;
       body_contact_frames += fv.body_contact.pairs_before > 0 ? 1 : 0;
@@ -144,24 +143,24 @@ json frames_verdict_json(const std::vector<FrameVerdict>& frames, bool all_clean
       most_crossings_made = std::max(most_crossings_made, crossings_made);
     }
   json v = {{"all_clean", all_clean},
-                       {"frames_verified", verified},
-                       {"frames_clean", clean},
-                       {"frames_penetrating", verified - clean - undecided},
-                       {"frames_undecided", undecided}};
+            {"frames_verified", verified},
+            {"frames_clean", clean},
+            {"frames_penetrating", verified - clean - undecided},
+            {"frames_undecided", undecided}};
   v["contact"] = {{"body_contact", c.rig.contact}, {"garment_response", c.verify.contact_response}};
   if (contact_on) {
     v["raw"] = {{"frames_clean", raw_clean},
-                                {"frames_penetrating", verified - raw_clean - raw_undecided},
-                                {"frames_undecided", raw_undecided}};
+                {"frames_penetrating", verified - raw_clean - raw_undecided},
+                {"frames_undecided", raw_undecided}};
     v["frames_unresolved"] = unresolved;
     v["contact"].update({{"frames_with_body_self_contact", body_contact_frames},
-                                         {"frames_with_garment_response", responded_frames},
-                                         {"frames_with_gaps_widened", widened_frames},
-                                         {"max_body_displacement_m", max_body_displacement},
-                                         {"max_garment_correction_m", max_correction},
-                                         {"max_garment_correction_change_m", max_correction_change},
-                                         {"frames_with_garment_self_intersections_made", crossing_frames},
-                                         {"max_garment_self_intersections_made", most_crossings_made}});
+                         {"frames_with_garment_response", responded_frames},
+                         {"frames_with_gaps_widened", widened_frames},
+                         {"max_body_displacement_m", max_body_displacement},
+                         {"max_garment_correction_m", max_correction},
+                         {"max_garment_correction_change_m", max_correction_change},
+                         {"frames_with_garment_self_intersections_made", crossing_frames},
+                         {"max_garment_self_intersections_made", most_crossings_made}});
   }
   return v;
 }

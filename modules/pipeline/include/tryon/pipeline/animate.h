@@ -98,9 +98,11 @@ struct FrameVerdict {
   std::vector<GarmentResponseSummary> responses;  ///< per garment; empty when the response is off
   /// The response ran and the frame is still not clean (see responses' reasons).
   bool is_unresolved = false;
-  /// A garment Penetrating or TooClose.
-  bool has_violation() const {
-    for (const GarmentFrameVerdict& g : garments)
+  /// A garment Penetrating or TooClose (the final verdict; the raw one:
+  /// has_violation(raw_garments)).
+  bool has_violation() const { return has_violation(garments); }
+  static bool has_violation(const std::vector<GarmentFrameVerdict>& verdicts) {
+    for (const GarmentFrameVerdict& g : verdicts)
       if (g.status == "penetrating" || g.status == "too_close") return true;
     return false;
   }
