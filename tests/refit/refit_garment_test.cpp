@@ -53,6 +53,17 @@ void check_refit_bars(const TriangleMesh& body, const TriangleMesh& garment, con
 
 double median_abs_ease_change(const refit::RefitResult& r) { return r.ease_regions.front().abs_change_median; }
 
+// The refit made no crossing of the garment with itself, checked
+// independently of its own bookkeeping (exact test of both meshes).
+void check_no_crossings_made(const TriangleMesh& garment, const refit::RefitResult& r) {
+  const auto before = validate::self_intersecting_face_pairs(garment);
+  const auto after = validate::self_intersecting_face_pairs(r.garment);
+  INFO("self-intersections: input " << before.size() << ", after " << after.size());
+  CHECK(after.size() <= before.size());
+  CHECK(static_cast<int>(after.size()) == r.self_intersections_after);
+  CHECK(r.introduced_self_intersections.empty());
+}
+
 struct MannequinCase {
   body::Mannequin template_body;
   body::Garment garment;
@@ -225,14 +236,8 @@ TEST_CASE("refit adds no garment self-intersection where the fine tuning or the 
     const refit::RefitResult r = refit::refit_garment(template_body, body, garment);
     check_refit_bars(body, garment, r, 0.002, 0.4);
     CHECK(median_abs_ease_change(r) < 0.003);
-    // Checked independently of the refit's own bookkeeping (exact test).
-    const auto before = validate::self_intersecting_face_pairs(garment);
-    const auto after = validate::self_intersecting_face_pairs(r.garment);
-    INFO("self-intersections: input " << before.size() << ", after the global adjustment "
-                                      << r.self_intersections_after_global << ", after " << after.size());
-    CHECK(after.size() <= before.size());
-    CHECK(static_cast<int>(after.size()) == r.self_intersections_after);
-    CHECK(r.introduced_self_intersections.empty());
+    INFO("self-intersections after the global adjustment " << r.self_intersections_after_global);
+    check_no_crossings_made(garment, r);
     if (std::string(body_name) == "short") {
       // The repair and the guard ran here: the same garment on one thread.
       REQUIRE(r.global_repair_attempts > 0);
@@ -262,13 +267,8 @@ TEST_CASE("refit moves apart, along separating axes, the crossings its pushes ma
   // the untangling's moves keep it), openings as for every MakeHuman refit.
   check_refit_bars(body, garment, r, 0.002, 0.4);
   CHECK(median_abs_ease_change(r) < 0.003);
-  const auto before = validate::self_intersecting_face_pairs(garment);
-  const auto after = validate::self_intersecting_face_pairs(r.garment);
-  INFO("self-intersections: input " << before.size() << ", without the untangling "
-                                    << lifted.self_intersections_after << ", with it " << after.size());
-  CHECK(after.size() <= before.size());
-  CHECK(static_cast<int>(after.size()) == r.self_intersections_after);
-  CHECK(r.introduced_self_intersections.empty());
+  INFO("self-intersections without the untangling " << lifted.self_intersections_after);
+  check_no_crossings_made(garment, r);
   // The untangling did it: runs kept, vertices moved.
   CHECK(r.untangling.kept >= 1);
   CHECK(r.untangling.moved_vertices > 0);
