@@ -55,11 +55,14 @@ void BM_continuous_interval(benchmark::State& state) {
   }
   const verify::ContinuousVerifier verifier(f->body, f->garment);
   const int intervals = static_cast<int>(f->bodies.size()) - 1;
+  double broad_ms = 0, narrow_ms = 0;
   long pairs = 0, separated = 0, queries = 0, past_first = 0, contacts = 0, broad_only = 0, clean = 0, done = 0;
   int k = 0;
   for (auto _ : state) {
     const verify::IntervalReport r = verifier.verify(f->bodies[k], f->garments[k], f->bodies[k + 1], f->garments[k + 1],
                                                      verify::FrameStatus::Clean);
+    broad_ms += r.timings.broad_ms;
+    narrow_ms += r.timings.narrow_ms;
     pairs += r.candidate_face_pairs;
     separated += r.separated_face_pairs;
     queries += r.primitive_queries;
@@ -74,6 +77,8 @@ void BM_continuous_interval(benchmark::State& state) {
   state.counters["intervals"] = intervals;
   state.counters["clean_fraction"] = static_cast<double>(clean) / done;
   state.counters["broad_phase_only_fraction"] = static_cast<double>(broad_only) / done;
+  state.counters["broad_ms"] = broad_ms / done;
+  state.counters["narrow_ms"] = narrow_ms / done;
   state.counters["face_pairs"] = static_cast<double>(pairs) / done;
   state.counters["separated_fraction"] = pairs ? static_cast<double>(separated) / pairs : 0.0;
   state.counters["queries"] = static_cast<double>(queries) / done;

@@ -4,7 +4,8 @@ tryon_module(NAME verify
     src/frame_verifier.cpp
     src/ccd.cpp
     src/continuous_verifier.cpp
+    src/moving_box_tree.cpp
     src/garment_scale.cpp
     src/report_io.cpp
   PUBLIC_DEPS tryon::core
-  PRIVATE_DEPS tryon::validate TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS tryon::validate TBB::tbb TBB::tbbmalloc nlohmann_json::nlohmann_json)

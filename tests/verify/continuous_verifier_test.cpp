@@ -7,6 +7,9 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
+#include <random>
+
 
 using namespace tryon;
 using verify::FrameStatus;
@@ -195,4 +198,87 @@ TEST_CASE("continuous proof: the first frame decides what can be proven", "[veri
   CHECK(touch.status == IntervalStatus::Penetrating);
   REQUIRE(touch.contact);
   CHECK(touch.contact->t_hi == 0);
+}
+
+namespace {
+
+// Every vertex-face and edge-edge query of two meshes, with no broad phase:
+// true when any of them is a contact (the same narrow phase the verifier
+// runs, so only a pair its broad phase wrongly discarded can differ).
+bool any_contact_by_brute_force(const TriangleMesh& body, const TriangleMesh& garment, const MatrixX3dR& B0,
+                                const MatrixX3dR& G0, const MatrixX3dR& B1, const MatrixX3dR& G1) {
+  auto edges = [](const MatrixX3iR& F) {
+    std::vector<std::array<int, 2>> e;
+    for (int f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) e.push_back({F(f, k), F(f, (k + 1) % 3)});
+    return e;
+  };
+  auto vertex_face = [](const MatrixX3dR& P0, const MatrixX3dR& P1, int v, const MatrixX3dR& T0, const MatrixX3dR& T1,
+                        const MatrixX3iR& F, int f) {
+    verify::CcdCorners at0, at1;
+    at0[0] = P0.row(v).transpose(), at1[0] = P1.row(v).transpose();
+    for (int c = 0; c < 3; ++c) at0[c + 1] = T0.row(F(f, c)).transpose(), at1[c + 1] = T1.row(F(f, c)).transpose();
+    return verify::vertex_face_ccd(at0, at1).outcome == verify::CcdOutcome::Contact;
+  };
+  for (int v = 0; v < garment.num_vertices(); ++v)
+    for (int f = 0; f < body.num_faces(); ++f)
+      if (vertex_face(G0, G1, v, B0, B1, body.F, f)) return true;
+  for (int v = 0; v < body.num_vertices(); ++v)
+    for (int f = 0; f < garment.num_faces(); ++f)
+      if (vertex_face(B0, B1, v, G0, G1, garment.F, f)) return true;
+  for (const auto& eg : edges(garment.F))
+    for (const auto& eb : edges(body.F)) {
+      verify::CcdCorners at0, at1;
+      const int ids[4] = {eg[0], eg[1], eb[0], eb[1]};
+      for (int c = 0; c < 4; ++c) {
+        const MatrixX3dR &V0 = c < 2 ? G0 : B0, &V1 = c < 2 ? G1 : B1;
+        at0[c] = V0.row(ids[c]).transpose(), at1[c] = V1.row(ids[c]).transpose();
+      }
+      if (verify::edge_edge_ccd(at0, at1).outcome == verify::CcdOutcome::Contact) return true;
+    }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("continuous proof: the broad phase never discards a pair that meets, under large shared motion",
+          "[verify][continuous]") {
+  // Two triangles a few millimetres apart, both carried by one large rigid
+  // motion (the garment following the skin) plus a small motion of their own
+  // that makes about half of them meet. The verifier's answer must be the
+  // brute force's: any pair its fixed-axis tests wrongly call apart shows.
+  std::mt19937 rng(20261225);
+  std::uniform_real_distribution<double> u(-1, 1);
+  auto random_vector = [&](double scale) -> Eigen::Vector3d { return Eigen::Vector3d(u(rng), u(rng), u(rng)) * scale; };
+  TriangleMesh body, garment;
+  body.F.resize(1, 3);
+  body.F << 0, 1, 2;
+  garment.F = body.F;
+  int contacts = 0, clean = 0, separated_by_axes = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    MatrixX3dR B0(3, 3), G0(3, 3), B1(3, 3), G1(3, 3);
+    for (int c = 0; c < 3; ++c) B0.row(c) = random_vector(0.01).transpose();
+    const Eigen::Vector3d n = (B0.row(1) - B0.row(0)).cross(B0.row(2) - B0.row(0)).normalized().transpose();
+    for (int c = 0; c < 3; ++c)
+      G0.row(c) = B0.row(c) + (0.002 * (1 + u(rng)) * n + random_vector(0.004)).transpose();
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.6 * u(rng), random_vector(1).normalized()).toRotationMatrix();
+    const Eigen::Vector3d shift = random_vector(0.05);
+    for (int c = 0; c < 3; ++c) {
+      B1.row(c) = (turn * B0.row(c).transpose() + shift + random_vector(0.002)).transpose();
+      G1.row(c) = (turn * G0.row(c).transpose() + shift + random_vector(0.004)).transpose();
+    }
+    body.V = B0;
+    garment.V = G0;
+    const verify::IntervalReport r = verify::ContinuousVerifier(body, garment).verify(B0, G0, B1, G1, FrameStatus::Clean);
+    REQUIRE(r.status != IntervalStatus::Undecided);
+    const bool meets = any_contact_by_brute_force(body, garment, B0, G0, B1, G1);
+    INFO("trial " << trial);
+    REQUIRE((r.status == IntervalStatus::Penetrating) == meets);
+    (meets ? contacts : clean) += 1;
+    separated_by_axes += r.separated_face_pairs;
+  }
+  // Both answers common, and the fixed axes decided many of the clean ones.
+  CHECK(contacts > 400);
+  CHECK(clean > 400);
+  CHECK(separated_by_axes > 200);
 }

@@ -1,14 +1,18 @@
 #include "tryon/verify/continuous_verifier.h"
 
-#include "tryon/core/box_grid.h"
+#include "moving_box_tree.h"
+
 #include "tryon/core/errors.h"
 #include "tryon/core/timing.h"
 
 #include <CGAL/Interval_nt.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
+#include <tbb/scalable_allocator.h>
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <tuple>
 
 namespace tryon::verify {
@@ -59,89 +63,115 @@ FaceTopology face_topology(const TriangleMesh& mesh) {
   return t;
 }
 
-Box3 point_box(const MatrixX3dR& V0, const MatrixX3dR& V1, int v) {
-  const Eigen::Array3d a = V0.row(v).transpose().array(), b = V1.row(v).transpose().array();
-  return {a.min(b), a.max(b)};
-}
-
-Box3 swept_box(const MatrixX3dR& V0, const MatrixX3dR& V1, const int* corners, int n) {
-  Box3 box = point_box(V0, V1, corners[0]);
-  for (int i = 1; i < n; ++i) box = box_union(box, point_box(V0, V1, corners[i]));
-  return box;
-}
-
-// A fixed axis n separates the two moving triangles for all t in [0, 1] when
-// every projection of one at both ends lies below every projection of the
-// other at both ends (each point's projection is linear in t, and a
-// triangle's points are convex combinations of its corners). The axes: each
-// face's normal at each end. A separation is declared only when rounding
-// cannot undo it: projections in doubles carry at most gamma_3 sum|n_i x_i|
-// <= 3.34e-16 |n|_inf |x|_1 of error each (Higham, "Accuracy and Stability
-// of Numerical Algorithms", 3.1), so a gap larger than twice the bound E is
-// real; outside the range where that bound holds (underflow, overflow) the
-// projections are intervals with directed rounding.
+// A fixed axis n separates two moving triangles for all t in [0, 1] when,
+// at each end, every corner of one projects below every corner of the other
+// (the same one below at both ends). For a corner pair (i, j) the gap
+// n.(b_j(t) - a_i(t)) is linear in t, so positive at both ends means positive
+// throughout; a triangle's points at time t are convex combinations of its
+// corners at time t. Unlike a test of both ends' ranges together, a motion
+// the two share (the garment following the skin) does not spoil it. The
+// axes: the three coordinate axes (exact: on the per-end boxes) and each
+// face's normal at each end. A separation along a normal is declared only
+// when rounding cannot undo it: projections in doubles carry at most
+// gamma_3 sum|n_i x_i| <= 3.34e-16 |n|_inf |x|_1 of error each (Higham,
+// "Accuracy and Stability of Numerical Algorithms", 3.1), so a gap larger
+// than twice the bound E is real; outside the range where that bound holds
+// (underflow, overflow) the projections are intervals with directed rounding.
 using Interval = CGAL::Interval_nt_advanced;
 
-struct MovingTriangle {
+// A face at the interval's two ends, with what the fixed-axis tests need of
+// it, computed once per interval.
+struct MovingFace {
   Eigen::Vector3d at[2][3];  // [end][corner]
+  internal::EndBoxes box;    // of the corners at each end
+  Eigen::Vector3d normal[2];  // at each end (rounded: any fixed axis serves)
+  double own[2][2][2];        // [normal's end][end][lo, hi]: own corners projected on normal[normal's end]
+  double max_l1 = 0;          // largest |x|_1 of its corners
 };
 
-// Projections of all six positions: [lo, hi] of each triangle.
-template <class Project>
-void projection_ranges(const MovingTriangle& a, const MovingTriangle& b, const Project& project, double& a_lo,
-                       double& a_hi, double& b_lo, double& b_hi) {
-  a_lo = b_lo = std::numeric_limits<double>::infinity();
-  a_hi = b_hi = -a_lo;
-  for (int e = 0; e < 2; ++e)
-    for (int c = 0; c < 3; ++c) {
-      double lo, hi;
-      project(a.at[e][c], lo, hi);
-      a_lo = std::min(a_lo, lo), a_hi = std::max(a_hi, hi);
-      project(b.at[e][c], lo, hi);
-      b_lo = std::min(b_lo, lo), b_hi = std::max(b_hi, hi);
-    }
-}
-
-bool separated_along(const Eigen::Vector3d& n, const MovingTriangle& a, const MovingTriangle& b, double max_l1) {
-  double a_lo, a_hi, b_lo, b_hi;
-  const double scale = n.cwiseAbs().maxCoeff() * max_l1;
-  if (scale > 1e-250 && scale < 1e250) {
-    const double E = 4e-16 * scale;  // >= gamma_3 |n|_inf |x|_1 for every position
-    projection_ranges(a, b, [&](const Eigen::Vector3d& x, double& lo, double& hi) { lo = hi = n.dot(x); }, a_lo, a_hi,
-                      b_lo, b_hi);
-    // The computed differences are within a relative 2^-53 of the exact ones.
-    return b_lo - a_hi > 4 * E || a_lo - b_hi > 4 * E;
-  }
-  CGAL::Protect_FPU_rounding<true> upward;
-  projection_ranges(a, b,
-                    [&](const Eigen::Vector3d& x, double& lo, double& hi) {
-                      const Interval p = Interval(n(0)) * x(0) + Interval(n(1)) * x(1) + Interval(n(2)) * x(2);
-                      lo = p.inf(), hi = p.sup();
-                    },
-                    a_lo, a_hi, b_lo, b_hi);
-  return a_hi < b_lo || b_hi < a_lo;
-}
-
-bool separated_throughout(const MovingTriangle& a, const MovingTriangle& b) {
-  double max_l1 = 0;
-  for (const MovingTriangle* t : {&a, &b})
-    for (int e = 0; e < 2; ++e)
-      for (int c = 0; c < 3; ++c) max_l1 = std::max(max_l1, t->at[e][c].lpNorm<1>());
-  for (const MovingTriangle* t : {&a, &b})
-    for (int e = 0; e < 2; ++e) {
-      const Eigen::Vector3d n = (t->at[e][1] - t->at[e][0]).cross(t->at[e][2] - t->at[e][0]);
-      if (n.squaredNorm() > 0 && separated_along(n, a, b, max_l1)) return true;
-    }
-  return false;
-}
-
-MovingTriangle moving_triangle(const MatrixX3dR& V0, const MatrixX3dR& V1, const MatrixX3iR& F, int f) {
-  MovingTriangle t;
+MovingFace moving_face(const MatrixX3dR& V0, const MatrixX3dR& V1, const MatrixX3iR& F, int f) {
+  MovingFace m;
   for (int c = 0; c < 3; ++c) {
-    t.at[0][c] = V0.row(F(f, c)).transpose();
-    t.at[1][c] = V1.row(F(f, c)).transpose();
+    m.at[0][c] = V0.row(F(f, c)).transpose();
+    m.at[1][c] = V1.row(F(f, c)).transpose();
   }
-  return t;
+  for (int e = 0; e < 2; ++e) {
+    m.box.at[e].lo = m.at[e][0].array().min(m.at[e][1].array()).min(m.at[e][2].array());
+    m.box.at[e].hi = m.at[e][0].array().max(m.at[e][1].array()).max(m.at[e][2].array());
+    m.normal[e] = (m.at[e][1] - m.at[e][0]).cross(m.at[e][2] - m.at[e][0]);
+    for (int c = 0; c < 3; ++c) m.max_l1 = std::max(m.max_l1, m.at[e][c].lpNorm<1>());
+  }
+  for (int ne = 0; ne < 2; ++ne)
+    for (int e = 0; e < 2; ++e) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (int c = 0; c < 3; ++c) {
+        const double p = m.normal[ne].dot(m.at[e][c]);
+        lo = std::min(lo, p), hi = std::max(hi, p);
+      }
+      m.own[ne][e][0] = lo, m.own[ne][e][1] = hi;
+    }
+  return m;
+}
+
+// The projections of `other`'s corners on n, per end: [end][lo, hi].
+void project_corners(const Eigen::Vector3d& n, const MovingFace& other, double (&range)[2][2]) {
+  for (int e = 0; e < 2; ++e) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int c = 0; c < 3; ++c) {
+      const double p = n.dot(other.at[e][c]);
+      lo = std::min(lo, p), hi = std::max(hi, p);
+    }
+    range[e][0] = lo, range[e][1] = hi;
+  }
+}
+
+bool apart_at_both_ends(const double (&a)[2][2], const double (&b)[2][2], double margin) {
+  return (b[0][0] - a[0][1] > margin && b[1][0] - a[1][1] > margin) ||
+         (a[0][0] - b[0][1] > margin && a[1][0] - b[1][1] > margin);
+}
+
+// The same test with every projection an interval (upward rounding).
+bool apart_along_in_intervals(const Eigen::Vector3d& n, const MovingFace& a, const MovingFace& b) {
+  CGAL::Protect_FPU_rounding<true> upward;
+  auto project = [&](const MovingFace& face, double (&range)[2][2]) {
+    for (int e = 0; e < 2; ++e) {
+      range[e][0] = std::numeric_limits<double>::infinity();
+      range[e][1] = -range[e][0];
+      for (int c = 0; c < 3; ++c) {
+        const Eigen::Vector3d& x = face.at[e][c];
+        const Interval p = Interval(n(0)) * x(0) + Interval(n(1)) * x(1) + Interval(n(2)) * x(2);
+        range[e][0] = std::min(range[e][0], p.inf()), range[e][1] = std::max(range[e][1], p.sup());
+      }
+    }
+  };
+  double ra[2][2], rb[2][2];
+  project(a, ra);
+  project(b, rb);
+  return apart_at_both_ends(ra, rb, 0);
+}
+
+// Apart along `axis`'s normal at end ne throughout the interval.
+bool apart_along_normal(const MovingFace& axis, int ne, const MovingFace& other, double max_l1) {
+  const Eigen::Vector3d& n = axis.normal[ne];
+  const double scale = n.cwiseAbs().maxCoeff() * max_l1;
+  if (!(scale > 0)) return false;  // a degenerate face has no normal
+  if (scale < 1e-250 || scale > 1e250) return apart_along_in_intervals(n, axis, other);
+  const double E = 4e-16 * scale;  // >= gamma_3 |n|_inf |x|_1 for every position
+  double mine[2][2], theirs[2][2];
+  for (int e = 0; e < 2; ++e) mine[e][0] = axis.own[ne][e][0], mine[e][1] = axis.own[ne][e][1];
+  project_corners(n, other, theirs);
+  // The computed differences are within a relative 2^-53 of the exact ones.
+  return apart_at_both_ends(mine, theirs, 4 * E);
+}
+
+// Apart along one of the faces' normals (the coordinate axes are the box
+// tests' before).
+bool separated_throughout(const MovingFace& a, const MovingFace& b) {
+  const double max_l1 = std::max(a.max_l1, b.max_l1);
+  for (const auto& [axis, other] : {std::pair<const MovingFace*, const MovingFace*>{&b, &a}, {&a, &b}})
+    for (int ne = 0; ne < 2; ++ne)
+      if (apart_along_normal(*axis, ne, *other, max_l1)) return true;
+  return false;
 }
 
 // One primitive query: kind 0 garment vertex-body face, 1 body vertex-garment
@@ -150,27 +180,36 @@ struct Primitive {
   int kind, a, b;
 };
 
-Box3 edge_box(const MatrixX3dR& V0, const MatrixX3dR& V1, const std::array<int, 2>& e) {
-  return swept_box(V0, V1, e.data(), 2);
+internal::EndBoxes point_boxes(const MatrixX3dR& V0, const MatrixX3dR& V1, int v) {
+  const Eigen::Array3d a = V0.row(v).transpose().array(), b = V1.row(v).transpose().array();
+  return {{{a, a}, {b, b}}};
+}
+
+internal::EndBoxes edge_boxes(const MatrixX3dR& V0, const MatrixX3dR& V1, const std::array<int, 2>& e) {
+  return internal::end_boxes_union(point_boxes(V0, V1, e[0]), point_boxes(V0, V1, e[1]));
 }
 
 // The queries of a face pair (g, b) that survived the broad phase, each
-// only from its owner's pair, and only if its own swept boxes overlap.
-void add_queries(const FaceTopology& garment, const FaceTopology& body, int g, int b, const Box3& garment_box,
-                 const Box3& body_box, const MatrixX3dR& G0, const MatrixX3dR& G1, const MatrixX3dR& B0,
+// only from its owner's pair, and only if its elements are not apart on a
+// coordinate axis at both ends.
+void add_queries(const FaceTopology& garment, const FaceTopology& body, int g, int b, const MovingFace& garment_face,
+                 const MovingFace& body_face, const MatrixX3dR& G0, const MatrixX3dR& G1, const MatrixX3dR& B0,
                  const MatrixX3dR& B1, std::vector<Primitive>& out) {
   for (int k = 0; k < 3; ++k) {
     const int v = garment.F(g, k), u = body.F(b, k);
-    if (garment.vertex_owner[v] == g && boxes_overlap(point_box(G0, G1, v), body_box)) out.push_back({0, v, b});
-    if (body.vertex_owner[u] == b && boxes_overlap(point_box(B0, B1, u), garment_box)) out.push_back({1, u, g});
+    if (garment.vertex_owner[v] == g && !internal::apart_on_a_coordinate(point_boxes(G0, G1, v), body_face.box))
+      out.push_back({0, v, b});
+    if (body.vertex_owner[u] == b && !internal::apart_on_a_coordinate(point_boxes(B0, B1, u), garment_face.box))
+      out.push_back({1, u, g});
   }
   for (int k = 0; k < 3; ++k) {
     const int eg = garment.edges_of_face[g][k];
     if (garment.edge_owner[eg] != g) continue;
-    const Box3 box_g = edge_box(G0, G1, garment.edges[eg]);
+    const internal::EndBoxes box_g = edge_boxes(G0, G1, garment.edges[eg]);
     for (int j = 0; j < 3; ++j) {
       const int eb = body.edges_of_face[b][j];
-      if (body.edge_owner[eb] == b && boxes_overlap(box_g, edge_box(B0, B1, body.edges[eb]))) out.push_back({2, eg, eb});
+      if (body.edge_owner[eb] == b && !internal::apart_on_a_coordinate(box_g, edge_boxes(B0, B1, body.edges[eb])))
+        out.push_back({2, eg, eb});
     }
   }
 }
@@ -180,6 +219,8 @@ void add_queries(const FaceTopology& garment, const FaceTopology& body, int g, i
 struct ContinuousVerifier::Impl {
   ContinuousOptions options;
   FaceTopology body, garment;
+  std::optional<internal::MovingBoxTree> body_tree, garment_tree;  // on the rest meshes
+  std::vector<int> garment_parts;  // the garment tree's subtrees: the broad phase's parallel tasks
   int body_vertices = 0, garment_vertices = 0;
 };
 
@@ -196,6 +237,9 @@ ContinuousVerifier::ContinuousVerifier(const TriangleMesh& body, const TriangleM
   impl_->options = options;
   impl_->body = face_topology(body);
   impl_->garment = face_topology(garment);
+  impl_->body_tree.emplace(body.V, body.F);
+  impl_->garment_tree.emplace(garment.V, garment.F);
+  impl_->garment_parts = impl_->garment_tree->subtrees(256);
   impl_->body_vertices = body.num_vertices();
   impl_->garment_vertices = garment.num_vertices();
 }
@@ -227,29 +271,42 @@ IntervalReport ContinuousVerifier::verify(const MatrixX3dR& B0, const MatrixX3dR
   if (first_frame == FrameStatus::Penetrating)
     return finish(IntervalStatus::Penetrating, "the interval's first frame penetrates");
 
-  // Broad phase: swept boxes, then a fixed separating axis per face pair.
+  // Broad phase: the two trees, then the faces' normals per face pair left.
   const auto t_broad = Clock::now();
   const int nb = static_cast<int>(s.body.F.rows()), ng = static_cast<int>(s.garment.F.rows());
-  std::vector<Box3> body_boxes(nb);
-  tbb::parallel_for(0, nb, [&](int f) { body_boxes[f] = swept_box(B0, B1, s.body.F.row(f).data(), 3); });
-  const BoxGrid grid(body_boxes);
+  // Per-interval buffers from TBB's allocator, which keeps large blocks for
+  // the next interval: the system allocator returns them, and touching fresh
+  // pages again cost more than the whole broad phase.
+  std::vector<MovingFace, tbb::scalable_allocator<MovingFace>> body_faces(nb), garment_faces(ng);
+  tbb::parallel_for(0, nb, [&](int f) { body_faces[f] = moving_face(B0, B1, s.body.F, f); });
+  tbb::parallel_for(0, ng, [&](int f) { garment_faces[f] = moving_face(G0, G1, s.garment.F, f); });
+  internal::MovingBoxTree::Boxes body_nodes, garment_nodes;
+  tbb::parallel_invoke(
+      [&] { body_nodes = s.body_tree->refit([&](int f) -> const internal::EndBoxes& { return body_faces[f].box; }); },
+      [&] {
+        garment_nodes =
+            s.garment_tree->refit([&](int f) -> const internal::EndBoxes& { return garment_faces[f].box; });
+      });
+  // Each task owns the garment faces of one subtree: it alone writes their
+  // counts and queries, in garment face order and then body face order,
+  // whatever the tree's.
   std::vector<std::vector<Primitive>> per_face(ng);
   std::vector<long> candidates(ng, 0), separated(ng, 0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, ng, 16), [&](const tbb::blocked_range<int>& range) {
-    std::vector<int> hits;
-    for (int g = range.begin(); g != range.end(); ++g) {
-      const Box3 garment_box = swept_box(G0, G1, s.garment.F.row(g).data(), 3);
-      grid.overlapping(garment_box, hits);  // in the grid's rounding mode
-      if (hits.empty()) continue;
-      const MovingTriangle tg = moving_triangle(G0, G1, s.garment.F, g);
-      for (int b : hits) {
-        ++candidates[g];
-        if (separated_throughout(tg, moving_triangle(B0, B1, s.body.F, b))) {
-          ++separated[g];
-          continue;
-        }
-        add_queries(s.garment, s.body, g, b, garment_box, body_boxes[b], G0, G1, B0, B1, per_face[g]);
+  tbb::parallel_for(std::size_t{0}, s.garment_parts.size(), [&](std::size_t part) {
+    std::vector<std::pair<int, int>, tbb::scalable_allocator<std::pair<int, int>>> near;
+    internal::MovingBoxTree::for_each_near_pair(
+        *s.garment_tree, garment_nodes, s.garment_parts[part], *s.body_tree, body_nodes, [&](int g, int b) {
+          if (!internal::apart_on_a_coordinate(garment_faces[g].box, body_faces[b].box)) near.emplace_back(g, b);
+        });
+    std::sort(near.begin(), near.end());
+    for (const auto& [g, b] : near) {
+      const MovingFace &tg = garment_faces[g], &tb = body_faces[b];
+      ++candidates[g];
+      if (separated_throughout(tg, tb)) {
+        ++separated[g];
+        continue;
       }
+      add_queries(s.garment, s.body, g, b, tg, tb, G0, G1, B0, B1, per_face[g]);
     }
   });
   std::vector<Primitive> queries;  // in garment face order: deterministic

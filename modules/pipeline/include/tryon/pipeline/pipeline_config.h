@@ -19,7 +19,7 @@
 //    "bind": {"max_triangles": 8, "max_distance": 0.05},
 //    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
 //               "contact_response": "on", "response_clearance": 0.001,
-//               "continuous": "auto", "continuous_budget": 5e8},
+//               "continuous": "auto", "continuous_budget": 2e8},
 //    "output": {"glb": true, "glb_fps": 10, "glb_max_frames": 120, "width": 640, "height": 480,
 //               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3,
 //               "viewer": true, "viewer_max_bytes": 10000000, "frames": "off", "frame_list": []}}
@@ -125,14 +125,14 @@ struct VerifySettings {
   double response_clearance = 0.001;
   /// The continuous-time proof between consecutive verified frames
   /// (verify/continuous_verifier.h): "on" (every interval), "auto" (intervals
-  /// in order until their work, face pairs tested plus contact queries, has
-  /// reached continuous_budget; the rest are reported unchecked, never clean)
-  /// or "off". Needs every_frame. The budget counts work, not seconds, so
-  /// that the same run checks the same intervals on any machine (about 6
-  /// million units a second on 2 cores; the default, about 80 seconds, covers
-  /// the demo's 1,127 intervals, which take 4.2e8).
+  /// in order until their work, the face pairs the box tests leave plus the
+  /// contact queries, has reached continuous_budget; the rest are reported
+  /// unchecked, never clean) or "off". Needs every_frame. The budget counts
+  /// work, not seconds, so that the same run checks the same intervals on any
+  /// machine (about 3 million units a second on 2 cores, so the default is
+  /// about 70 seconds; the demo's 1,127 intervals take 3.0e7).
   std::string continuous = "auto";
-  double continuous_budget = 5e8;
+  double continuous_budget = 2e8;
 };
 
 struct OutputSettings {

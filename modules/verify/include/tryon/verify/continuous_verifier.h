@@ -15,11 +15,12 @@
 // body edge at any t in [0, 1]: continuous collision queries (ccd.h), which
 // never miss a contact.
 //
-// Broad phase: the swept box of each face (the box of its corners at both
-// ends holds every point of it at every time) on the box grid (core/box_grid.h);
-// a face pair whose projections on a fixed axis (a face normal at either end)
-// stay apart at both ends stays apart throughout, each projection being linear
-// in t. Both tests are evaluated so that rounding never separates what is not.
+// Broad phase: each face's boxes at the two ends, on a hierarchy per mesh
+// refitted every interval (src/moving_box_tree.h); nodes, faces and elements
+// apart along a coordinate axis at both ends (the same one below) stay apart
+// throughout, each point's projection being linear in t; then, per face pair
+// left, the same along a face normal at either end. Every test is evaluated
+// so that rounding never separates what is not.
 #include "tryon/core/mesh.h"
 #include "tryon/verify/ccd.h"
 #include "tryon/verify/frame_verifier.h"
@@ -60,8 +61,8 @@ struct IntervalReport {
   IntervalStatus status = IntervalStatus::Undecided;
   std::string reason;  ///< why Penetrating without a contact (its first frame penetrates), or Undecided
   std::optional<IntervalContact> contact;  ///< set exactly when a contact was found in the interval
-  long candidate_face_pairs = 0;  ///< swept boxes overlap
-  long separated_face_pairs = 0;  ///< of those, apart along a fixed axis throughout
+  long candidate_face_pairs = 0;  ///< face pairs the box tests leave (not apart along a coordinate axis at both ends)
+  long separated_face_pairs = 0;  ///< of those, apart along a face normal throughout
   long primitive_queries = 0;     ///< distinct vertex-face and edge-edge queries run
   long contact_queries = 0;       ///< of those, in contact
   long unresolved_queries = 0;    ///< of those, beyond the box budget

@@ -1,0 +1,137 @@
+#pragma once
+// The continuous proof's broad phase (continuous_verifier.cpp): a bounding
+// box hierarchy over a mesh's faces, built once on the rest mesh and refitted
+// every interval with each face's boxes at the interval's two ends, and the
+// traversal of two such trees for the face pairs that may meet.
+//
+// Why boxes per end and not one swept box: a coordinate axis is a fixed axis,
+// so two sets of linearly moving points whose boxes are apart along it at
+// both ends, the same set below at both ends, stay apart throughout (the gap
+// between any two points is linear in t). A motion both share (a garment
+// following the skin, however far the skin moves in a frame) leaves such a
+// gap as it is, where it would inflate the swept boxes until everything near
+// overlaps. Box coordinates are the points' own doubles: the test is exact.
+//
+// Refitting keeps the rest pose's hierarchy (as cloth simulators do for
+// deforming meshes): its boxes stay tight where the motion is locally rigid,
+// which is how skin and the garment bound to it move.
+#include "tryon/core/box_grid.h"
+#include "tryon/core/mesh.h"
+
+#include <tbb/scalable_allocator.h>
+
+#include <vector>
+
+namespace tryon::verify::internal {
+
+/// Boxes of a set of points at the interval's two ends.
+struct EndBoxes {
+  Box3 at[2];
+};
+
+inline EndBoxes end_boxes_union(const EndBoxes& a, const EndBoxes& b) {
+  return {{box_union(a.at[0], b.at[0]), box_union(a.at[1], b.at[1])}};
+}
+
+/// Apart along one coordinate axis at both ends, the same one below at both
+/// (exact): then apart at every time between.
+inline bool apart_on_a_coordinate(const EndBoxes& a, const EndBoxes& b) {
+  for (int k = 0; k < 3; ++k)
+    if ((a.at[0].hi(k) < b.at[0].lo(k) && a.at[1].hi(k) < b.at[1].lo(k)) ||
+        (b.at[0].hi(k) < a.at[0].lo(k) && b.at[1].hi(k) < a.at[1].lo(k)))
+      return true;
+  return false;
+}
+
+/// The hierarchy (fixed, built once) and, per interval, its nodes' boxes
+/// (`Boxes`, the caller's buffer: one tree serves concurrent intervals).
+class MovingBoxTree {
+ public:
+  /// A hierarchy over the faces of F, split at the median of the longest
+  /// axis of the faces' centroids in V (the rest mesh), at most kLeafFaces
+  /// faces a leaf.
+  MovingBoxTree(const MatrixX3dR& V, const MatrixX3iR& F);
+
+  /// Every node's boxes at the two ends, and its swept box's extent.
+  struct Boxes {
+    std::vector<EndBoxes, tbb::scalable_allocator<EndBoxes>> ends;
+    std::vector<double, tbb::scalable_allocator<double>> extent;  // sum of the swept box's sides: which node to open first
+  };
+
+  /// The nodes' boxes from the faces' (face_box(f) for face f).
+  template <class FaceBox>
+  Boxes refit(const FaceBox& face_box) const {
+    Boxes boxes;
+    boxes.ends.resize(nodes_.size());
+    boxes.extent.resize(nodes_.size());
+    for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
+      const Node& node = nodes_[i];
+      EndBoxes& b = boxes.ends[i];
+      if (node.right < 0) {
+        b = face_box(faces_[node.first]);
+        for (int k = node.first + 1; k < node.first + node.count; ++k) b = end_boxes_union(b, face_box(faces_[k]));
+      } else {
+        b = end_boxes_union(boxes.ends[i + 1], boxes.ends[node.right]);
+      }
+      const Box3 swept = box_union(b.at[0], b.at[1]);
+      boxes.extent[i] = (swept.hi - swept.lo).sum();
+    }
+    return boxes;
+  }
+
+  /// Calls visit(a, b) for every face a under `first`'s node `first_node`
+  /// (0: the root) and every face b of `second` whose leaves' boxes are not
+  /// apart on a coordinate.
+  template <class Visit>
+  static void for_each_near_pair(const MovingBoxTree& first, const Boxes& first_boxes, int first_node,
+                                 const MovingBoxTree& second, const Boxes& second_boxes, const Visit& visit) {
+    if (first.nodes_.empty() || second.nodes_.empty()) return;
+    const Traversal<Visit> t{first, first_boxes, second, second_boxes, visit};
+    t.descend(first_node, 0);
+  }
+
+  /// Nodes whose subtrees partition the faces into at least `parts` groups
+  /// (fewer if the tree has fewer leaves): independent tasks for a parallel
+  /// traversal, each owning its faces.
+  std::vector<int> subtrees(int parts) const;
+
+  static constexpr int kLeafFaces = 4;
+
+ private:
+  struct Node {
+    int right = -1;            // internal: the second child (the first is the next node); -1 for a leaf
+    int first = 0, count = 0;  // leaf: faces_[first, first + count)
+  };
+
+  int build(std::vector<int>& order, const std::vector<Eigen::Vector3d>& centroids, int begin, int end);
+
+  template <class Visit>
+  struct Traversal {
+    const MovingBoxTree &a;
+    const Boxes& a_boxes;
+    const MovingBoxTree& b;
+    const Boxes& b_boxes;
+    const Visit& visit;
+
+    void descend(int na, int nb) const {
+      if (apart_on_a_coordinate(a_boxes.ends[na], b_boxes.ends[nb])) return;
+      const Node &x = a.nodes_[na], &y = b.nodes_[nb];
+      const bool x_leaf = x.right < 0, y_leaf = y.right < 0;
+      if (x_leaf && y_leaf) {
+        for (int i = x.first; i < x.first + x.count; ++i)
+          for (int j = y.first; j < y.first + y.count; ++j) visit(a.faces_[i], b.faces_[j]);
+      } else if (y_leaf || (!x_leaf && a_boxes.extent[na] >= b_boxes.extent[nb])) {
+        descend(na + 1, nb);
+        descend(x.right, nb);
+      } else {
+        descend(na, nb + 1);
+        descend(na, y.right);
+      }
+    }
+  };
+
+  std::vector<Node> nodes_;  // depth-first order: a node's children come after it
+  std::vector<int> faces_;   // face ids in leaf order
+};
+
+}  // namespace tryon::verify::internal
