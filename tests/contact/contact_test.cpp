@@ -337,6 +337,55 @@ TEST_CASE("Pipeline: hard poses (arms against the torso, deep elbow and knee fle
   }
 }
 
+TEST_CASE("Garment response: the crossings its pushes make at the armpits are moved apart on every frame, judged clean",
+          "[contact][pipeline]") {
+  // Arms 5 degrees from the torso: the pushes move the sleeve and the side
+  // panel through each other. With the untangling, fewer crossings are left,
+  // each frame that keeps it is proven clean, and the counts add up.
+  auto run = [](int passes) {
+    pipeline::PipelineConfig c = pipeline::demo_config("", true);
+    c.motion.bvh.clear();
+    c.motion.walk.arm_drop_deg = 85;
+    c.motion.walk.elbow_bend_deg = 90;
+    c.motion.walk.knee_amplitude_deg = 90;
+    c.motion.walk.duration_s = 1.2;
+    c.output.pictures = c.output.glb = c.output.video = false;
+    c.verify.response_untangle_passes = passes;
+    test::ScratchDir dir;
+    return pipeline::run_animation(c, dir / "out");
+  };
+  const pipeline::AnimationResult off = run(0), on = run(24);
+  REQUIRE(off.frames.size() == on.frames.size());
+  int made_off = 0, made_on = 0, kept = 0;
+  for (std::size_t k = 0; k < on.frames.size(); ++k) {
+    for (const pipeline::GarmentResponseSummary& g : off.frames[k].responses) {
+      made_off += g.self_intersections_made;
+      CHECK(g.untangling.empty());  // off: never run
+      CHECK(g.untangled_vertices == 0);
+    }
+    for (const pipeline::GarmentResponseSummary& g : on.frames[k].responses) {
+      made_on += g.self_intersections_made;
+      CHECK(g.self_intersections_made <= g.self_intersections_made_by_pushes);
+      if (g.untangling == "kept") {
+        ++kept;
+        CHECK(on.frames[k].is_clean);
+        CHECK(g.untangled_vertices > 0);
+        CHECK(g.self_intersections_made < g.self_intersections_made_by_pushes);
+      } else {
+        CHECK(g.self_intersections_made == g.self_intersections_made_by_pushes);
+      }
+    }
+  }
+  INFO(made_off << " crossings made without the untangling, " << made_on << " with it, " << kept << " frames kept it");
+  REQUIRE(made_off > 0);  // the case makes crossings
+  CHECK(kept > 0);
+  CHECK(made_on < made_off);
+  CHECK(on.report.at("verdict").at("contact").at("frames_with_garment_untangled") == kept);
+  // The untangling never costs a frame its proof.
+  CHECK(on.report.at("verdict").at("frames_clean") >= off.report.at("verdict").at("frames_clean"));
+  WARN(made_off << " crossings made without the untangling, " << made_on << " with it, " << kept << " frames kept it");
+}
+
 TEST_CASE("Pipeline: sitting (thighs against the belly), crossed legs and kneeling (calves against the thighs) end "
           "clean or unresolved with a reason",
           "[contact][pipeline]") {

@@ -2,11 +2,13 @@
 #include "validate/fixtures.h"
 
 #include "tryon/core/errors.h"
+#include "tryon/validate/crossings_made.h"
 #include "tryon/validate/intersections.h"
 // The certificate itself (internal to validate) is tested directly below.
 #include "../../modules/validate/src/vertex_stars.h"
 
 #include <algorithm>
+#include <optional>
 #include <cmath>
 #include <iterator>
 #include <random>
@@ -157,40 +159,55 @@ TEST_CASE("self-intersections of a subset of faces are the full pairs that invol
   for (const auto& p : validate::self_intersecting_face_pairs(flat, queries)) CHECK((p[0] != d && p[1] != d));
 }
 
-TEST_CASE("the self-intersections a move made are those of the full test after it, less those before",
+TEST_CASE("the crossings a move made are those of the full test after it, less those before, kept while moving",
           "[validate][intersections]") {
   // Two spheres side by side, not touching; then moved into each other in
-  // steps, with a dent pushed through one of them: at each step the pairs
-  // made are the full test's difference, asked about the moved faces only.
+  // steps, with a dent pushed through one of them. At each step the pairs
+  // made since the start are the full test's difference: found from the
+  // positions alone (asked about the moved faces only), and kept up to date
+  // step by step as the moved vertices grow.
   const TriangleMesh sphere = make_icosphere(2);
   TriangleMesh other = sphere;
   other.V.col(0).array() += 2.5;
-  TriangleMesh before = test::concatenate(sphere, other);
-  const validate::SelfIntersectionTopology topology(before);
-  REQUIRE(validate::self_intersecting_face_pairs(before).empty());
+  const TriangleMesh start = test::concatenate(sphere, other);
+  const validate::SelfIntersectionTopology topology(start);
+  REQUIRE(validate::self_intersecting_face_pairs(start).empty());
+  const auto full_start = validate::self_intersecting_face_pairs(start);
+  TriangleMesh now = start;
+  std::optional<validate::CrossingsMade> tracked;
+  int step = 0;
   for (const double shift : {0.3, 0.6, 1.0, 0.2}) {
-    TriangleMesh after = before;
-    for (int v = sphere.num_vertices(); v < after.num_vertices(); ++v) after.V(v, 0) -= shift;
-    // A dent: the first sphere's far side pushed through its centre.
-    for (int v = 0; v < sphere.num_vertices(); ++v)
-      if (after.V(v, 0) < -0.8) after.V(v, 0) += 0.5 * shift;
-    const auto full_before = validate::self_intersecting_face_pairs(before);
+    TriangleMesh after = now;
+    std::vector<char> moved(static_cast<std::size_t>(after.num_vertices()), 0);
+    // The second sphere moves in; the first one's far side dents in, from
+    // the second step on (more vertices move as the steps go).
+    for (int v = sphere.num_vertices(); v < after.num_vertices(); ++v) after.V(v, 0) -= shift, moved[v] = 1;
+    if (step > 0)
+      for (int v = 0; v < sphere.num_vertices(); ++v)
+        if (after.V(v, 0) < -0.8) after.V(v, 0) += 0.5 * shift, moved[v] = 1;
     const auto full_after = validate::self_intersecting_face_pairs(after);
     std::vector<std::array<int, 2>> expected;
-    std::set_difference(full_after.begin(), full_after.end(), full_before.begin(), full_before.end(),
+    std::set_difference(full_after.begin(), full_after.end(), full_start.begin(), full_start.end(),
                         std::back_inserter(expected));
-    INFO("shift " << shift << ": " << full_before.size() << " pairs before, " << full_after.size() << " after");
-    CHECK(validate::self_intersecting_pairs_made(before.F, topology, before.V, after.V) == expected);
-    before = after;
+    INFO("shift " << shift << ": " << full_after.size() << " pairs after");
+    CHECK(validate::CrossingsMade(start.F, topology, start.V, after.V).made() == expected);
+    CHECK(validate::CrossingsMade(full_after, full_start, start.num_faces()).made() == expected);
+    if (!tracked)
+      tracked.emplace(start.F, topology, start.V, after.V);
+    else
+      tracked->update(after, topology, moved);
+    CHECK(tracked->made() == expected);
+    now = after;
+    ++step;
   }
   // The spheres cross after the first steps: some pairs were made.
-  CHECK_FALSE(validate::self_intersecting_face_pairs(before).empty());
+  CHECK_FALSE(tracked->made().empty());
   // Nothing moved: nothing made; positions that do not fit: refused.
-  CHECK(validate::self_intersecting_pairs_made(before.F, topology, before.V, before.V).empty());
-  CHECK_THROWS_AS(validate::self_intersecting_pairs_made(before.F, topology, before.V, sphere.V), InvalidInput);
-  MatrixX3dR not_a_number = before.V;
+  CHECK(validate::CrossingsMade(start.F, topology, now.V, now.V).made().empty());
+  CHECK_THROWS_AS(validate::CrossingsMade(start.F, topology, now.V, sphere.V), InvalidInput);
+  MatrixX3dR not_a_number = now.V;
   not_a_number(3, 1) = std::nan("");
-  CHECK_THROWS_AS(validate::self_intersecting_pairs_made(before.F, topology, before.V, not_a_number), InvalidInput);
+  CHECK_THROWS_AS(validate::CrossingsMade(start.F, topology, now.V, not_a_number), InvalidInput);
 }
 
 namespace {

@@ -90,28 +90,75 @@ void check_garment_response_options(const GarmentResponseOptions& o) {
   if (!(o.smoothing_lambda > 0 && o.smoothing_lambda <= 1)) bad("smoothing_lambda must lie in (0, 1]");
   if (!(o.decay >= 0 && o.decay < 1)) bad("decay must lie in [0, 1)");
   if (!(o.forget_below >= 0 && std::isfinite(o.forget_below))) bad("forget_below must be a finite number >= 0");
+  if (o.untangle_passes < 0) bad("untangle_passes must be >= 0");
 }
 
 GarmentContactResponder::GarmentContactResponder(const TriangleMesh& garment, const GarmentResponseOptions& options)
-    : garment_(garment), options_(options), topology_(garment),
-      correction_(static_cast<std::size_t>(garment.num_vertices()), Vec3::Zero()) {
+    : garment_(garment), options_(options), topology_(garment), seams_(validate::split_seams(garment.V)),
+      carried_{std::vector<Vec3>(static_cast<std::size_t>(garment.num_vertices()), Vec3::Zero()),
+               std::vector<Vec3>(static_cast<std::size_t>(garment.num_vertices()), Vec3::Zero())} {
   check_mesh(garment, "garment");
   check_garment_response_options(options);
 }
 
-void GarmentContactResponder::reset() { std::fill(correction_.begin(), correction_.end(), Vec3::Zero()); }
+void GarmentContactResponder::reset() {
+  std::fill(carried_.pushes.begin(), carried_.pushes.end(), Vec3::Zero());
+  std::fill(carried_.returned.begin(), carried_.returned.end(), Vec3::Zero());
+}
 
-void GarmentContactResponder::restore_carried_correction(std::vector<Vec3> correction) {
-  if (correction.size() != correction_.size())
-    throw InvalidInput("garment contact response: a carried correction of " + std::to_string(correction.size()) +
-                       " vertices, " + std::to_string(correction_.size()) + " expected");
-  correction_ = std::move(correction);
+void GarmentContactResponder::restore_carried_correction(Carried carried) {
+  for (const std::vector<Vec3>* c : {&carried.pushes, &carried.returned})
+    if (c->size() != carried_.pushes.size())
+      throw InvalidInput("garment contact response: a carried correction of " + std::to_string(c->size()) +
+                         " vertices, " + std::to_string(carried_.pushes.size()) + " expected");
+  carried_ = std::move(carried);
+}
+
+bool GarmentContactResponder::untangle(const TriangleMesh& body, const EmbreeScene& body_scene,
+                                       const MatrixX3dR& V_deformed, verify::SequenceVerifier& final_verifier,
+                                       const std::function<bool(const MatrixX3dR&)>& motion_is_clean, MatrixX3dR& X,
+                                       verify::FrameReport& report, GarmentResponseResult& r) const {
+  validate::CrossingsMade crossings(garment_.F, topology_, V_deformed, X);
+  r.untangling.pairs_before = r.untangling.pairs_after = static_cast<int>(crossings.made_count());
+  if (r.untangling.pairs_before == 0) return false;
+  r.untangling.ran = true;
+  validate::UntangleOptions uo;
+  uo.min_distance = options_.clearance;
+  uo.gap = 0.5 * options_.clearance;
+  uo.max_passes = options_.untangle_passes;
+  const validate::MeshLinks links{seams_.clusters, seams_.cluster_of, topology_.ring_start(), topology_.ring()};
+  verify::FrameReport judged;
+  auto judge = [&](const MatrixX3dR& Y) {
+    judged = final_verifier.verify(body.V, Y);
+    return validate::Judgement{judged.status == verify::FrameStatus::Clean,
+                               verify::violation_vertices(judged, garment_.F)};
+  };
+  std::vector<char> moved;
+  const MatrixX3dR X_before = X;
+  const validate::JudgedUntangle ju = validate::untangle_keeping_clean(V_deformed, garment_.F, topology_, links,
+                                                                       body_scene, uo, judge, X, crossings, moved);
+  r.untangling.passes = ju.moves.passes;
+  r.untangling.reverts = ju.reverts;
+  if (!ju.kept) return false;
+  // Its moves are the frame's own: between two frames they can carry the
+  // garment through the skin where the positions before them do not.
+  if (motion_is_clean && !motion_is_clean(X) && motion_is_clean(X_before)) {
+    X = X_before;
+    r.untangling.dropped_for_motion = true;
+    return false;
+  }
+  r.untangling.kept = true;
+  r.untangling.pairs_after = static_cast<int>(crossings.made_count());
+  r.untangling.moved_vertices = ju.moves.moved_vertices;
+  report = std::move(judged);
+  return true;
 }
 
 GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body, const MatrixX3dR& V_deformed,
                                                        const verify::FrameReport& deformed_report,
                                                        verify::SequenceVerifier& round_verifier,
-                                                       verify::SequenceVerifier& final_verifier, MatrixX3dR& V_out) {
+                                                       verify::SequenceVerifier& final_verifier, MatrixX3dR& V_out,
+                                                       const std::function<bool(const MatrixX3dR&)>& motion_is_clean) {
   const auto t0 = Clock::now();
   const GarmentResponseOptions& o = options_;
   const int n = garment_.num_vertices();
@@ -120,10 +167,10 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
                        " vertices, " + std::to_string(n) + " expected");
   GarmentResponseResult r;
   // The carried correction (temporal coherence).
-  std::vector<Vec3> C(correction_.size());
+  std::vector<Vec3> C(carried_.pushes.size());
   bool carried = false;
   for (int v = 0; v < n; ++v) {
-    C[v] = o.decay * correction_[v];
+    C[v] = o.decay * carried_.pushes[v];
     if (C[v].norm() < o.forget_below) C[v].setZero();
     carried = carried || C[v].squaredNorm() > 0;
   }
@@ -244,6 +291,20 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
     best_report = report;
     best_is_final = false;
   }
+  // The garment against itself: the crossings the pushes made are moved
+  // apart, judged by final_verifier (whose report then stands). Kept: the
+  // crossings made at best_X, when the untangling counted them, and the
+  // positions before it (the correction carried over is the pushes').
+  std::optional<int> made_at_best;
+  std::optional<MatrixX3dR> pushed_X;
+  if (o.untangle_passes > 0 && best_report.status == verify::FrameStatus::Clean && best_X != V_deformed &&
+      best_X.allFinite() && V_deformed.allFinite()) {
+    q.build();
+    pushed_X = best_X;
+    if (untangle(body, *q.scene, V_deformed, final_verifier, motion_is_clean, best_X, best_report, r))
+      best_is_final = true;
+    made_at_best = r.untangling.pairs_after;
+  }
   // The positions returned carry final_verifier's own report (unless they
   // are V_deformed, whose report the caller gave).
   if (!best_is_final && best_X != V_deformed) {
@@ -270,8 +331,10 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
   double sum = 0;
   for (int v = 0; v < n; ++v) {
     const Vec3 now = (V_out.row(v) - V_deformed.row(v)).transpose();
-    r.max_correction_change = std::max(r.max_correction_change, (now - correction_[v]).norm());
-    correction_[v] = now;
+    r.max_correction_change = std::max(r.max_correction_change, (now - carried_.returned[v]).norm());
+    carried_.returned[v] = now;
+    carried_.pushes[v] =
+        r.untangling.kept && !keep_uncorrected ? (pushed_X->row(v) - V_deformed.row(v)).transpose() : now;
     const double len = now.norm();
     if (len == 0) continue;
     moved.push_back(v);
@@ -300,9 +363,11 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
       if (std::abs(c) > std::abs(r.ease_change_max)) r.ease_change_max = c;
     // Positions that are not numbers (an undecided frame) cross nothing
     // that can be said.
-    if (V_deformed.allFinite() && V_out.allFinite())
+    if (made_at_best && !keep_uncorrected)
+      r.self_intersections_made = *made_at_best;
+    else if (V_deformed.allFinite() && V_out.allFinite())
       r.self_intersections_made =
-          static_cast<int>(validate::self_intersecting_pairs_made(garment_.F, topology_, V_deformed, V_out).size());
+          static_cast<int>(validate::CrossingsMade(garment_.F, topology_, V_deformed, V_out).made_count());
   }
   if (r.report.status != verify::FrameStatus::Clean)
     r.reason = r.report.status == verify::FrameStatus::Undecided

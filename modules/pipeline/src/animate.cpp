@@ -46,6 +46,7 @@
 #include "tryon/verify/garment_scale.h"
 
 #include <algorithm>
+#include <functional>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -378,6 +379,12 @@ GarmentFrameVerdict garment_frame_verdict(const verify::FrameReport& r) {
 // A garment vertex at a violation of the report: the deepest inside
 // vertex, else a corner of the first crossing face, else a touching or too
 // close vertex; -1 for a clean report.
+std::string untangling_text(const contact::GarmentResponseResult::Untangling& u) {
+  if (!u.ran) return "";
+  if (u.kept) return "kept";
+  return u.dropped_for_motion ? "dropped for the motion" : "not kept";
+}
+
 int violation_vertex(const verify::FrameReport& r, const TriangleMesh& garment) {
   int v = -1;
   double depth = -1;
@@ -664,6 +671,7 @@ class ContactStep {
     if (c.verify.contact_response == "on") {
       contact::GarmentResponseOptions o;
       o.clearance = c.verify.response_clearance;
+      o.untangle_passes = c.verify.response_untangle_passes;
       // The rounds need the exact verdict only; the positions returned are
       // verified with the statistics.
       verify::VerifyOptions rounds = vo;
@@ -677,6 +685,10 @@ class ContactStep {
   }
 
   bool is_on() const { return body_contact_.has_value() || !responders_.empty(); }
+
+  /// The response keeps an untangled garment only where the motion from
+  /// the previous frame stays proven clean (`intervals` outlives the step).
+  void judge_motion_with(const internal::IntervalProof& intervals) { intervals_ = &intervals; }
 
   std::vector<std::array<int, 2>> rest_body_pairs() const {
     return body_contact_ ? body_contact_->rest_pairs() : validate::self_intersecting_face_pairs(body_);
@@ -701,7 +713,7 @@ class ContactStep {
     const MatrixX3dR skinned = body_contact_ ? poser.body() : MatrixX3dR();
     const std::string body_left = resolve_body(poser, fv, correction, reports);
     if (!responders_.empty()) {
-      std::vector<std::vector<Eigen::Vector3d>> carried;  // into this frame, for a second try
+      std::vector<contact::GarmentContactResponder::Carried> carried;  // into this frame, for a second try
       for (const auto& r : responders_) carried.push_back(r->carried_correction());
       respond_all(poser, body_left, fv, correction, reports);
       if (body_contact_ && any_violation(reports))
@@ -793,7 +805,8 @@ class ContactStep {
   // carried correction; the second try is kept only when it leaves fewer
   // violations, so the frame never ends worse than the first try.
   void widen_and_respond_again(Poser& poser, const MatrixX3dR& skinned, const std::string& body_left,
-                               const std::vector<std::vector<Eigen::Vector3d>>& carried, FrameVerdict& fv,
+                               const std::vector<contact::GarmentContactResponder::Carried>& carried,
+                               FrameVerdict& fv,
                                FrameCorrection& correction, std::vector<verify::FrameReport>& reports) {
     std::vector<Eigen::Vector3d> near;
     for (std::size_t g = 0; g < garments_.size(); ++g) {
@@ -812,7 +825,7 @@ class ContactStep {
     // The first try, kept to go back to.
     const MatrixX3dR first_body = poser.body();
     std::vector<MatrixX3dR> first_garments;
-    std::vector<std::vector<Eigen::Vector3d>> first_carried;
+    std::vector<contact::GarmentContactResponder::Carried> first_carried;
     for (std::size_t g = 0; g < garments_.size(); ++g) {
       first_garments.push_back(poser.garment(g));
       first_carried.push_back(responders_[g]->carried_correction());
@@ -849,8 +862,11 @@ class ContactStep {
   void respond(Poser& poser, std::size_t g, const std::string& body_left, FrameVerdict& fv,
                FrameCorrection& correction, verify::FrameReport& report) {
     MatrixX3dR V;
-    const contact::GarmentResponseResult gr =
-        responders_[g]->respond(posed_body_, poser.garment(g), report, *round_verifiers_[g], *verifiers_[g], V);
+    std::function<bool(const MatrixX3dR&)> motion_is_clean;
+    if (intervals_)
+      motion_is_clean = [&](const MatrixX3dR& X) { return intervals_->interval_is_clean(g, posed_body_.V, X); };
+    const contact::GarmentResponseResult gr = responders_[g]->respond(
+        posed_body_, poser.garment(g), report, *round_verifiers_[g], *verifiers_[g], V, motion_is_clean);
     correction.garments[g] = sparse_difference(V, poser.garment(g));
     poser.garment(g) = V;
     report = gr.report;
@@ -865,7 +881,9 @@ class ContactStep {
     if (!reason.empty() && !body_left.empty()) reason += "; " + body_left;
     fv.responses.push_back({gr.rounds, gr.pushed_vertices, gr.moved_vertices, gr.max_correction, gr.mean_correction,
                             gr.max_correction_change, gr.ease_change_median, gr.ease_change_max, reason,
-                            violation_vertex(report, garments_[g]), gr.self_intersections_made});
+                            violation_vertex(report, garments_[g]), gr.self_intersections_made,
+                            gr.untangling.ran ? gr.untangling.pairs_before : gr.self_intersections_made,
+                            gr.untangling.kept ? gr.untangling.moved_vertices : 0, untangling_text(gr.untangling)});
   }
 
   const TriangleMesh& body_;
@@ -876,6 +894,7 @@ class ContactStep {
   std::optional<contact::BodyContactResolver> body_contact_;
   std::vector<std::unique_ptr<contact::GarmentContactResponder>> responders_;
   TriangleMesh posed_body_;
+  const internal::IntervalProof* intervals_ = nullptr;
 };
 
 // ---------------------------------------------------------------- frame export
@@ -1107,6 +1126,7 @@ AnimationResult run_animation(const PipelineConfig& config, const std::filesyste
                    "): the run is not clean whatever its frames");
   FrameExporter exporter(c, out_dir, in.body, garments, in.garment_names, num_frames, result.written);
   internal::IntervalProof intervals(c, in.body, garments);
+  contact_step.judge_motion_with(intervals);
   for (int k = 0; k < num_frames; ++k) {
     report_progress(progress, "frames", k, num_frames);
     auto tp = Clock::now();

@@ -98,7 +98,10 @@ json frame_records_json(const std::vector<FrameVerdict>& frames, const std::vect
                   {"max_correction_change_m", r.max_correction_change},
                   {"ease_change_median_m", r.ease_change_median},
                   {"ease_change_max_m", r.ease_change_max},
-                  {"garment_self_intersections_made", r.self_intersections_made}};
+                  {"garment_self_intersections_made", r.self_intersections_made},
+                  {"garment_self_intersections_made_by_pushes", r.self_intersections_made_by_pushes},
+                  {"untangled_vertices", r.untangled_vertices}};
+        if (!r.untangling.empty()) j["untangling"] = r.untangling;
         if (!r.reason.empty()) j["unresolved_reason"] = r.reason;
         if (r.violation_vertex >= 0) j["violation_vertex"] = r.violation_vertex;
         responses.push_back(j);
@@ -113,7 +116,8 @@ json frame_records_json(const std::vector<FrameVerdict>& frames, const std::vect
 json frames_verdict_json(const std::vector<FrameVerdict>& frames, bool all_clean, bool contact_on,
                          const PipelineConfig& c) {
   int verified = 0, clean = 0, undecided = 0, raw_clean = 0, raw_undecided = 0, unresolved = 0, body_contact_frames = 0,
-      responded_frames = 0, widened_frames = 0, crossing_frames = 0, most_crossings_made = 0;
+      responded_frames = 0, widened_frames = 0, crossing_frames = 0, most_crossings_made = 0,
+      untangled_frames = 0;
   double max_correction = 0, max_correction_change = 0, max_body_displacement = 0;
   for (const FrameVerdict& fv : frames)
     if (!fv.garments.empty()) {
@@ -132,7 +136,9 @@ json frames_verdict_json(const std::vector<FrameVerdict>& frames, bool all_clean
       max_body_displacement = std::max(max_body_displacement, fv.body_contact.max_total_displacement);
       bool responded = false;
       int crossings_made = 0;
+      bool untangled = false;
       for (const GarmentResponseSummary& r : fv.responses) {
+        untangled = untangled || r.untangled_vertices > 0;
         responded = responded || r.moved_vertices > 0;
         max_correction = std::max(max_correction, r.max_correction);
         max_correction_change = std::max(max_correction_change, r.max_correction_change);
@@ -140,6 +146,7 @@ json frames_verdict_json(const std::vector<FrameVerdict>& frames, bool all_clean
       }
       responded_frames += responded ? 1 : 0;
       crossing_frames += crossings_made > 0 ? 1 : 0;
+      untangled_frames += untangled ? 1 : 0;
       most_crossings_made = std::max(most_crossings_made, crossings_made);
     }
   json v = {{"all_clean", all_clean},
@@ -160,7 +167,8 @@ json frames_verdict_json(const std::vector<FrameVerdict>& frames, bool all_clean
                          {"max_garment_correction_m", max_correction},
                          {"max_garment_correction_change_m", max_correction_change},
                          {"frames_with_garment_self_intersections_made", crossing_frames},
-                         {"max_garment_self_intersections_made", most_crossings_made}});
+                         {"max_garment_self_intersections_made", most_crossings_made},
+                         {"frames_with_garment_untangled", untangled_frames}});
   }
   return v;
 }

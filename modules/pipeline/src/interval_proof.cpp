@@ -14,6 +14,7 @@ IntervalProof::IntervalProof(const PipelineConfig& c, const TriangleMesh& body, 
     return;
   }
   for (const TriangleMesh& g : garments) verifiers_.push_back(std::make_unique<verify::ContinuousVerifier>(body, g));
+  side_checks_.resize(verifiers_.size());
 }
 
 std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3dR& body,
@@ -33,8 +34,12 @@ std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3d
       const auto t = Clock::now();
       Record r{previous_, k, {}, verify::IntervalStatus::Clean};
       for (std::size_t g = 0; g < garments.size(); ++g) {
-        r.garments.push_back(
-            verifiers_[g]->verify(previous_body_, previous_garments_[g], body, *garments[g], previous_status_[g]));
+        const std::optional<SideCheck>& side = side_checks_[g];
+        if (side && side->body == body && side->garment == *garments[g])
+          r.garments.push_back(side->report);
+        else
+          r.garments.push_back(
+              verifiers_[g]->verify(previous_body_, previous_garments_[g], body, *garments[g], previous_status_[g]));
         work_ += static_cast<double>(r.garments.back().candidate_face_pairs + r.garments.back().primitive_queries);
         const verify::IntervalStatus s = r.garments.back().status;
         if (s == verify::IntervalStatus::Penetrating) r.status = s;
@@ -49,6 +54,7 @@ std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3d
       ms_ += times_ms_.back();
     }
   }
+  for (std::optional<SideCheck>& side : side_checks_) side.reset();
   previous_ = k;
   previous_body_ = body;
   previous_garments_.resize(garments.size());
@@ -58,6 +64,14 @@ std::optional<ContactSubFrame> IntervalProof::after_frame(int k, const MatrixX3d
     previous_status_[g] = reports[g].status;
   }
   return sub;
+}
+
+bool IntervalProof::interval_is_clean(std::size_t g, const MatrixX3dR& body, const MatrixX3dR& garment) const {
+  if (verifiers_.empty() || previous_ < 0 || (mode_ == "auto" && work_ >= budget_)) return true;
+  side_checks_[g] = SideCheck{body, garment,
+                              verifiers_[g]->verify(previous_body_, previous_garments_[g], body, garment,
+                                                    previous_status_[g])};
+  return side_checks_[g]->report.status == verify::IntervalStatus::Clean;
 }
 
 std::optional<ContactSubFrame> IntervalProof::sub_frame(const Record& r, const MatrixX3dR& body,

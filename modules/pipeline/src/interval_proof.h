@@ -34,6 +34,13 @@ class IntervalProof {
   std::optional<ContactSubFrame> after_frame(int k, const MatrixX3dR& body, const std::vector<const MatrixX3dR*>& garments,
                                              const std::vector<verify::FrameReport>& reports, bool want_sub_frame);
 
+  /// Whether the interval from the previous verified frame to garment g at
+  /// these positions (body: the body's) is proven clean; true when that
+  /// interval will not be proven (no previous frame, the proof off or its
+  /// budget spent). A side check, not recorded: the contact response asks it
+  /// of an untangled garment before keeping it.
+  bool interval_is_clean(std::size_t g, const MatrixX3dR& body, const MatrixX3dR& garment) const;
+
   bool any_penetrating() const { return penetrating_ > 0; }
   bool any_undecided() const { return undecided_ > 0; }
   /// Intervals between verified frames that were not proven (budget, or
@@ -69,6 +76,13 @@ class IntervalProof {
   std::vector<MatrixX3dR> previous_garments_;
   std::vector<verify::FrameStatus> previous_status_;
   std::vector<Record> records_;
+  // The last side check per garment (interval_is_clean), reused when the
+  // frame's final positions are those it checked: the same proof.
+  struct SideCheck {
+    MatrixX3dR body, garment;
+    verify::IntervalReport report;
+  };
+  mutable std::vector<std::optional<SideCheck>> side_checks_;
   int clean_ = 0, penetrating_ = 0, undecided_ = 0, unchecked_ = 0;
   double ms_ = 0;
 };

@@ -231,6 +231,7 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
     r.boolean("check_body_self_intersections", c.verify.check_body_self_intersections);
     r.string("contact_response", c.verify.contact_response);
     r.number("response_clearance", c.verify.response_clearance);
+    r.integer("response_untangle_passes", c.verify.response_untangle_passes);
     r.string("continuous", c.verify.continuous);
     r.number("continuous_budget", c.verify.continuous_budget);
     r.finish();
@@ -342,6 +343,7 @@ json config_to_json(const PipelineConfig& c) {
             {"check_body_self_intersections", c.verify.check_body_self_intersections},
             {"contact_response", c.verify.contact_response},
             {"response_clearance", c.verify.response_clearance},
+            {"response_untangle_passes", c.verify.response_untangle_passes},
             {"continuous", c.verify.continuous},
             {"continuous_budget", c.verify.continuous_budget}}},
           {"output",
@@ -432,6 +434,8 @@ void check_pipeline_config(const PipelineConfig& c) {
           "/verify/clearance_threshold must be in [0, 1] m");
   require(c.verify.contact_response == "on" || c.verify.contact_response == "off",
           "/verify/contact_response must be 'on' or 'off'");
+  require(c.verify.response_untangle_passes >= 0 && c.verify.response_untangle_passes <= 1000,
+          "/verify/response_untangle_passes must be in [0, 1000] (0: the garment is not untangled)");
   require(c.verify.response_clearance > 0 && c.verify.response_clearance <= 0.05,
           "/verify/response_clearance must be in (0, 0.05] m");
   require(c.verify.contact_response == "off" || c.verify.response_clearance > c.verify.clearance_threshold,

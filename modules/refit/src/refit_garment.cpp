@@ -1,6 +1,6 @@
 #include "tryon/refit/refit_garment.h"
 
-#include "untangle.h"
+#include "tryon/validate/untangle.h"
 
 #include "tryon/core/embree_scene.h"
 #include "tryon/core/errors.h"
@@ -31,7 +31,7 @@ namespace tryon::refit {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
-using detail::made_crossings;
+using validate::made_crossings;
 
 // A wall-clock limit (RefitOptions::time_budget_s; 0: none).
 struct TimeBudget {
@@ -193,29 +193,11 @@ GarmentTopology garment_topology(const TriangleMesh& g) {
     t.adj.insert(t.adj.end(), nb[v].begin(), nb[v].end());
   }
   // Split seams: distinct vertices at the same position must move together.
-  std::vector<int> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  auto less = [&](int a, int b) {
-    for (int k = 0; k < 3; ++k)
-      if (g.V(a, k) != g.V(b, k)) return g.V(a, k) < g.V(b, k);
-    return a < b;
-  };
-  std::sort(order.begin(), order.end(), less);
-  t.cluster_of.assign(n, -1);
-  for (int i = 0; i < n;) {
-    int j = i + 1;
-    while (j < n && g.V.row(order[j]) == g.V.row(order[i])) ++j;
-    if (j - i > 1) {
-      std::vector<int> c(order.begin() + i, order.begin() + j);
-      std::sort(c.begin(), c.end());
-      for (int v : c) {
-        t.cluster_of[v] = static_cast<int>(t.clusters.size());
-        t.is_fixed[v] = 1;
-      }
-      t.clusters.push_back(std::move(c));
-    }
-    i = j;
-  }
+  validate::SplitSeams seams = validate::split_seams(g.V);
+  t.clusters = std::move(seams.clusters);
+  t.cluster_of = std::move(seams.cluster_of);
+  for (const std::vector<int>& c : t.clusters)
+    for (int v : c) t.is_fixed[v] = 1;
   t.vertex_group.assign(n, -1);
   if (g.has_groups())
     for (int f = g.num_faces() - 1; f >= 0; --f)
@@ -652,31 +634,34 @@ RefitResult refit_one_way(const TriangleMesh& template_body, const TriangleMesh&
   // proven clean with fewer crossings made by the refit. X and pairs are
   // the state's positions and crossings, replaced then, with the verdict
   // and the vertices moved; `take` counts a result the caller keeps.
-  detail::UntangleOptions untangle_options;
+  validate::UntangleOptions untangle_options;
   untangle_options.min_distance = c_min + 0.5 * margin;
   untangle_options.gap = 0.5 * c_min;
   untangle_options.max_passes = o.untangle_passes;
-  const detail::GarmentLinks links{topo.clusters, topo.cluster_of, topo.adj_offsets, topo.adj};
+  const validate::MeshLinks links{topo.clusters, topo.cluster_of, topo.adj_offsets, topo.adj};
   auto untangle = [&](MatrixX3dR& X, std::vector<std::array<int, 2>>& pairs, verify::FrameReport& verdict,
                       std::vector<char>& moved) {
     const auto t_start = Clock::now();
     double judge_ms = 0;
+    verify::FrameReport judged;
     auto judge = [&](const MatrixX3dR& Y) {
       const auto t_judge = Clock::now();
-      verify::FrameReport r = verifier.verify(B.V, Y);
+      judged = verifier.verify(B.V, Y);
       judge_ms += ms_since(t_judge);
-      return r;
+      return validate::Judgement{judged.status == verify::FrameStatus::Clean,
+                                 verify::violation_vertices(judged, garment.F)};
     };
-    const detail::JudgedUntangle ju = detail::untangle_keeping_clean(
-        garment.V, garment.F, garment_si_topology, self_before, links, scene_b, untangle_options, judge, X, pairs,
-        moved);
+    validate::CrossingsMade crossings(pairs, self_before, garment.num_faces());
+    const validate::JudgedUntangle ju = validate::untangle_keeping_clean(
+        garment.V, garment.F, garment_si_topology, links, scene_b, untangle_options, judge, X, crossings, moved);
+    if (ju.kept) pairs = crossings.now();
     RefitResult::Untangling& ut = result.untangling;
     ++ut.runs;
     ut.passes += ju.moves.passes;
     ut.reverts += ju.reverts;
     ut.pairs_before += ju.moves.pairs_before;
     ut.pairs_after += ju.kept ? ju.moves.pairs_after : ju.moves.pairs_before;
-    if (ju.kept) verdict = ju.report;
+    if (ju.kept) verdict = judged;
     tm.verify_ms += judge_ms;
     tm.self_intersection_ms += ms_since(t_start) - judge_ms;
     return ju.kept;

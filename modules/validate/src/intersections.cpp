@@ -649,35 +649,6 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs_after_moving(const 
   return next;
 }
 
-std::vector<std::array<int, 2>> self_intersecting_pairs_made(const MatrixX3iR& F,
-                                                             const SelfIntersectionTopology& topology,
-                                                             const MatrixX3dR& V_before, const MatrixX3dR& V_after) {
-  if (V_before.rows() != V_after.rows())
-    throw InvalidInput("self_intersecting_pairs_made: " + std::to_string(V_before.rows()) + " and " +
-                       std::to_string(V_after.rows()) + " vertices");
-  if (!V_before.allFinite() || !V_after.allFinite())
-    throw InvalidInput("self_intersecting_pairs_made: a position is not a finite number");
-  std::vector<int> moved_faces;
-  for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int v = F(f, k);
-      if (v >= 0 && v < V_after.rows() && V_after.row(v) != V_before.row(v)) {
-        moved_faces.push_back(f);
-        break;
-      }
-    }
-  if (moved_faces.empty()) return {};
-  TriangleMesh mesh;
-  mesh.F = F;
-  mesh.V = V_before;
-  const std::vector<std::array<int, 2>> before = self_intersecting_face_pairs(mesh, topology, moved_faces);
-  mesh.V = V_after;
-  const std::vector<std::array<int, 2>> after = self_intersecting_face_pairs(mesh, topology, moved_faces);
-  std::vector<std::array<int, 2>> made;
-  std::set_difference(after.begin(), after.end(), before.begin(), before.end(), std::back_inserter(made));
-  return made;
-}
-
 std::vector<std::array<int, 2>> intersecting_face_pairs(const TriangleMesh& A, const TriangleMesh& B) {
   const internal::FaceBoxGrid grid(B);
   return grid_pairs(grid, A, [&](int a, int b) { return do_faces_intersect(A, a, B, b); });

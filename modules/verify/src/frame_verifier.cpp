@@ -293,6 +293,17 @@ long long violation_count(const FrameReport& r) {
                                 r.too_close_vertices.size());
 }
 
+std::vector<int> violation_vertices(const FrameReport& r, const MatrixX3iR& garment_F) {
+  std::vector<int> v(r.touching_vertices.begin(), r.touching_vertices.end());
+  v.insert(v.end(), r.too_close_vertices.begin(), r.too_close_vertices.end());
+  for (const InsideVertex& iv : r.inside_vertices) v.push_back(iv.vertex);
+  for (const auto& pr : r.intersecting_pairs)
+    for (int k = 0; k < 3; ++k) v.push_back(garment_F(pr[0], k));
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
 FrameReport verify_frame(const TriangleMesh& body, const TriangleMesh& garment, const VerifyOptions& options) {
   SequenceVerifier verifier(body, garment, options);
   return verifier.verify(body.V, garment.V);

@@ -32,17 +32,20 @@
 //    it: a frame that would need more is reported unresolved, not shredded.
 //
 // Temporal coherence: the correction (returned positions minus the
-// deformed garment) is carried to the next frame scaled by `decay`, so the
-// garment does not snap back and forth; a carried correction below
-// `forget_below` is dropped. A carried correction is verified like any
-// other position: where the uncorrected frame is clean and the carried one
-// cannot be made so, the uncorrected one is returned.
+// deformed garment, without the untangling) is carried to the next frame
+// scaled by `decay`, so the garment does not snap back and forth; a carried
+// correction below `forget_below` is dropped. A carried correction is
+// verified like any other position: where the uncorrected frame is clean
+// and the carried one cannot be made so, the uncorrected one is returned.
 #include "tryon/core/mesh.h"
+#include "tryon/core/embree_scene.h"
 #include "tryon/validate/intersections.h"
+#include "tryon/validate/untangle.h"
 #include "tryon/verify/frame_verifier.h"
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -75,6 +78,11 @@ struct GarmentResponseOptions {
   double decay = 0.8;
   /// Carried corrections shorter than this are dropped (metres, >= 0).
   double forget_below = 1e-5;
+  /// Passes of the untangling (validate/untangle.h) of the garment face
+  /// pairs the pushes made cross, once the frame is clean; judged by the
+  /// final verifier, kept only when proven clean with fewer crossings
+  /// made. 0 turns it off; >= 0.
+  int untangle_passes = 24;
 };
 
 /// Throws InvalidInput naming the first option out of range.
@@ -101,6 +109,18 @@ struct GarmentResponseResult {
   /// validate::self_intersecting_pairs_made over the faces of the moved
   /// vertices). Not a verdict against the body: reported beside it.
   int self_intersections_made = 0;
+  /// The untangling of the crossings the pushes made (validate/untangle.h):
+  /// whether it ran (a clean frame with crossings made) and was kept, the
+  /// crossings made before it, its passes and reverts, the vertices it
+  /// moved (when kept).
+  struct Untangling {
+    bool ran = false, kept = false;
+    /// Judged clean, then dropped: the motion from the previous frame
+    /// would penetrate with it and does not without it.
+    bool dropped_for_motion = false;
+    int pairs_before = 0, passes = 0, reverts = 0, moved_vertices = 0;
+    int pairs_after = 0;  ///< crossings made at the positions it returned
+  } untangling;
   /// The uncorrected garment was returned (no correction, or a carried one
   /// that could not be kept clean).
   bool is_uncorrected = true;
@@ -123,26 +143,46 @@ class GarmentContactResponder {
   /// correction is checked by it first: clean at once, nothing else runs),
   /// except when they are V_deformed itself (is_uncorrected): then the
   /// result's report is `deformed_report`. The verifiers may be the same.
-  /// Writes the returned positions into V_out.
+  /// Writes the returned positions into V_out. `motion_is_clean`, when
+  /// given, says whether the motion from the previous frame to garment
+  /// positions is proven clean (the continuous proof): an untangling that
+  /// would make it penetrate where the positions before the untangling do
+  /// not is dropped.
   /// Deterministic for any thread count.
   GarmentResponseResult respond(const TriangleMesh& body, const MatrixX3dR& V_deformed,
                                 const verify::FrameReport& deformed_report, verify::SequenceVerifier& round_verifier,
-                                verify::SequenceVerifier& final_verifier, MatrixX3dR& V_out);
+                                verify::SequenceVerifier& final_verifier, MatrixX3dR& V_out,
+                                const std::function<bool(const MatrixX3dR&)>& motion_is_clean = {});
 
   /// Forgets the carried correction (a jump in the motion).
   void reset();
 
-  /// The correction carried into the next frame, and setting it back: a
-  /// frame responded to again (on a body changed since) starts from the
-  /// same carried correction as the first time.
-  const std::vector<Eigen::Vector3d>& carried_correction() const { return correction_; }
-  void restore_carried_correction(std::vector<Eigen::Vector3d> correction);
+  /// What one frame leaves to the next: the correction carried over (the
+  /// pushes' only: an untangling is the frame's own, redone from there on
+  /// the next), and the correction returned (what max_correction_change
+  /// compares with).
+  struct Carried {
+    std::vector<Eigen::Vector3d> pushes, returned;
+  };
+
+  /// The state carried into the next frame, and setting it back: a frame
+  /// responded to again (on a body changed since) starts from the same
+  /// carried state as the first time.
+  const Carried& carried_correction() const { return carried_; }
+  void restore_carried_correction(Carried carried);
 
  private:
+  // Moves apart the crossings made in X (clean, per its report); true when
+  // kept, with `report` the final verifier's of the positions kept.
+  bool untangle(const TriangleMesh& body, const EmbreeScene& body_scene, const MatrixX3dR& V_deformed,
+                verify::SequenceVerifier& final_verifier, const std::function<bool(const MatrixX3dR&)>& motion_is_clean,
+                MatrixX3dR& X, verify::FrameReport& report, GarmentResponseResult& r) const;
+
   TriangleMesh garment_;
   GarmentResponseOptions options_;
   validate::SelfIntersectionTopology topology_;
-  std::vector<Eigen::Vector3d> correction_;  // of the previous frame
+  validate::SplitSeams seams_;  // of the rest garment: copies that move as one
+  Carried carried_;  // from the previous frame
 };
 
 }  // namespace tryon::contact

@@ -79,6 +79,15 @@ struct GarmentResponseSummary {
   /// Garment face pairs crossing each other after the response that did not
   /// before it (exact; contact::GarmentResponseResult::self_intersections_made).
   int self_intersections_made = 0;
+  /// The same before the untangling of those crossings (the pushes'), and
+  /// the vertices the untangling moved (0 when it did not run or was not
+  /// kept).
+  int self_intersections_made_by_pushes = 0;
+  int untangled_vertices = 0;
+  /// "kept", "not kept" (not judged clean with fewer crossings),
+  /// "dropped for the motion" (the interval from the previous frame would
+  /// penetrate with it, and does not without), or empty (not run).
+  std::string untangling;
 };
 
 struct FrameVerdict {

@@ -18,7 +18,7 @@
 //            "contact_gap": 0.01},
 //    "bind": {"max_triangles": 8, "max_distance": 0.05},
 //    "verify": {"every_frame": true, "clearance_threshold": 0, "allow_contact": false,
-//               "contact_response": "on", "response_clearance": 0.001,
+//               "contact_response": "on", "response_clearance": 0.001, "response_untangle_passes": 24,
 //               "continuous": "auto", "continuous_budget": 2e8},
 //    "output": {"glb": true, "glb_fps": 10, "glb_max_frames": 120, "width": 640, "height": 480,
 //               "strip_frames": 8, "video": true, "video_fps": 12, "worst_frames": 3,
@@ -123,6 +123,10 @@ struct VerifySettings {
   /// Metres a pushed garment vertex ends outside the body, (0, 0.05]; above
   /// clearance_threshold.
   double response_clearance = 0.001;
+  /// Passes of the untangling of the garment face pairs the response's
+  /// pushes made cross (contact::GarmentResponseOptions::untangle_passes;
+  /// 0: off).
+  int response_untangle_passes = 24;
   /// The continuous-time proof between consecutive verified frames
   /// (verify/continuous_verifier.h): "on" (every interval), "auto" (intervals
   /// in order until their work, the face pairs the box tests leave plus the

@@ -78,17 +78,6 @@ std::vector<std::array<int, 2>> self_intersecting_face_pairs_after_moving(const 
                                                                           const std::vector<std::array<int, 2>>& before,
                                                                           const std::vector<char>& moved);
 
-/// The face pairs that self-intersect with the positions `V_after` but not
-/// with `V_before` (both over the faces F of `topology`): only faces using
-/// a vertex whose position differs can have gained a pair, so only they are
-/// asked about, at both positions (the same exact test as above). Sorted.
-/// What a correction made in a mesh that may cross itself anyway (a garment
-/// deformed with its folds). Throws InvalidInput when the positions do not
-/// fit the faces or one is not finite.
-std::vector<std::array<int, 2>> self_intersecting_pairs_made(const MatrixX3iR& F,
-                                                             const SelfIntersectionTopology& topology,
-                                                             const MatrixX3dR& V_before, const MatrixX3dR& V_after);
-
 /// Exact test of two faces of one mesh beyond the vertices or edge they share
 /// by index: the narrow phase of self_intersecting_face_pairs.
 bool do_mesh_faces_intersect(const TriangleMesh& mesh, int f, int g);

@@ -130,6 +130,11 @@ class SequenceVerifier {
 /// long long, so that a few can be added).
 long long violation_count(const FrameReport& report);
 
+/// The garment vertices at a report's violations: inside, touching, too
+/// close, and the corners of the garment faces (of `garment_F`) crossing
+/// the body; sorted, each once.
+std::vector<int> violation_vertices(const FrameReport& report, const MatrixX3iR& garment_F);
+
 /// One-shot form: one frame, everything built for it.
 FrameReport verify_frame(const TriangleMesh& body, const TriangleMesh& garment, const VerifyOptions& options = {});
 

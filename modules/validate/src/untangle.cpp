@@ -1,12 +1,18 @@
-#include "untangle.h"
+#include "tryon/validate/untangle.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <limits>
+#include <numeric>
 
-namespace tryon::refit::detail {
+namespace tryon::validate {
 namespace {
+
+using Vec3 = Eigen::Vector3d;
 
 using Triangle = std::array<Vec3, 3>;
 
@@ -110,33 +116,28 @@ bool share_a_vertex(const MatrixX3iR& F, int f, int g) {
 }
 
 
-}  // namespace
-
-std::vector<std::array<int, 2>> made_crossings(const std::vector<std::array<int, 2>>& now,
-                                               const std::vector<std::array<int, 2>>& input) {
-  std::vector<std::array<int, 2>> made;
-  std::set_difference(now.begin(), now.end(), input.begin(), input.end(), std::back_inserter(made));
-  return made;
-}
-
-namespace {
-
 // Where the corners of the crossing faces stand against the body.
 std::vector<BodySide> body_sides(const MatrixX3dR& V, const MatrixX3iR& F,
                                  const std::vector<std::array<int, 2>>& made, const EmbreeScene& body) {
   std::vector<BodySide> side(static_cast<std::size_t>(V.rows()));
   std::vector<char> measured(static_cast<std::size_t>(V.rows()), 0);
+  std::vector<int> corners;
   for (const auto& pr : made)
     for (int f : pr)
       for (int k = 0; k < 3; ++k) {
         const int v = F(f, k);
-        if (measured[v]) continue;
+        if (!measured[v]) corners.push_back(v);
         measured[v] = 1;
-        const Vec3 x = V.row(v).transpose();
-        const ClosestSurfacePoint c = body.closest_point(x);
-        side[v].distance = c.distance;
-        if (c.distance > 0) side[v].away = (x - c.point) / c.distance;
       }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, corners.size(), 32), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const int v = corners[i];
+      const Vec3 x = V.row(v).transpose();
+      const ClosestSurfacePoint c = body.closest_point(x);
+      side[v].distance = c.distance;
+      if (c.distance > 0) side[v].away = (x - c.point) / c.distance;
+    }
+  });
   return side;
 }
 
@@ -149,7 +150,7 @@ std::vector<BodySide> body_sides(const MatrixX3dR& V, const MatrixX3iR& F,
 // `sharing` counts the pairs left alone.
 std::vector<Vec3> pass_moves(const MatrixX3dR& V_input, const MatrixX3dR& V, const MatrixX3iR& F,
                              const std::vector<std::array<int, 2>>& made, const std::vector<BodySide>& side,
-                             const GarmentLinks& links, const UntangleOptions& options, std::vector<char>& asked,
+                             const MeshLinks& links, const UntangleOptions& options, std::vector<char>& asked,
                              int& sharing) {
   const int n = static_cast<int>(V.rows());
   std::vector<Vec3> move(n, Vec3::Zero());
@@ -214,43 +215,72 @@ bool apply_checked_moves(const std::vector<Vec3>& move, const std::vector<char>&
                          double min_distance, MatrixX3dR& V, std::vector<char>& moved, std::vector<char>& held) {
   const int n = static_cast<int>(V.rows());
   moved.assign(n, 0);
-  bool any = false;
-  for (int v = 0; v < n; ++v) {
-    if (!asked[v]) continue;
-    const Vec3 x = V.row(v).transpose();
-    Vec3 m = move[v];
-    bool safe = false;
-    for (int tries = 0; tries < 5; ++tries, m *= 0.5) {
-      if (tries > 0) held[v] = 1;
-      safe = !body.first_hit(x, m, 0.0, 1.0).is_hit && body.closest_point(x + m).distance >= min_distance;
-      if (safe) break;
+  std::vector<int> ids;
+  for (int v = 0; v < n; ++v)
+    if (asked[v]) ids.push_back(v);
+  // Each vertex on its own (its check reads the body only): in parallel,
+  // the same result for any thread count.
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, ids.size(), 16), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const int v = ids[i];
+      const Vec3 x = V.row(v).transpose();
+      Vec3 m = move[v];
+      bool safe = false;
+      for (int tries = 0; tries < 5; ++tries, m *= 0.5) {
+        if (tries > 0) held[v] = 1;
+        safe = !body.first_hit(x, m, 0.0, 1.0).is_hit && body.closest_point(x + m).distance >= min_distance;
+        if (safe) break;
+      }
+      if (!safe) {
+        held[v] = 1;
+        continue;
+      }
+      V.row(v) = (x + m).transpose();
+      moved[v] = 1;
     }
-    if (!safe) {
-      held[v] = 1;
-      continue;
-    }
-    V.row(v) = (x + m).transpose();
-    moved[v] = 1;
-    any = true;
-  }
-  return any;
+  });
+  return std::find(moved.begin(), moved.end(), 1) != moved.end();
 }
 
 }  // namespace
 
-UntangleStats untangle_introduced_pairs(const MatrixX3dR& V_input, const MatrixX3iR& F,
-                                        const validate::SelfIntersectionTopology& topology,
-                                        const std::vector<std::array<int, 2>>& pairs_input,
-                                        const GarmentLinks& links, const EmbreeScene& body,
-                                        const UntangleOptions& options, MatrixX3dR& V,
-                                        std::vector<std::array<int, 2>>& pairs_now, std::vector<char>& moved) {
+SplitSeams split_seams(const MatrixX3dR& V) {
+  const int n = static_cast<int>(V.rows());
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  auto less = [&](int a, int b) {
+    for (int k = 0; k < 3; ++k)
+      if (V(a, k) != V(b, k)) return V(a, k) < V(b, k);
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less);
+  SplitSeams s;
+  s.cluster_of.assign(n, -1);
+  for (int i = 0; i < n;) {
+    int j = i + 1;
+    while (j < n && V.row(order[j]) == V.row(order[i])) ++j;
+    if (j - i > 1) {
+      std::vector<int> c(order.begin() + i, order.begin() + j);
+      std::sort(c.begin(), c.end());
+      for (int v : c) s.cluster_of[v] = static_cast<int>(s.clusters.size());
+      s.clusters.push_back(std::move(c));
+    }
+    i = j;
+  }
+  return s;
+}
+
+UntangleStats untangle_crossings_made(const MatrixX3dR& V_input, const MatrixX3iR& F,
+                                      const SelfIntersectionTopology& topology, const MeshLinks& links,
+                                      const EmbreeScene& body, const UntangleOptions& options, MatrixX3dR& V,
+                                      CrossingsMade& crossings, std::vector<char>& moved) {
   const int n = static_cast<int>(V.rows());
   UntangleStats stats;
-  std::vector<std::array<int, 2>> made = made_crossings(pairs_now, pairs_input);
+  std::vector<std::array<int, 2>> made = crossings.made();
   stats.pairs_before = stats.pairs_after = static_cast<int>(made.size());
   const MatrixX3dR V_start = V;
   MatrixX3dR best_V = V;
-  std::vector<std::array<int, 2>> best_pairs = pairs_now;
+  CrossingsMade best = crossings;
   std::vector<char> held(n, 0), asked, step_moved;
   TriangleMesh mesh;
   mesh.F = F;
@@ -262,19 +292,19 @@ UntangleStats untangle_introduced_pairs(const MatrixX3dR& V_input, const MatrixX
         pass_moves(V_input, mesh.V, F, made, side, links, options, asked, stats.sharing_vertices);
     ++stats.passes;
     if (!apply_checked_moves(move, asked, body, options.min_distance, mesh.V, step_moved, held)) break;
-    pairs_now = validate::self_intersecting_face_pairs_after_moving(mesh, topology, pairs_now, step_moved);
-    made = made_crossings(pairs_now, pairs_input);
+    crossings.update(mesh, topology, step_moved);
+    made = crossings.made();
     if (static_cast<int>(made.size()) < stats.pairs_after) {
       stats.pairs_after = static_cast<int>(made.size());
       best_V = mesh.V;
-      best_pairs = pairs_now;
+      best = crossings;
       passes_without_gain = 0;
     } else if (++passes_without_gain >= 4) {
       break;
     }
   }
   V = best_V;
-  pairs_now = std::move(best_pairs);
+  crossings = std::move(best);
   moved.assign(n, 0);
   for (int v = 0; v < n; ++v) {
     moved[v] = V.row(v) != V_start.row(v);
@@ -285,26 +315,25 @@ UntangleStats untangle_introduced_pairs(const MatrixX3dR& V_input, const MatrixX
 }
 
 JudgedUntangle untangle_keeping_clean(const MatrixX3dR& V_input, const MatrixX3iR& F,
-                                      const validate::SelfIntersectionTopology& topology,
-                                      const std::vector<std::array<int, 2>>& pairs_input, const GarmentLinks& links,
+                                      const SelfIntersectionTopology& topology, const MeshLinks& links,
                                       const EmbreeScene& body, const UntangleOptions& options,
-                                      const std::function<verify::FrameReport(const MatrixX3dR&)>& judge, MatrixX3dR& V,
-                                      std::vector<std::array<int, 2>>& pairs_now, std::vector<char>& moved) {
+                                      const std::function<Judgement(const MatrixX3dR&)>& judge, MatrixX3dR& V,
+                                      CrossingsMade& crossings, std::vector<char>& moved) {
   const int n = static_cast<int>(V.rows());
   JudgedUntangle out;
   moved.assign(n, 0);
   const MatrixX3dR V_start = V;
-  const std::vector<std::array<int, 2>> pairs_start = pairs_now;
+  const std::size_t made_at_start = crossings.made_count();
   MatrixX3dR X = V;
-  std::vector<std::array<int, 2>> pairs = pairs_now;
+  CrossingsMade trial = crossings;
   std::vector<char> step_moved;
-  out.moves = untangle_introduced_pairs(V_input, F, topology, pairs_input, links, body, options, X, pairs, step_moved);
+  out.moves = untangle_crossings_made(V_input, F, topology, links, body, options, X, trial, step_moved);
   if (out.moves.pairs_after >= out.moves.pairs_before) return out;
   TriangleMesh mesh;
   mesh.F = F;
   for (int attempt = 0;; ++attempt) {
-    out.report = judge(X);
-    if (out.report.status == verify::FrameStatus::Clean) break;
+    const Judgement verdict = judge(X);
+    if (verdict.is_clean) break;
     if (attempt == 3) return out;
     // The violations' vertices, then `attempt + 1` rings around them.
     std::vector<char> region(n, 0);
@@ -315,11 +344,7 @@ JudgedUntangle untangle_keeping_clean(const MatrixX3dR& V_input, const MatrixX3i
         frontier.push_back(v);
       }
     };
-    for (const auto& pr : out.report.intersecting_pairs)
-      for (int k = 0; k < 3; ++k) add(F(pr[0], k));
-    for (const verify::InsideVertex& iv : out.report.inside_vertices) add(iv.vertex);
-    for (int v : out.report.touching_vertices) add(v);
-    for (int v : out.report.too_close_vertices) add(v);
+    for (int v : verdict.violation_vertices) add(v);
     for (int ring = 0; ring <= attempt; ++ring) {
       const std::vector<int> last = frontier;
       for (int v : last)
@@ -340,20 +365,20 @@ JudgedUntangle untangle_keeping_clean(const MatrixX3dR& V_input, const MatrixX3i
     if (!any) return out;  // nothing of the untangling is near the violations
     ++out.reverts;
     mesh.V = X;
-    pairs = validate::self_intersecting_face_pairs_after_moving(mesh, topology, pairs, back);
-    if (made_crossings(pairs, pairs_input).size() >= made_crossings(pairs_start, pairs_input).size()) return out;
+    trial.update(mesh, topology, back);
+    if (trial.made_count() >= made_at_start) return out;
   }
   out.kept = true;
   V = X;
-  pairs_now = std::move(pairs);
+  crossings = std::move(trial);
   moved.assign(n, 0);
   out.moves.moved_vertices = 0;
   for (int v = 0; v < n; ++v) {
     moved[v] = V.row(v) != V_start.row(v);
     out.moves.moved_vertices += moved[v];
   }
-  out.moves.pairs_after = static_cast<int>(made_crossings(pairs_now, pairs_input).size());
+  out.moves.pairs_after = static_cast<int>(crossings.made_count());
   return out;
 }
 
-}  // namespace tryon::refit::detail
+}  // namespace tryon::validate
