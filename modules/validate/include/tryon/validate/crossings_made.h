@@ -30,9 +30,10 @@ class CrossingsMade {
   CrossingsMade(Pairs now, Pairs reference, int num_faces);
 
   /// Only the positions (faces F of `topology`): the pairs of the faces using
-  /// a vertex where V differs from V_reference are found at both. Throws
-  /// InvalidInput when the positions do not fit the faces or one is not
-  /// finite.
+  /// a vertex where V differs from V_reference are found at both. `topology`
+  /// must outlive this object (faces joining the domain later are tested at
+  /// the reference positions with it). Throws InvalidInput when the
+  /// positions do not fit the faces or one is not finite.
   CrossingsMade(const MatrixX3iR& F, const SelfIntersectionTopology& topology, const MatrixX3dR& V_reference,
                 const MatrixX3dR& V);
 
