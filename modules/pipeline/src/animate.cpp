@@ -46,11 +46,11 @@
 #include "tryon/verify/garment_scale.h"
 
 #include <algorithm>
-#include <functional>
 #include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -376,15 +376,17 @@ GarmentFrameVerdict garment_frame_verdict(const verify::FrameReport& r) {
   return gv;
 }
 
-// A garment vertex at a violation of the report: the deepest inside
-// vertex, else a corner of the first crossing face, else a touching or too
-// close vertex; -1 for a clean report.
+// How the untangling of a frame's garment went, in report.json's words
+// (empty: it did not run).
 std::string untangling_text(const contact::GarmentResponseResult::Untangling& u) {
   if (!u.ran) return "";
   if (u.kept) return "kept";
   return u.dropped_for_motion ? "dropped for the motion" : "not kept";
 }
 
+// A garment vertex at a violation of the report: the deepest inside
+// vertex, else a corner of the first crossing face, else a touching or too
+// close vertex; -1 for a clean report.
 int violation_vertex(const verify::FrameReport& r, const TriangleMesh& garment) {
   int v = -1;
   double depth = -1;

@@ -214,6 +214,95 @@ void add_queries(const FaceTopology& garment, const FaceTopology& body, int g, i
   }
 }
 
+// The broad phase: the two trees, then the faces' normals per face pair
+// left; the queries of what remains, in garment face order, then body face
+// order (deterministic whatever the trees and the threads).
+struct BroadPhase {
+  std::vector<Primitive> queries;
+  long candidate_face_pairs = 0, separated_face_pairs = 0;
+};
+
+BroadPhase broad_phase(const FaceTopology& body, const FaceTopology& garment, const internal::MovingBoxTree& body_tree,
+                       const internal::MovingBoxTree& garment_tree, const std::vector<int>& garment_parts,
+                       const MatrixX3dR& B0, const MatrixX3dR& G0, const MatrixX3dR& B1, const MatrixX3dR& G1) {
+  const int nb = static_cast<int>(body.F.rows()), ng = static_cast<int>(garment.F.rows());
+  // Per-interval buffers from TBB's allocator, which keeps large blocks for
+  // the next interval: the system allocator returns them, and touching fresh
+  // pages again cost more than the whole broad phase.
+  std::vector<MovingFace, tbb::scalable_allocator<MovingFace>> body_faces(nb), garment_faces(ng);
+  tbb::parallel_for(0, nb, [&](int f) { body_faces[f] = moving_face(B0, B1, body.F, f); });
+  tbb::parallel_for(0, ng, [&](int f) { garment_faces[f] = moving_face(G0, G1, garment.F, f); });
+  internal::MovingBoxTree::Boxes body_nodes, garment_nodes;
+  tbb::parallel_invoke(
+      [&] { body_nodes = body_tree.refit([&](int f) -> const internal::EndBoxes& { return body_faces[f].box; }); },
+      [&] {
+        garment_nodes = garment_tree.refit([&](int f) -> const internal::EndBoxes& { return garment_faces[f].box; });
+      });
+  // Each task owns the garment faces of one subtree: it alone writes their
+  // counts and queries.
+  std::vector<std::vector<Primitive>> per_face(ng);
+  std::vector<long> candidates(ng, 0), separated(ng, 0);
+  tbb::parallel_for(std::size_t{0}, garment_parts.size(), [&](std::size_t part) {
+    std::vector<std::pair<int, int>, tbb::scalable_allocator<std::pair<int, int>>> near;
+    internal::MovingBoxTree::for_each_near_pair(
+        garment_tree, garment_nodes, garment_parts[part], body_tree, body_nodes, [&](int g, int b) {
+          if (!internal::apart_on_a_coordinate(garment_faces[g].box, body_faces[b].box)) near.emplace_back(g, b);
+        });
+    std::sort(near.begin(), near.end());
+    for (const auto& [g, b] : near) {
+      const MovingFace &tg = garment_faces[g], &tb = body_faces[b];
+      ++candidates[g];
+      if (separated_throughout(tg, tb)) {
+        ++separated[g];
+        continue;
+      }
+      add_queries(garment, body, g, b, tg, tb, G0, G1, B0, B1, per_face[g]);
+    }
+  });
+  BroadPhase out;
+  for (int g = 0; g < ng; ++g) {
+    out.candidate_face_pairs += candidates[g];
+    out.separated_face_pairs += separated[g];
+    out.queries.insert(out.queries.end(), per_face[g].begin(), per_face[g].end());
+  }
+  return out;
+}
+
+// The narrow phase: every query, in parallel; the answers in query order.
+std::vector<CcdResult> narrow_phase(const std::vector<Primitive>& queries, const FaceTopology& body,
+                                    const FaceTopology& garment, const MatrixX3dR& B0, const MatrixX3dR& G0,
+                                    const MatrixX3dR& B1, const MatrixX3dR& G1, const CcdOptions& options) {
+  std::vector<CcdResult> answers(queries.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 64), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const Primitive& p = queries[i];
+      CcdCorners at0, at1;
+      auto set = [&](int slot, const MatrixX3dR& V0, const MatrixX3dR& V1, int v) {
+        at0[slot] = V0.row(v).transpose();
+        at1[slot] = V1.row(v).transpose();
+      };
+      if (p.kind == 0 || p.kind == 1) {
+        const bool garment_vertex = p.kind == 0;
+        const MatrixX3dR &P0 = garment_vertex ? G0 : B0, &P1 = garment_vertex ? G1 : B1;
+        const MatrixX3dR &T0 = garment_vertex ? B0 : G0, &T1 = garment_vertex ? B1 : G1;
+        const MatrixX3iR& F = garment_vertex ? body.F : garment.F;
+        set(0, P0, P1, p.a);
+        for (int c = 0; c < 3; ++c) set(c + 1, T0, T1, F(p.b, c));
+        answers[i] = vertex_face_ccd(at0, at1, options);
+      } else {
+        const std::array<int, 2>& eg = garment.edges[p.a];
+        const std::array<int, 2>& eb = body.edges[p.b];
+        set(0, G0, G1, eg[0]);
+        set(1, G0, G1, eg[1]);
+        set(2, B0, B1, eb[0]);
+        set(3, B0, B1, eb[1]);
+        answers[i] = edge_edge_ccd(at0, at1, options);
+      }
+    }
+  });
+  return answers;
+}
+
 }  // namespace
 
 struct ContinuousVerifier::Impl {
@@ -271,84 +360,17 @@ IntervalReport ContinuousVerifier::verify(const MatrixX3dR& B0, const MatrixX3dR
   if (first_frame == FrameStatus::Penetrating)
     return finish(IntervalStatus::Penetrating, "the interval's first frame penetrates");
 
-  // Broad phase: the two trees, then the faces' normals per face pair left.
   const auto t_broad = Clock::now();
-  const int nb = static_cast<int>(s.body.F.rows()), ng = static_cast<int>(s.garment.F.rows());
-  // Per-interval buffers from TBB's allocator, which keeps large blocks for
-  // the next interval: the system allocator returns them, and touching fresh
-  // pages again cost more than the whole broad phase.
-  std::vector<MovingFace, tbb::scalable_allocator<MovingFace>> body_faces(nb), garment_faces(ng);
-  tbb::parallel_for(0, nb, [&](int f) { body_faces[f] = moving_face(B0, B1, s.body.F, f); });
-  tbb::parallel_for(0, ng, [&](int f) { garment_faces[f] = moving_face(G0, G1, s.garment.F, f); });
-  internal::MovingBoxTree::Boxes body_nodes, garment_nodes;
-  tbb::parallel_invoke(
-      [&] { body_nodes = s.body_tree->refit([&](int f) -> const internal::EndBoxes& { return body_faces[f].box; }); },
-      [&] {
-        garment_nodes =
-            s.garment_tree->refit([&](int f) -> const internal::EndBoxes& { return garment_faces[f].box; });
-      });
-  // Each task owns the garment faces of one subtree: it alone writes their
-  // counts and queries, in garment face order and then body face order,
-  // whatever the tree's.
-  std::vector<std::vector<Primitive>> per_face(ng);
-  std::vector<long> candidates(ng, 0), separated(ng, 0);
-  tbb::parallel_for(std::size_t{0}, s.garment_parts.size(), [&](std::size_t part) {
-    std::vector<std::pair<int, int>, tbb::scalable_allocator<std::pair<int, int>>> near;
-    internal::MovingBoxTree::for_each_near_pair(
-        *s.garment_tree, garment_nodes, s.garment_parts[part], *s.body_tree, body_nodes, [&](int g, int b) {
-          if (!internal::apart_on_a_coordinate(garment_faces[g].box, body_faces[b].box)) near.emplace_back(g, b);
-        });
-    std::sort(near.begin(), near.end());
-    for (const auto& [g, b] : near) {
-      const MovingFace &tg = garment_faces[g], &tb = body_faces[b];
-      ++candidates[g];
-      if (separated_throughout(tg, tb)) {
-        ++separated[g];
-        continue;
-      }
-      add_queries(s.garment, s.body, g, b, tg, tb, G0, G1, B0, B1, per_face[g]);
-    }
-  });
-  std::vector<Primitive> queries;  // in garment face order: deterministic
-  for (int g = 0; g < ng; ++g) {
-    r.candidate_face_pairs += candidates[g];
-    r.separated_face_pairs += separated[g];
-    queries.insert(queries.end(), per_face[g].begin(), per_face[g].end());
-  }
+  const BroadPhase near = broad_phase(s.body, s.garment, *s.body_tree, *s.garment_tree, s.garment_parts, B0, G0, B1, G1);
+  const std::vector<Primitive>& queries = near.queries;
+  r.candidate_face_pairs = near.candidate_face_pairs;
+  r.separated_face_pairs = near.separated_face_pairs;
   r.primitive_queries = static_cast<long>(queries.size());
   r.decided_by_broad_phase = queries.empty();
   r.timings.broad_ms = ms_since(t_broad);
 
-  // Narrow phase: every query, in parallel; the answers in query order.
   const auto t_narrow = Clock::now();
-  std::vector<CcdResult> answers(queries.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, queries.size(), 64), [&](const auto& range) {
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const Primitive& p = queries[i];
-      CcdCorners at0, at1;
-      auto set = [&](int slot, const MatrixX3dR& V0, const MatrixX3dR& V1, int v) {
-        at0[slot] = V0.row(v).transpose();
-        at1[slot] = V1.row(v).transpose();
-      };
-      if (p.kind == 0 || p.kind == 1) {
-        const bool garment_vertex = p.kind == 0;
-        const MatrixX3dR &P0 = garment_vertex ? G0 : B0, &P1 = garment_vertex ? G1 : B1;
-        const MatrixX3dR &T0 = garment_vertex ? B0 : G0, &T1 = garment_vertex ? B1 : G1;
-        const MatrixX3iR& F = garment_vertex ? s.body.F : s.garment.F;
-        set(0, P0, P1, p.a);
-        for (int c = 0; c < 3; ++c) set(c + 1, T0, T1, F(p.b, c));
-        answers[i] = vertex_face_ccd(at0, at1, s.options.ccd);
-      } else {
-        const std::array<int, 2>& eg = s.garment.edges[p.a];
-        const std::array<int, 2>& eb = s.body.edges[p.b];
-        set(0, G0, G1, eg[0]);
-        set(1, G0, G1, eg[1]);
-        set(2, B0, B1, eb[0]);
-        set(3, B0, B1, eb[1]);
-        answers[i] = edge_edge_ccd(at0, at1, s.options.ccd);
-      }
-    }
-  });
+  const std::vector<CcdResult> answers = narrow_phase(queries, s.body, s.garment, B0, G0, B1, G1, s.options.ccd);
   r.timings.narrow_ms = ms_since(t_narrow);
 
   // The first contact: the earliest proven near-contact (t_hi), ties by
