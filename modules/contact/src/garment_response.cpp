@@ -116,8 +116,9 @@ void GarmentContactResponder::restore_carried_correction(Carried carried) {
 
 bool GarmentContactResponder::untangle(const TriangleMesh& body, const EmbreeScene& body_scene,
                                        const MatrixX3dR& V_deformed, verify::SequenceVerifier& final_verifier,
-                                       const std::function<bool(const MatrixX3dR&)>& motion_is_clean, MatrixX3dR& X,
-                                       verify::FrameReport& report, GarmentResponseResult& r) const {
+                                       const std::function<bool(const MatrixX3dR&)>& motion_is_clean,
+                                       const MatrixX3dR& X_pushed, MatrixX3dR& X, verify::FrameReport& report,
+                                       GarmentResponseResult& r) const {
   validate::CrossingsMade crossings(garment_.F, topology_, V_deformed, X);
   r.untangling.pairs_before = r.untangling.pairs_after = static_cast<int>(crossings.made_count());
   if (r.untangling.pairs_before == 0) return false;
@@ -134,7 +135,6 @@ bool GarmentContactResponder::untangle(const TriangleMesh& body, const EmbreeSce
                                verify::violation_vertices(judged, garment_.F)};
   };
   std::vector<char> moved;
-  const MatrixX3dR X_before = X;
   const validate::JudgedUntangle ju = validate::untangle_keeping_clean(V_deformed, garment_.F, topology_, links,
                                                                        body_scene, uo, judge, X, crossings, moved);
   r.untangling.passes = ju.moves.passes;
@@ -142,8 +142,8 @@ bool GarmentContactResponder::untangle(const TriangleMesh& body, const EmbreeSce
   if (!ju.kept) return false;
   // Its moves are the frame's own: between two frames they can carry the
   // garment through the skin where the positions before them do not.
-  if (motion_is_clean && !motion_is_clean(X) && motion_is_clean(X_before)) {
-    X = X_before;
+  if (motion_is_clean && !motion_is_clean(X) && motion_is_clean(X_pushed)) {
+    X = X_pushed;
     r.untangling.dropped_for_motion = true;
     return false;
   }
@@ -301,7 +301,7 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
       best_X.allFinite() && V_deformed.allFinite()) {
     q.build();
     pushed_X = best_X;
-    if (untangle(body, *q.scene, V_deformed, final_verifier, motion_is_clean, best_X, best_report, r))
+    if (untangle(body, *q.scene, V_deformed, final_verifier, motion_is_clean, *pushed_X, best_X, best_report, r))
       best_is_final = true;
     made_at_best = r.untangling.pairs_after;
   }

@@ -172,11 +172,13 @@ class GarmentContactResponder {
   void restore_carried_correction(Carried carried);
 
  private:
-  // Moves apart the crossings made in X (clean, per its report); true when
-  // kept, with `report` the final verifier's of the positions kept.
+  // Moves apart the crossings made in X (clean, per its report; X_pushed:
+  // the same positions, kept by the caller); true when kept, with `report`
+  // the final verifier's of the positions kept, else X as it came.
   bool untangle(const TriangleMesh& body, const EmbreeScene& body_scene, const MatrixX3dR& V_deformed,
                 verify::SequenceVerifier& final_verifier, const std::function<bool(const MatrixX3dR&)>& motion_is_clean,
-                MatrixX3dR& X, verify::FrameReport& report, GarmentResponseResult& r) const;
+                const MatrixX3dR& X_pushed, MatrixX3dR& X, verify::FrameReport& report,
+                GarmentResponseResult& r) const;
 
   TriangleMesh garment_;
   GarmentResponseOptions options_;

@@ -1,8 +1,9 @@
 #pragma once
 // Broad phase for box-box questions: a uniform grid over a set of closed
 // axis-aligned boxes (compressed rows: cell -> box ids). Used for the exact
-// face-face tests (validate) and the swept boxes of the continuous-time proof
-// (verify). CGAL's box_intersection_d took 40+ ms for 17k x 27k boxes on this
+// face-face tests (validate; the continuous-time proof's broad phase, which
+// used it too, has box trees of its own: verify/src/moving_box_tree.h).
+// CGAL's box_intersection_d took 40+ ms for 17k x 27k boxes on this
 // machine; this grid answers the same question in a few ms and parallelises
 // over queries.
 //
@@ -36,12 +37,6 @@ class BoxGrid {
   /// Cell size: the mean largest box side, enlarged if the grid would have
   /// more than 8 cells per box.
   BoxGrid(std::vector<Box3> boxes, std::vector<int> ids) : boxes_(std::move(boxes)), ids_(std::move(ids)) { build(); }
-  /// Registers boxes[i] under the id i.
-  explicit BoxGrid(std::vector<Box3> boxes) : boxes_(std::move(boxes)) {
-    ids_.resize(boxes_.size());
-    for (std::size_t i = 0; i < ids_.size(); ++i) ids_[i] = static_cast<int>(i);
-    build();
-  }
 
   /// Ids of the boxes that overlap `query` (closed boxes), sorted, no
   /// repeats. `out` is cleared first.
