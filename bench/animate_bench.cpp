@@ -129,14 +129,25 @@ void verify_loop(benchmark::State& state, bool clearance) {
   o.compute_clearance = clearance;
   verify::SequenceVerifier verifier(s.body.mesh, s.suit, o);
   int f = 0, clean = 0, frames = 0;
+  verify::FrameReport::Timings sum;
   for (auto _ : state) {
     const verify::FrameReport r = verifier.verify(bodies[f], suits[f]);
     clean += r.status == verify::FrameStatus::Clean ? 1 : 0;
     ++frames;
+    sum.body_check_ms += r.timings.body_check_ms;
+    sum.pairs_ms += r.timings.pairs_ms;
+    sum.inside_ms += r.timings.inside_ms;
+    sum.clearance_ms += r.timings.clearance_ms;
     f = (f + 1) % s.walk.num_frames;
   }
   label(state, s);
-  state.counters["clean_fraction"] = frames ? static_cast<double>(clean) / frames : 0.0;
+  const double per_frame = frames ? 1.0 / frames : 0.0;
+  state.counters["clean_fraction"] = clean * per_frame;
+  // Where a frame's time goes (the verifier's own stage timings).
+  state.counters["body_check_ms"] = sum.body_check_ms * per_frame;
+  state.counters["pairs_ms"] = sum.pairs_ms * per_frame;
+  state.counters["inside_ms"] = sum.inside_ms * per_frame;
+  state.counters["clearance_ms"] = sum.clearance_ms * per_frame;
 }
 
 void BM_frame_verify(benchmark::State& state) { verify_loop(state, false); }

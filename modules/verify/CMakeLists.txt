@@ -4,7 +4,7 @@ tryon_module(NAME verify
     src/frame_verifier.cpp
     src/ccd.cpp
     src/continuous_verifier.cpp
-    src/moving_box_tree.cpp
+    src/face_box_tree.cpp
     src/garment_scale.cpp
     src/report_io.cpp
   PUBLIC_DEPS tryon::core

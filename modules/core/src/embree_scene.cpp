@@ -1,14 +1,12 @@
 #include "tryon/core/embree_scene.h"
 
+#include "tryon/core/embree_device.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
-
-#include <embree3/rtcore.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <string>
 
 namespace tryon {
@@ -18,27 +16,34 @@ struct EmbreeScene::Impl {
   MatrixX3iR F;
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
-  std::mutex error_mutex;
-  std::string first_error;
+  RTCGeometry geometry = nullptr;  // the scene's one triangle mesh (geometry id 0)
+  float* vertex_buffer = nullptr;  // Embree-owned, with its tail padding
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
-  }
-
-  static void on_error(void* user, RTCError code, const char* message) {
-    auto* self = static_cast<Impl*>(user);
-    std::lock_guard<std::mutex> lock(self->error_mutex);
-    if (self->first_error.empty())
-      self->first_error = "Embree error " + std::to_string(static_cast<int>(code)) + ": " +
-                          (message ? message : "(no message)");
-  }
-
-  void throw_if_failed(const char* step) {
-    std::lock_guard<std::mutex> lock(error_mutex);
-    if (!first_error.empty()) throw SolverError(std::string(step) + ": " + first_error);
   }
 };
+
+RTCDevice shared_embree_device() {
+  // Function-local static: created once, thread-safely (C++11), released at exit.
+  struct Device {
+    RTCDevice handle = rtcNewDevice(nullptr);
+    ~Device() {
+      if (handle) rtcReleaseDevice(handle);
+    }
+  };
+  static const Device device;
+  if (!device.handle)
+    throw SolverError("Embree: cannot create device (error " +
+                      std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+  return device.handle;
+}
+
+void throw_if_embree_failed(RTCDevice device, const char* step) {
+  const RTCError code = rtcGetDeviceError(device);
+  if (code != RTC_ERROR_NONE)
+    throw SolverError(std::string(step) + ": Embree error " + std::to_string(static_cast<int>(code)));
+}
 
 namespace {
 
@@ -75,10 +80,22 @@ struct ClosestQuery {
 bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
   auto* q = static_cast<ClosestQuery*>(args->userPtr);
   const int f = static_cast<int>(args->primID);
-  const auto& F = *q->F;
-  const auto& V = *q->V;
-  const ClosestPointOnTriangle c = closest_point_on_triangle(q->p, V.row(F(f, 0)).transpose(),
-                                                            V.row(F(f, 1)).transpose(), V.row(F(f, 2)).transpose());
+  if (q->best.is_found && f == q->best.face) return false;  // the hint, already measured
+  const MatrixX3dR& V = *q->V;
+  const MatrixX3iR& F = *q->F;
+  const Eigen::Vector3d a = V.row(F(f, 0)).transpose(), b = V.row(F(f, 1)).transpose(),
+                        c3 = V.row(F(f, 2)).transpose();
+  // Embree culls whole leaves (several faces): a face whose own box is
+  // farther than the best distance so far cannot be nearer, nor tie (the
+  // box distance is a lower bound; the margin covers its rounding), so it
+  // is skipped without the full point-triangle distance. The answer is the
+  // one without the skip.
+  if (q->best.is_found) {
+    const Eigen::Array3d lo = a.array().min(b.array()).min(c3.array()), hi = a.array().max(b.array()).max(c3.array());
+    const double box_d2 = (lo - q->p.array()).max(q->p.array() - hi).max(0.0).square().sum();
+    if (box_d2 > q->best.distance * q->best.distance * (1 + 1e-9)) return false;
+  }
+  const ClosestPointOnTriangle c = closest_point_on_triangle(q->p, a, b, c3);
   const double d = std::sqrt(c.squared_distance);
   if (!q->best.is_found || d < q->best.distance || (d == q->best.distance && f < q->best.face)) {
     q->best = {true, f, c.point, d};
@@ -112,21 +129,32 @@ void collect_filter(const RTCFilterFunctionNArguments* args) {
 
 }  // namespace
 
-EmbreeScene::EmbreeScene(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+namespace {
+
+void copy_to_float(const MatrixX3dR& V, float* out) {
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    for (int k = 0; k < 3; ++k) out[3 * i + k] = static_cast<float>(V(i, k));
+}
+
+}  // namespace
+
+EmbreeScene::EmbreeScene(const TriangleMesh& mesh, Updates updates) : impl_(std::make_unique<Impl>()) {
   num_faces_ = mesh.num_faces();
   impl_->V = mesh.V;
   impl_->F = mesh.F;
-  impl_->device = rtcNewDevice(nullptr);
-  if (!impl_->device)
-    throw SolverError("Embree: cannot create device (error " +
-                      std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
-  rtcSetDeviceErrorFunction(impl_->device, &Impl::on_error, impl_.get());
+  impl_->device = shared_embree_device();
+  rtcGetDeviceError(impl_->device);  // start from a clear error state on this thread
 
   impl_->scene = rtcNewScene(impl_->device);
-  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
+  const bool refitted = updates == Updates::Refit;
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION |
+                                     (refitted ? RTC_SCENE_FLAG_DYNAMIC : RTC_SCENE_FLAG_NONE));
+  rtcSetSceneBuildQuality(impl_->scene, refitted ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM);
 
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  // A refitted geometry keeps its hierarchy and moves its boxes when the
+  // vertices change (Embree's RTC_BUILD_QUALITY_REFIT).
+  if (refitted) rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_REFIT);
   // Buffers owned by Embree (rtcSetNewGeometryBuffer) come with the tail
   // padding its 16-byte vertex loads need; shared buffers would have to add it.
   float* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
@@ -137,19 +165,34 @@ EmbreeScene::EmbreeScene(const TriangleMesh& mesh) : impl_(std::make_unique<Impl
                                                                 static_cast<size_t>(mesh.num_faces())));
   if (!vb || !ib) {
     rtcReleaseGeometry(geom);
-    impl_->throw_if_failed("Embree buffer allocation");
+    throw_if_embree_failed(impl_->device, "Embree buffer allocation");
     throw SolverError("Embree: buffer allocation failed");
   }
-  for (int i = 0; i < mesh.num_vertices(); ++i)
-    for (int k = 0; k < 3; ++k) vb[3 * i + k] = static_cast<float>(mesh.V(i, k));
+  copy_to_float(mesh.V, vb);
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) ib[3 * f + k] = static_cast<unsigned>(mesh.F(f, k));
   rtcCommitGeometry(geom);
-  rtcAttachGeometry(impl_->scene, geom);
+  rtcAttachGeometryByID(impl_->scene, geom, 0);
   rtcReleaseGeometry(geom);  // the scene holds its own reference
+  impl_->geometry = geom;
+  impl_->vertex_buffer = vb;
   rtcCommitScene(impl_->scene);
-  impl_->throw_if_failed("Embree scene build");
+  throw_if_embree_failed(impl_->device, "Embree scene build");
 }
+
+void EmbreeScene::update_vertices(const MatrixX3dR& V) {
+  if (V.rows() != impl_->V.rows())
+    throw InvalidInput("Embree scene: " + std::to_string(V.rows()) + " vertices given, " +
+                       std::to_string(impl_->V.rows()) + " expected (the same mesh)");
+  impl_->V = V;
+  copy_to_float(V, impl_->vertex_buffer);
+  rtcUpdateGeometryBuffer(impl_->geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+  rtcCommitGeometry(impl_->geometry);
+  rtcCommitScene(impl_->scene);
+  throw_if_embree_failed(impl_->device, "Embree scene update");
+}
+
+const MatrixX3dR& EmbreeScene::vertices() const { return impl_->V; }
 
 EmbreeScene::~EmbreeScene() = default;
 
@@ -170,6 +213,23 @@ RayHit EmbreeScene::first_hit(const Eigen::Vector3d& origin, const Eigen::Vector
 }
 
 ClosestSurfacePoint EmbreeScene::closest_point(const Eigen::Vector3d& p, double max_distance) const {
+  return closest_point_from(p, {}, max_distance);
+}
+
+ClosestSurfacePoint EmbreeScene::closest_point_near(const Eigen::Vector3d& p, int face_hint) const {
+  if (face_hint < 0 || face_hint >= num_faces_) return closest_point(p);
+  const auto& V = impl_->V;
+  const auto& F = impl_->F;
+  const ClosestPointOnTriangle c = closest_point_on_triangle(p, V.row(F(face_hint, 0)).transpose(),
+                                                            V.row(F(face_hint, 1)).transpose(),
+                                                            V.row(F(face_hint, 2)).transpose());
+  const double d = std::sqrt(c.squared_distance);
+  if (!std::isfinite(d)) return closest_point(p);
+  return closest_point_from(p, {true, face_hint, c.point, d}, d);
+}
+
+ClosestSurfacePoint EmbreeScene::closest_point_from(const Eigen::Vector3d& p, const ClosestSurfacePoint& start,
+                                                    double max_distance) const {
   RTCPointQuery query;
   query.x = static_cast<float>(p.x());
   query.y = static_cast<float>(p.y());
@@ -178,10 +238,10 @@ ClosestSurfacePoint EmbreeScene::closest_point(const Eigen::Vector3d& p, double 
   // The float query point is off by up to half an ulp: widen the radius by
   // that so the true closest face is never culled.
   const float slack = 4.0f * std::numeric_limits<float>::epsilon() * static_cast<float>(p.cwiseAbs().maxCoeff() + 1.0);
-  query.radius = static_cast<float>(std::min(max_distance, 1e30)) + slack;
+  query.radius = static_cast<float>(std::min(max_distance, 1e30)) * (1.0f + 1e-6f) + slack;
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
-  ClosestQuery q{&impl_->V, &impl_->F, p, slack, {}};
+  ClosestQuery q{&impl_->V, &impl_->F, p, slack, start};
   rtcPointQuery(impl_->scene, &query, &context, &closest_point_callback, &q);
   if (q.best.is_found && q.best.distance > max_distance) return {};
   return q.best;

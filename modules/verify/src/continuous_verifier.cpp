@@ -1,6 +1,6 @@
 #include "tryon/verify/continuous_verifier.h"
 
-#include "moving_box_tree.h"
+#include "face_box_tree.h"
 
 #include "tryon/core/errors.h"
 #include "tryon/core/timing.h"
@@ -222,8 +222,8 @@ struct BroadPhase {
   long candidate_face_pairs = 0, separated_face_pairs = 0;
 };
 
-BroadPhase broad_phase(const FaceTopology& body, const FaceTopology& garment, const internal::MovingBoxTree& body_tree,
-                       const internal::MovingBoxTree& garment_tree, const std::vector<int>& garment_parts,
+BroadPhase broad_phase(const FaceTopology& body, const FaceTopology& garment, const internal::FaceBoxTree& body_tree,
+                       const internal::FaceBoxTree& garment_tree, const std::vector<int>& garment_parts,
                        const MatrixX3dR& B0, const MatrixX3dR& G0, const MatrixX3dR& B1, const MatrixX3dR& G1) {
   const int nb = static_cast<int>(body.F.rows()), ng = static_cast<int>(garment.F.rows());
   // Per-interval buffers from TBB's allocator, which keeps large blocks for
@@ -232,7 +232,7 @@ BroadPhase broad_phase(const FaceTopology& body, const FaceTopology& garment, co
   std::vector<MovingFace, tbb::scalable_allocator<MovingFace>> body_faces(nb), garment_faces(ng);
   tbb::parallel_for(0, nb, [&](int f) { body_faces[f] = moving_face(B0, B1, body.F, f); });
   tbb::parallel_for(0, ng, [&](int f) { garment_faces[f] = moving_face(G0, G1, garment.F, f); });
-  internal::MovingBoxTree::Boxes body_nodes, garment_nodes;
+  internal::FaceBoxTree::Boxes<internal::EndBoxes> body_nodes, garment_nodes;
   tbb::parallel_invoke(
       [&] { body_nodes = body_tree.refit([&](int f) -> const internal::EndBoxes& { return body_faces[f].box; }); },
       [&] {
@@ -244,7 +244,7 @@ BroadPhase broad_phase(const FaceTopology& body, const FaceTopology& garment, co
   std::vector<long> candidates(ng, 0), separated(ng, 0);
   tbb::parallel_for(std::size_t{0}, garment_parts.size(), [&](std::size_t part) {
     std::vector<std::pair<int, int>, tbb::scalable_allocator<std::pair<int, int>>> near;
-    internal::MovingBoxTree::for_each_near_pair(
+    internal::FaceBoxTree::for_each_near_pair(
         garment_tree, garment_nodes, garment_parts[part], body_tree, body_nodes, [&](int g, int b) {
           if (!internal::apart_on_a_coordinate(garment_faces[g].box, body_faces[b].box)) near.emplace_back(g, b);
         });
@@ -308,7 +308,7 @@ std::vector<CcdResult> narrow_phase(const std::vector<Primitive>& queries, const
 struct ContinuousVerifier::Impl {
   ContinuousOptions options;
   FaceTopology body, garment;
-  std::optional<internal::MovingBoxTree> body_tree, garment_tree;  // on the rest meshes
+  std::optional<internal::FaceBoxTree> body_tree, garment_tree;  // on the rest meshes
   std::vector<int> garment_parts;  // the garment tree's subtrees: the broad phase's parallel tasks
   int body_vertices = 0, garment_vertices = 0;
 };

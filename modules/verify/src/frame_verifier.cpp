@@ -10,12 +10,16 @@
 #include "tryon/verify/garment_scale.h"
 #include "tryon/verify/point_in_mesh.h"
 
+#include "face_box_tree.h"
+
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 namespace tryon::verify {
 
@@ -84,7 +88,108 @@ struct SequenceVerifier::Impl {
   int num_components = 0;
   std::vector<std::vector<int>> component_vertices;
   int frames_done = 0;
+  // For each garment vertex, the body face nearest to it when distances were
+  // last computed (-1 before): the start of its next search.
+  std::vector<int> nearest_face;
+  // The broad phase of the face pairs: a box hierarchy
+  // per mesh, built on the construction positions and refitted every frame
+  // (face_box_tree.h), and the garment subtrees that are the parallel tasks.
+  std::optional<internal::FaceBoxTree> body_tree, garment_tree;
+  std::vector<int> garment_parts;
+  // The body's distance queries, built on the first frame that needs
+  // distances and refitted on later ones.
+  std::unique_ptr<EmbreeScene> body_scene;
+
+  struct FrameBoxes {
+    std::vector<Box3, tbb::scalable_allocator<Box3>> body_face, garment_face;
+    internal::FaceBoxTree::Boxes<Box3> body_node, garment_node;
+  };
+  FrameBoxes frame_boxes() const;
+  std::vector<std::array<int, 2>> intersecting_face_pairs(const FrameBoxes& boxes) const;
+  const EmbreeScene& body_scene_now();
+  std::vector<double> garment_to_body_distances();
 };
+
+// Every face's box and the trees refitted to them, at the frame's positions.
+SequenceVerifier::Impl::FrameBoxes SequenceVerifier::Impl::frame_boxes() const {
+  FrameBoxes out;
+  auto refit = [](const TriangleMesh& m, const internal::FaceBoxTree& tree, auto& face_box, auto& node_box) {
+    face_box.resize(static_cast<std::size_t>(m.num_faces()));
+    tbb::parallel_for(0, m.num_faces(), [&](int f) {
+      const Eigen::Array3d a = m.V.row(m.F(f, 0)).transpose().array(), b = m.V.row(m.F(f, 1)).transpose().array(),
+                           c = m.V.row(m.F(f, 2)).transpose().array();
+      face_box[f] = Box3{a.min(b).min(c), a.max(b).max(c)};
+    });
+    node_box = tree.refit([&](int f) -> const Box3& { return face_box[f]; });
+  };
+  tbb::parallel_invoke([&] { refit(body, *body_tree, out.body_face, out.body_node); },
+                       [&] { refit(garment, *garment_tree, out.garment_face, out.garment_node); });
+  return out;
+}
+
+// Every (garment face, body face) pair sharing a point at the frame's
+// positions, sorted: the pairs whose closed boxes overlap, found by the two
+// refitted hierarchies, each decided by the exact test. The same list as
+// validate::intersecting_face_pairs, which registers the body in a grid
+// rebuilt for each call and queries it once per garment face.
+std::vector<std::array<int, 2>> SequenceVerifier::Impl::intersecting_face_pairs(const FrameBoxes& boxes) const {
+  std::vector<std::vector<std::array<int, 2>>> found(garment_parts.size());
+  tbb::parallel_for(std::size_t{0}, garment_parts.size(), [&](std::size_t part) {
+    internal::FaceBoxTree::for_each_near_pair(
+        *garment_tree, boxes.garment_node, garment_parts[part], *body_tree, boxes.body_node, [&](int g, int b) {
+          if (boxes_overlap(boxes.garment_face[g], boxes.body_face[b]) &&
+              validate::do_faces_intersect(garment, g, body, b))
+            found[part].push_back({g, b});
+        });
+  });
+  std::vector<std::array<int, 2>> pairs;
+  for (const auto& f : found) pairs.insert(pairs.end(), f.begin(), f.end());
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
+}
+
+// The body's queries at the frame's positions (body.V), refitted only when
+// they moved (the contact response verifies one frame several times).
+const EmbreeScene& SequenceVerifier::Impl::body_scene_now() {
+  if (!body_scene)
+    body_scene = std::make_unique<EmbreeScene>(body, EmbreeScene::Updates::Refit);
+  else if (body_scene->vertices() != body.V)
+    body_scene->update_vertices(body.V);
+  return *body_scene;
+}
+
+// Distance from every garment vertex to the body (Embree point queries, the
+// distance itself in double: approximate, for statistics and depths). The
+// nearest face of the last frame starts each query (temporal coherence):
+// its distance bounds the new one from above, so farther faces are culled
+// at once; the answer is the nearest face whatever the start, ties broken by
+// face index, so it equals an unbounded search's. (A search on the face
+// pairs' own refitted tree, in doubles, found the same answers 8% slower
+// than Embree's four-wide tree.)
+std::vector<double> SequenceVerifier::Impl::garment_to_body_distances() {
+  const EmbreeScene& scene = body_scene_now();
+  const int n = garment.num_vertices();
+  if (nearest_face.size() != static_cast<std::size_t>(n)) nearest_face.assign(n, -1);
+  const double first_radius = 0.02 * bounding_box(body).diagonal().norm();
+  std::vector<double> d(n);
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 128), [&](const tbb::blocked_range<int>& range) {
+    for (int v = range.begin(); v != range.end(); ++v) {
+      const Eigen::Vector3d p = garment.V.row(v).transpose();
+      ClosestSurfacePoint c;
+      if (nearest_face[v] >= 0) {
+        c = scene.closest_point_near(p, nearest_face[v]);
+      } else {
+        // A small first radius lets the tree cull early; most garment vertices
+        // are within it, the rest search again without a bound.
+        c = scene.closest_point(p, first_radius);
+        if (!c.is_found) c = scene.closest_point(p);
+      }
+      d[v] = c.distance;
+      nearest_face[v] = c.face;
+    }
+  });
+  return d;
+}
 
 SequenceVerifier::SequenceVerifier(const TriangleMesh& body, const TriangleMesh& garment, const VerifyOptions& options)
     : impl_(std::make_unique<Impl>()) {
@@ -101,6 +206,9 @@ SequenceVerifier::SequenceVerifier(const TriangleMesh& body, const TriangleMesh&
   topology_only.check_self_intersections = false;
   impl_->body_topology = validate::analyse_mesh(body, topology_only);
   impl_->component = vertex_components(garment, impl_->num_components);
+  impl_->body_tree.emplace(body.V, body.F);
+  impl_->garment_tree.emplace(garment.V, garment.F);
+  impl_->garment_parts = impl_->garment_tree->subtrees(256);
   impl_->component_vertices.resize(impl_->num_components);
   for (int v = 0; v < garment.num_vertices(); ++v) impl_->component_vertices[impl_->component[v]].push_back(v);
 }
@@ -163,7 +271,8 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
 
   // 2. Every garment-body face pair that shares a point (exact).
   const auto t_pairs = Clock::now();
-  std::vector<std::array<int, 2>> pairs = validate::intersecting_face_pairs(s.garment, s.body);
+  const Impl::FrameBoxes boxes = s.frame_boxes();
+  std::vector<std::array<int, 2>> pairs = s.intersecting_face_pairs(boxes);
   if (o.allow_contact) {
     std::vector<char> tolerated(pairs.size(), 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 64), [&](const auto& range) {
@@ -227,20 +336,8 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
   const auto t_clear = Clock::now();
   const bool need_distances = o.compute_clearance || o.clearance_threshold > 0 || !r.inside_vertices.empty();
   if (need_distances) {
-    const EmbreeScene scene(s.body);
     const int n = s.garment.num_vertices();
-    const double initial_radius = 0.02 * bounding_box(s.body).diagonal().norm();
-    std::vector<double> d(n);
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 128), [&](const tbb::blocked_range<int>& range) {
-      for (int v = range.begin(); v != range.end(); ++v) {
-        // A small first radius lets the BVH cull early; most garment vertices
-        // are within it, the rest search again without a bound.
-        const Eigen::Vector3d p = V_garment.row(v).transpose();
-        ClosestSurfacePoint c = scene.closest_point(p, initial_radius);
-        if (!c.is_found) c = scene.closest_point(p);
-        d[v] = c.distance;
-      }
-    });
+    std::vector<double> d = s.garment_to_body_distances();
     for (InsideVertex& iv : r.inside_vertices) iv.depth = d[iv.vertex];
     if (o.compute_clearance || o.clearance_threshold > 0) {
       // Clearance is measured over the vertices not inside (an inside vertex's

@@ -2,7 +2,7 @@
 // Broad phase for box-box questions: a uniform grid over a set of closed
 // axis-aligned boxes (compressed rows: cell -> box ids). Used for the exact
 // face-face tests (validate; the continuous-time proof's broad phase, which
-// used it too, has box trees of its own: verify/src/moving_box_tree.h).
+// used it too, has box trees of its own: verify/src/face_box_tree.h).
 // CGAL's box_intersection_d took 40+ ms for 17k x 27k boxes on this
 // machine; this grid answers the same question in a few ms and parallelises
 // over queries.

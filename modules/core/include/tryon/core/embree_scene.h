@@ -29,9 +29,15 @@ struct ClosestSurfacePoint {
 
 class EmbreeScene {
  public:
-  /// Builds the BVH over `mesh`'s triangles (copied into float buffers).
+  /// How the scene will change: `None` builds the best hierarchy for a mesh
+  /// that stays put; `Refit` builds one that update_vertices() refits (the
+  /// same tree, its boxes moved), for a mesh that deforms frame by frame.
+  enum class Updates { None, Refit };
+
+  /// Builds the BVH over `mesh`'s triangles (copied into float buffers), on
+  /// the process-wide device (core/embree_device.h).
   /// @pre check_mesh(mesh) passes. Throws SolverError if Embree fails.
-  explicit EmbreeScene(const TriangleMesh& mesh);
+  explicit EmbreeScene(const TriangleMesh& mesh, Updates updates = Updates::None);
   ~EmbreeScene();
   EmbreeScene(const EmbreeScene&) = delete;
   EmbreeScene& operator=(const EmbreeScene&) = delete;
@@ -54,9 +60,29 @@ class EmbreeScene {
   /// clearance, never an inside/outside decision. Thread-safe.
   ClosestSurfacePoint closest_point(const Eigen::Vector3d& p, double max_distance = 1e30) const;
 
+  /// The same answer as closest_point(p), found faster when `face_hint` is
+  /// near the answer (the nearest face of a point close to p, e.g. on the
+  /// last frame): the hint's distance starts the search as its radius and
+  /// its best, so farther faces are culled from the start. Any hint gives
+  /// the same answer; one out of range is ignored. Thread-safe.
+  ClosestSurfacePoint closest_point_near(const Eigen::Vector3d& p, int face_hint) const;
+
+  /// New positions for the same mesh (same vertex count, else InvalidInput):
+  /// the float buffer is rewritten and the hierarchy refitted (rebuilt when
+  /// the scene was made with Updates::None). Not thread-safe with queries.
+  /// closest_point and all_hits then answer as a new scene on the moved mesh
+  /// would: their results never depend on the tree's shape (ties are broken
+  /// by face index); first_hit may pick either of two hits at exactly equal t.
+  void update_vertices(const MatrixX3dR& V);
+
+  /// The positions the scene answers for (double, as given).
+  const MatrixX3dR& vertices() const;
+
   int num_faces() const { return num_faces_; }
 
  private:
+  ClosestSurfacePoint closest_point_from(const Eigen::Vector3d& p, const ClosestSurfacePoint& start,
+                                         double max_distance) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
   int num_faces_ = 0;

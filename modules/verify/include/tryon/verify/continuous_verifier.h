@@ -16,7 +16,7 @@
 // never miss a contact.
 //
 // Broad phase: each face's boxes at the two ends, on a hierarchy per mesh
-// refitted every interval (src/moving_box_tree.h); nodes, faces and elements
+// refitted every interval (src/face_box_tree.h); nodes, faces and elements
 // apart along a coordinate axis at both ends (the same one below) stay apart
 // throughout, each point's projection being linear in t; then, per face pair
 // left, the same along a face normal at either end. Every test is evaluated

@@ -1,8 +1,10 @@
 #pragma once
-// The continuous proof's broad phase (continuous_verifier.cpp): a bounding
-// box hierarchy over a mesh's faces, built once on the rest mesh and refitted
-// every interval with each face's boxes at the interval's two ends, and the
-// traversal of two such trees for the face pairs that may meet.
+// A bounding box hierarchy over a mesh's faces, built once on the rest mesh
+// and refitted with new face boxes as the mesh moves, and the traversal of
+// two such trees for the face pairs whose boxes are not apart. Two kinds of
+// box serve: a frame's boxes (Box3: the discrete proof's pairs,
+// frame_verifier.cpp) and an interval's boxes at both ends (EndBoxes: the
+// continuous proof's broad phase, continuous_verifier.cpp).
 //
 // Why boxes per end and not one swept box: a coordinate axis is a fixed axis,
 // so two sets of linearly moving points whose boxes are apart along it at
@@ -14,12 +16,14 @@
 //
 // Refitting keeps the rest pose's hierarchy (as cloth simulators do for
 // deforming meshes): its boxes stay tight where the motion is locally rigid,
-// which is how skin and the garment bound to it move.
+// which is how skin and the garment bound to it move. A grid instead would be
+// rebuilt every frame and queried once per face.
 #include "tryon/core/box_grid.h"
 #include "tryon/core/mesh.h"
 
 #include <tbb/scalable_allocator.h>
 
+#include <type_traits>
 #include <vector>
 
 namespace tryon::verify::internal {
@@ -43,38 +47,47 @@ inline bool apart_on_a_coordinate(const EndBoxes& a, const EndBoxes& b) {
   return false;
 }
 
-/// The hierarchy (fixed, built once) and, per interval, its nodes' boxes
-/// (`Boxes`, the caller's buffer: one tree serves concurrent intervals).
-class MovingBoxTree {
+/// What the tree needs of a box type: apart (no pair under two such boxes can
+/// meet), union, and a size (which of two nodes to open first).
+inline bool apart_on_a_coordinate(const Box3& a, const Box3& b) { return !boxes_overlap(a, b); }
+inline Box3 box_union_of(const Box3& a, const Box3& b) { return box_union(a, b); }
+inline EndBoxes box_union_of(const EndBoxes& a, const EndBoxes& b) { return end_boxes_union(a, b); }
+inline double size_of(const Box3& b) { return (b.hi - b.lo).sum(); }
+inline double size_of(const EndBoxes& b) { return size_of(box_union(b.at[0], b.at[1])); }  // the swept box's
+
+/// The hierarchy (fixed, built once) and, per frame or interval, its nodes'
+/// boxes (`Boxes`, the caller's buffer: one tree serves concurrent calls).
+class FaceBoxTree {
  public:
   /// A hierarchy over the faces of F, split at the median of the longest
   /// axis of the faces' centroids in V (the rest mesh), at most kLeafFaces
   /// faces a leaf.
-  MovingBoxTree(const MatrixX3dR& V, const MatrixX3iR& F);
+  FaceBoxTree(const MatrixX3dR& V, const MatrixX3iR& F);
 
-  /// Every node's boxes at the two ends, and its swept box's extent.
+  /// Every node's box (Box3 or EndBoxes), and its size.
+  template <class Box>
   struct Boxes {
-    std::vector<EndBoxes, tbb::scalable_allocator<EndBoxes>> ends;
-    std::vector<double, tbb::scalable_allocator<double>> extent;  // sum of the swept box's sides: which node to open first
+    std::vector<Box, tbb::scalable_allocator<Box>> box;
+    std::vector<double, tbb::scalable_allocator<double>> size;  // size_of(box): which node to open first
   };
 
   /// The nodes' boxes from the faces' (face_box(f) for face f).
   template <class FaceBox>
-  Boxes refit(const FaceBox& face_box) const {
-    Boxes boxes;
-    boxes.ends.resize(nodes_.size());
-    boxes.extent.resize(nodes_.size());
+  auto refit(const FaceBox& face_box) const {
+    using Box = std::decay_t<decltype(face_box(0))>;
+    Boxes<Box> boxes;
+    boxes.box.resize(nodes_.size());
+    boxes.size.resize(nodes_.size());
     for (int i = static_cast<int>(nodes_.size()) - 1; i >= 0; --i) {
       const Node& node = nodes_[i];
-      EndBoxes& b = boxes.ends[i];
+      Box& b = boxes.box[i];
       if (node.right < 0) {
         b = face_box(faces_[node.first]);
-        for (int k = node.first + 1; k < node.first + node.count; ++k) b = end_boxes_union(b, face_box(faces_[k]));
+        for (int k = node.first + 1; k < node.first + node.count; ++k) b = box_union_of(b, face_box(faces_[k]));
       } else {
-        b = end_boxes_union(boxes.ends[i + 1], boxes.ends[node.right]);
+        b = box_union_of(boxes.box[i + 1], boxes.box[node.right]);
       }
-      const Box3 swept = box_union(b.at[0], b.at[1]);
-      boxes.extent[i] = (swept.hi - swept.lo).sum();
+      boxes.size[i] = size_of(b);
     }
     return boxes;
   }
@@ -82,11 +95,11 @@ class MovingBoxTree {
   /// Calls visit(a, b) for every face a under `first`'s node `first_node`
   /// (0: the root) and every face b of `second` whose leaves' boxes are not
   /// apart on a coordinate.
-  template <class Visit>
-  static void for_each_near_pair(const MovingBoxTree& first, const Boxes& first_boxes, int first_node,
-                                 const MovingBoxTree& second, const Boxes& second_boxes, const Visit& visit) {
+  template <class Box, class Visit>
+  static void for_each_near_pair(const FaceBoxTree& first, const Boxes<Box>& first_boxes, int first_node,
+                                 const FaceBoxTree& second, const Boxes<Box>& second_boxes, const Visit& visit) {
     if (first.nodes_.empty() || second.nodes_.empty()) return;
-    const Traversal<Visit> t{first, first_boxes, second, second_boxes, visit};
+    const Traversal<Box, Visit> t{first, first_boxes, second, second_boxes, visit};
     t.descend(first_node, 0);
   }
 
@@ -105,22 +118,22 @@ class MovingBoxTree {
 
   int build(std::vector<int>& order, const std::vector<Eigen::Vector3d>& centroids, int begin, int end);
 
-  template <class Visit>
+  template <class Box, class Visit>
   struct Traversal {
-    const MovingBoxTree &a;
-    const Boxes& a_boxes;
-    const MovingBoxTree& b;
-    const Boxes& b_boxes;
+    const FaceBoxTree& a;
+    const Boxes<Box>& a_boxes;
+    const FaceBoxTree& b;
+    const Boxes<Box>& b_boxes;
     const Visit& visit;
 
     void descend(int na, int nb) const {
-      if (apart_on_a_coordinate(a_boxes.ends[na], b_boxes.ends[nb])) return;
+      if (apart_on_a_coordinate(a_boxes.box[na], b_boxes.box[nb])) return;
       const Node &x = a.nodes_[na], &y = b.nodes_[nb];
       const bool x_leaf = x.right < 0, y_leaf = y.right < 0;
       if (x_leaf && y_leaf) {
         for (int i = x.first; i < x.first + x.count; ++i)
           for (int j = y.first; j < y.first + y.count; ++j) visit(a.faces_[i], b.faces_[j]);
-      } else if (y_leaf || (!x_leaf && a_boxes.extent[na] >= b_boxes.extent[nb])) {
+      } else if (y_leaf || (!x_leaf && a_boxes.size[na] >= b_boxes.size[nb])) {
         descend(na + 1, nb);
         descend(x.right, nb);
       } else {

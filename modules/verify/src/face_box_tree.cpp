@@ -1,4 +1,4 @@
-#include "moving_box_tree.h"
+#include "face_box_tree.h"
 
 #include <algorithm>
 #include <deque>
@@ -6,7 +6,7 @@
 
 namespace tryon::verify::internal {
 
-MovingBoxTree::MovingBoxTree(const MatrixX3dR& V, const MatrixX3iR& F) {
+FaceBoxTree::FaceBoxTree(const MatrixX3dR& V, const MatrixX3iR& F) {
   const int n = static_cast<int>(F.rows());
   if (n == 0) return;
   std::vector<Eigen::Vector3d> centroids(static_cast<std::size_t>(n));
@@ -19,7 +19,7 @@ MovingBoxTree::MovingBoxTree(const MatrixX3dR& V, const MatrixX3iR& F) {
   faces_ = std::move(order);
 }
 
-int MovingBoxTree::build(std::vector<int>& order, const std::vector<Eigen::Vector3d>& centroids, int begin, int end) {
+int FaceBoxTree::build(std::vector<int>& order, const std::vector<Eigen::Vector3d>& centroids, int begin, int end) {
   const int id = static_cast<int>(nodes_.size());
   nodes_.emplace_back();
   if (end - begin <= kLeafFaces) {
@@ -46,7 +46,7 @@ int MovingBoxTree::build(std::vector<int>& order, const std::vector<Eigen::Vecto
   return id;
 }
 
-std::vector<int> MovingBoxTree::subtrees(int parts) const {
+std::vector<int> FaceBoxTree::subtrees(int parts) const {
   if (nodes_.empty()) return {};
   std::deque<int> open{0};
   std::vector<int> leaves;
