@@ -23,6 +23,8 @@
 
 #include <tbb/scalable_allocator.h>
 
+#include <algorithm>
+#include <cmath>
 #include <type_traits>
 #include <vector>
 
@@ -54,6 +56,27 @@ inline Box3 box_union_of(const Box3& a, const Box3& b) { return box_union(a, b);
 inline EndBoxes box_union_of(const EndBoxes& a, const EndBoxes& b) { return end_boxes_union(a, b); }
 inline double size_of(const Box3& b) { return (b.hi - b.lo).sum(); }
 inline double size_of(const EndBoxes& b) { return size_of(box_union(b.at[0], b.at[1])); }  // the swept box's
+
+/// Whether the segment a -> b may meet `box`: false only when it certainly
+/// misses it. The slab test in doubles runs on the box widened by a relative
+/// 1e-9 of the coordinates involved, far more than its rounding, so every box
+/// the segment meets passes (more may: the caller's exact test decides).
+inline bool segment_may_meet_box(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Box3& box) {
+  double t0 = 0, t1 = 1;
+  for (int k = 0; k < 3; ++k) {
+    const double pad = 1e-9 * (std::abs(box.lo(k)) + std::abs(box.hi(k)) + std::abs(a(k)) + std::abs(b(k))) + 1e-300;
+    const double lo = box.lo(k) - pad, hi = box.hi(k) + pad, d = b(k) - a(k);
+    if (d == 0) {
+      if (a(k) < lo || a(k) > hi) return false;
+      continue;
+    }
+    double u = (lo - a(k)) / d, v = (hi - a(k)) / d;
+    if (u > v) std::swap(u, v);
+    t0 = std::max(t0, u), t1 = std::min(t1, v);
+    if (!(t0 <= t1 + 1e-9)) return false;
+  }
+  return true;
+}
 
 /// The hierarchy (fixed, built once) and, per frame or interval, its nodes'
 /// boxes (`Boxes`, the caller's buffer: one tree serves concurrent calls).
@@ -101,6 +124,29 @@ class FaceBoxTree {
     if (first.nodes_.empty() || second.nodes_.empty()) return;
     const Traversal<Box, Visit> t{first, first_boxes, second, second_boxes, visit};
     t.descend(first_node, 0);
+  }
+
+  /// Calls visit(f) for every face f whose box the segment a -> b may meet
+  /// (segment_may_meet_box: never one less), each once. `boxes` are the
+  /// nodes' boxes from face_box.
+  template <class FaceBox, class Visit>
+  void for_each_face_near_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Boxes<Box3>& boxes,
+                                  const FaceBox& face_box, const Visit& visit) const {
+    if (nodes_.empty()) return;
+    std::vector<int> stack{0};
+    while (!stack.empty()) {
+      const int i = stack.back();
+      stack.pop_back();
+      if (!segment_may_meet_box(a, b, boxes.box[i])) continue;
+      const Node& x = nodes_[i];
+      if (x.right >= 0) {
+        stack.push_back(x.right);
+        stack.push_back(i + 1);
+        continue;
+      }
+      for (int k = x.first; k < x.first + x.count; ++k)
+        if (segment_may_meet_box(a, b, face_box(faces_[k]))) visit(faces_[k]);
+    }
   }
 
   /// Nodes whose subtrees partition the faces into at least `parts` groups

@@ -108,6 +108,8 @@ struct SequenceVerifier::Impl {
   std::vector<std::array<int, 2>> intersecting_face_pairs(const FrameBoxes& boxes) const;
   const EmbreeScene& body_scene_now();
   std::vector<double> garment_to_body_distances();
+  std::vector<PointClassification> classify_garment_vertices(const FrameBoxes& boxes,
+                                                             const std::vector<char>& face_meets_body) const;
 };
 
 // Every face's box and the trees refitted to them, at the frame's positions.
@@ -189,6 +191,56 @@ std::vector<double> SequenceVerifier::Impl::garment_to_body_distances() {
     }
   });
   return d;
+}
+
+// Every garment vertex classified exactly against the body, with one exact
+// test per class of vertices joined by edges of faces that share no point
+// with the body (`face_meets_body`, from the complete exact pair list). Such
+// an edge lies in a face that never meets the body's surface, so its two
+// ends have the same winding number; the classes are the pieces the
+// crossings cut the garment into, and a vertex on the surface is a class of
+// its own (every face around it meets the body). A representative whose
+// every ray is degenerate hands over to the next vertex of its class.
+std::vector<PointClassification> SequenceVerifier::Impl::classify_garment_vertices(
+    const FrameBoxes& boxes, const std::vector<char>& face_meets_body) const {
+  const int n = garment.num_vertices();
+  std::vector<int> parent(static_cast<std::size_t>(n));
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  for (int f = 0; f < garment.num_faces(); ++f)
+    if (!face_meets_body[f])
+      for (int k = 1; k < 3; ++k) {
+        const int a = find(garment.F(f, 0)), b = find(garment.F(f, k));
+        if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      }
+  // Each class's members, by increasing index (the root is the smallest).
+  std::vector<std::vector<int>> members(static_cast<std::size_t>(n));
+  std::vector<int> roots;
+  for (int v = 0; v < n; ++v) {
+    const int r = find(v);
+    if (r == v) roots.push_back(v);
+    members[r].push_back(v);
+  }
+  // The faces along each ray from the body's tree, refitted for this frame.
+  const SegmentFaces along_ray = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                     const std::function<void(int)>& visit) {
+    body_tree->for_each_face_near_segment(a, b, boxes.body_node,
+                                          [&](int f) -> const Box3& { return boxes.body_face[f]; }, visit);
+  };
+  std::vector<PointClassification> result(static_cast<std::size_t>(n));
+  tbb::parallel_for(std::size_t{0}, roots.size(), [&](std::size_t i) {
+    const std::vector<int>& m = members[roots[i]];
+    PointClassification c;
+    for (int v : m) {
+      c = classify_point(body, garment.V.row(v).transpose(), along_ray);
+      if (c.side != PointSide::Undecided) break;
+    }
+    for (int v : m) result[v] = c;
+  });
+  return result;
 }
 
 SequenceVerifier::SequenceVerifier(const TriangleMesh& body, const TriangleMesh& garment, const VerifyOptions& options)
@@ -273,6 +325,9 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
   const auto t_pairs = Clock::now();
   const Impl::FrameBoxes boxes = s.frame_boxes();
   std::vector<std::array<int, 2>> pairs = s.intersecting_face_pairs(boxes);
+  // Every garment face sharing a point with the body, tolerated or not.
+  std::vector<char> face_meets_body(static_cast<std::size_t>(s.garment.num_faces()), 0);
+  for (const auto& pr : pairs) face_meets_body[pr[0]] = 1;
   if (o.allow_contact) {
     std::vector<char> tolerated(pairs.size(), 0);
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pairs.size(), 64), [&](const auto& range) {
@@ -294,7 +349,8 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
   r.timings.pairs_ms = ms_since(t_pairs);
 
   // 3. Inside vertices: one exact test per component suffices when no face
-  // crosses; otherwise every vertex is classified for the full list.
+  // crosses; otherwise every vertex is classified for the full list (one
+  // exact test per piece the crossings cut the garment into).
   const auto t_inside = Clock::now();
   bool classify_all = !r.intersecting_pairs.empty();
   for (int c = 0; c < s.num_components && !classify_all; ++c) {
@@ -316,12 +372,8 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
   }
   if (classify_all) {
     r.all_vertices_classified = true;
-    const PointInMeshClassifier classifier(s.body);
     const int n = s.garment.num_vertices();
-    std::vector<PointClassification> result(n);
-    tbb::parallel_for(tbb::blocked_range<int>(0, n, 64), [&](const tbb::blocked_range<int>& range) {
-      for (int v = range.begin(); v != range.end(); ++v) result[v] = classifier.classify(V_garment.row(v).transpose());
-    });
+    const std::vector<PointClassification> result = s.classify_garment_vertices(boxes, face_meets_body);
     for (int v = 0; v < n; ++v) {
       if (result[v].side == PointSide::Undecided)
         return undecided("garment vertex " + std::to_string(v) + ": every ray direction was degenerate");

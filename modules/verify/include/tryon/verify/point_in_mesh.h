@@ -11,6 +11,7 @@
 // bodies too (skinned armpits), where ray parity would be wrong.
 #include "tryon/core/mesh.h"
 
+#include <functional>
 #include <memory>
 
 namespace tryon::verify {
@@ -45,5 +46,16 @@ class PointInMeshClassifier {
 /// The same classification without a tree: every face is tested (a cheap
 /// box test first). Cheaper than building a tree for a handful of points.
 PointClassification classify_point_brute_force(const TriangleMesh& mesh, const Eigen::Vector3d& p);
+
+/// The faces a segment a -> b may cross: `faces(a, b, visit)` calls visit(f)
+/// for every face f of the mesh whose closed triangle meets the segment (more
+/// are fine, each at most once).
+using SegmentFaces = std::function<void(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                        const std::function<void(int)>& visit)>;
+
+/// The same classification with the caller's search for the faces along each
+/// ray (e.g. a hierarchy the caller keeps up to date): exact whatever the
+/// search, as long as it never leaves out a face the segment meets.
+PointClassification classify_point(const TriangleMesh& mesh, const Eigen::Vector3d& p, const SegmentFaces& faces);
 
 }  // namespace tryon::verify
