@@ -462,3 +462,56 @@ TEST_CASE("verification output does not depend on the thread count", "[verify]")
   REQUIRE(one.clearance.min == two.clearance.min);
   REQUIRE(one.clearance.mean == two.clearance.mean);
 }
+
+TEST_CASE("a sequence verifier carried from call to call gives a fresh verifier's report, whatever moved",
+          "[verify]") {
+  // What it carries (the refitted trees and Embree scene, the last nearest
+  // faces, and after a call on the same body the pairs and distances away
+  // from the garment vertices that moved) must change no answer. The calls
+  // alternate as the contact response makes them: local pushes of a few
+  // vertices on the same body (in and out of the body), a larger move, and
+  // a new body position.
+  const TriangleMesh body = make_icosphere(4);
+  TriangleMesh garment = make_icosphere(3, 1.004);
+  verify::VerifyOptions o;
+  o.per_vertex_distances = true;
+  verify::SequenceVerifier carried(body, garment, o);
+  std::mt19937 rng(29);
+  std::uniform_int_distribution<int> vertex(0, garment.num_vertices() - 1);
+  std::uniform_real_distribution<double> scale(0.985, 1.01);
+  MatrixX3dR B = body.V, G = garment.V;
+  int penetrating = 0, clean = 0, incremental = 0;
+  for (int call = 0; call < 40; ++call) {
+    const int kind = call % 8;
+    if (kind == 7) {
+      B *= 1.001;  // the body moves: everything is found afresh
+    } else if (kind == 6) {
+      for (int v = 0; v < G.rows(); v += 2) G.row(v) *= scale(rng);  // half the garment: afresh too
+    } else {
+      const int count = 1 + call % 30;  // a few vertices, pushed in or out
+      for (int k = 0; k < count; ++k) G.row(vertex(rng)) *= scale(rng);
+      ++incremental;
+    }
+    TriangleMesh b = body, g = garment;
+    b.V = B;
+    g.V = G;
+    const verify::FrameReport r = carried.verify(B, G);
+    const verify::FrameReport fresh = verify::verify_frame(b, g, o);
+    INFO("call " << call << ": " << verify::to_string(r.status) << " vs " << verify::to_string(fresh.status));
+    REQUIRE(r.status == fresh.status);
+    REQUIRE(r.intersecting_pairs == fresh.intersecting_pairs);
+    REQUIRE(inside_indices(r) == inside_indices(fresh));
+    REQUIRE(r.touching_vertices == fresh.touching_vertices);
+    REQUIRE(r.clearance.per_vertex == fresh.clearance.per_vertex);
+    REQUIRE(r.clearance.min == fresh.clearance.min);
+    REQUIRE(r.clearance.p01 == fresh.clearance.p01);
+    REQUIRE(r.clearance.mean == fresh.clearance.mean);
+    for (std::size_t i = 0; i < r.inside_vertices.size(); ++i)
+      REQUIRE(r.inside_vertices[i].depth == fresh.inside_vertices[i].depth);
+    (r.status == FrameStatus::Clean ? clean : penetrating) += 1;
+  }
+  // Both verdicts occur, so the agreement means something.
+  REQUIRE(penetrating > 5);
+  REQUIRE(clean > 0);
+  REQUIRE(incremental >= 30);
+}

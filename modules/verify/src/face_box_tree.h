@@ -126,18 +126,19 @@ class FaceBoxTree {
     t.descend(first_node, 0);
   }
 
-  /// Calls visit(f) for every face f whose box the segment a -> b may meet
-  /// (segment_may_meet_box: never one less), each once. `boxes` are the
-  /// nodes' boxes from face_box.
-  template <class FaceBox, class Visit>
-  void for_each_face_near_segment(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Boxes<Box3>& boxes,
-                                  const FaceBox& face_box, const Visit& visit) const {
+  /// Calls visit(f) for every face f whose box passes `may_meet` (a test on
+  /// a Box3 that passes every box containing one that passes: a segment or a
+  /// box that may meet it), each once. `boxes` are the nodes' boxes from
+  /// face_box.
+  template <class MayMeet, class FaceBox, class Visit>
+  void for_each_face_that_may_meet(const MayMeet& may_meet, const Boxes<Box3>& boxes, const FaceBox& face_box,
+                                   const Visit& visit) const {
     if (nodes_.empty()) return;
     std::vector<int> stack{0};
     while (!stack.empty()) {
       const int i = stack.back();
       stack.pop_back();
-      if (!segment_may_meet_box(a, b, boxes.box[i])) continue;
+      if (!may_meet(boxes.box[i])) continue;
       const Node& x = nodes_[i];
       if (x.right >= 0) {
         stack.push_back(x.right);
@@ -145,7 +146,7 @@ class FaceBoxTree {
         continue;
       }
       for (int k = x.first; k < x.first + x.count; ++k)
-        if (segment_may_meet_box(a, b, face_box(faces_[k]))) visit(faces_[k]);
+        if (may_meet(face_box(faces_[k]))) visit(faces_[k]);
     }
   }
 

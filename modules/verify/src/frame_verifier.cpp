@@ -106,8 +106,25 @@ struct SequenceVerifier::Impl {
   };
   FrameBoxes frame_boxes() const;
   std::vector<std::array<int, 2>> intersecting_face_pairs(const FrameBoxes& boxes) const;
+
+  // The last call's positions and what they gave. A call on the same body
+  // positions (the contact response verifies a frame after each of its
+  // rounds) finds pairs and distances again only around the garment
+  // vertices that moved: both depend on nothing else, so the answers are
+  // those of a call from scratch.
+  struct Last {
+    bool has_pairs = false, has_distances = false;
+    MatrixX3dR body_V, garment_V;
+    FrameBoxes boxes;                        // at those positions
+    std::vector<std::array<int, 2>> pairs;  // every pair sharing a point, tolerated contacts included
+    std::vector<double> distances;           // per garment vertex, when has_distances
+  } last;
+  std::optional<std::vector<int>> garment_moved_since_last() const;
+  std::vector<std::array<int, 2>> pairs_after_moving(const std::vector<int>& moved);
   const EmbreeScene& body_scene_now();
   std::vector<double> garment_to_body_distances();
+  // The distances of `vertices` only, into d (sized to the garment).
+  void garment_to_body_distances(const std::vector<int>& vertices, std::vector<double>& d);
   std::vector<PointClassification> classify_garment_vertices(const FrameBoxes& boxes,
                                                              const std::vector<char>& face_meets_body) const;
 };
@@ -169,13 +186,22 @@ const EmbreeScene& SequenceVerifier::Impl::body_scene_now() {
 // pairs' own refitted tree, in doubles, found the same answers 8% slower
 // than Embree's four-wide tree.)
 std::vector<double> SequenceVerifier::Impl::garment_to_body_distances() {
+  const int n = garment.num_vertices();
+  std::vector<int> all(static_cast<std::size_t>(n));
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<double> d(static_cast<std::size_t>(n));
+  garment_to_body_distances(all, d);
+  return d;
+}
+
+void SequenceVerifier::Impl::garment_to_body_distances(const std::vector<int>& vertices, std::vector<double>& d) {
   const EmbreeScene& scene = body_scene_now();
   const int n = garment.num_vertices();
   if (nearest_face.size() != static_cast<std::size_t>(n)) nearest_face.assign(n, -1);
   const double first_radius = 0.02 * bounding_box(body).diagonal().norm();
-  std::vector<double> d(n);
-  tbb::parallel_for(tbb::blocked_range<int>(0, n, 128), [&](const tbb::blocked_range<int>& range) {
-    for (int v = range.begin(); v != range.end(); ++v) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, vertices.size(), 128), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const int v = vertices[i];
       const Eigen::Vector3d p = garment.V.row(v).transpose();
       ClosestSurfacePoint c;
       if (nearest_face[v] >= 0) {
@@ -190,7 +216,60 @@ std::vector<double> SequenceVerifier::Impl::garment_to_body_distances() {
       nearest_face[v] = c.face;
     }
   });
-  return d;
+}
+
+// The garment vertices that moved since the last call, when it had the same
+// body positions and found the pairs; nothing when everything is new, or
+// when so much moved that starting afresh costs less.
+std::optional<std::vector<int>> SequenceVerifier::Impl::garment_moved_since_last() const {
+  if (!last.has_pairs || last.body_V.rows() != body.V.rows() || last.garment_V.rows() != garment.V.rows() ||
+      last.body_V != body.V)
+    return std::nullopt;
+  std::vector<int> moved;
+  for (int v = 0; v < garment.num_vertices(); ++v)
+    if (garment.V.row(v) != last.garment_V.row(v)) moved.push_back(v);
+  if (moved.size() > static_cast<std::size_t>(garment.num_vertices()) / 4) return std::nullopt;
+  return moved;
+}
+
+// The last call's pairs, those of the faces around `moved` found again:
+// each such face's new box against the body's tree, then the exact test.
+// Updates last.boxes to the new garment positions.
+std::vector<std::array<int, 2>> SequenceVerifier::Impl::pairs_after_moving(const std::vector<int>& moved) {
+  std::vector<char> vertex_moved(static_cast<std::size_t>(garment.num_vertices()), 0), face_moved;
+  for (int v : moved) vertex_moved[v] = 1;
+  face_moved.assign(static_cast<std::size_t>(garment.num_faces()), 0);
+  std::vector<int> faces;
+  for (int f = 0; f < garment.num_faces(); ++f)
+    if (vertex_moved[garment.F(f, 0)] || vertex_moved[garment.F(f, 1)] || vertex_moved[garment.F(f, 2)]) {
+      face_moved[f] = 1;
+      faces.push_back(f);
+      const Eigen::Array3d a = garment.V.row(garment.F(f, 0)).transpose().array(),
+                           b = garment.V.row(garment.F(f, 1)).transpose().array(),
+                           c = garment.V.row(garment.F(f, 2)).transpose().array();
+      last.boxes.garment_face[f] = Box3{a.min(b).min(c), a.max(b).max(c)};
+    }
+  last.boxes.garment_node = garment_tree->refit([&](int f) -> const Box3& { return last.boxes.garment_face[f]; });
+  std::vector<std::vector<int>> hits(faces.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, faces.size(), 16), [&](const auto& range) {
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const int g = faces[i];
+      const Box3& box = last.boxes.garment_face[g];
+      body_tree->for_each_face_that_may_meet(
+          [&](const Box3& b) { return boxes_overlap(box, b); }, last.boxes.body_node,
+          [&](int f) -> const Box3& { return last.boxes.body_face[f]; },
+          [&](int b) {
+            if (validate::do_faces_intersect(garment, g, body, b)) hits[i].push_back(b);
+          });
+    }
+  });
+  std::vector<std::array<int, 2>> pairs;
+  for (const auto& pr : last.pairs)
+    if (!face_moved[pr[0]]) pairs.push_back(pr);
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (int b : hits[i]) pairs.push_back({faces[i], b});
+  std::sort(pairs.begin(), pairs.end());
+  return pairs;
 }
 
 // Every garment vertex classified exactly against the body, with one exact
@@ -227,8 +306,9 @@ std::vector<PointClassification> SequenceVerifier::Impl::classify_garment_vertic
   // The faces along each ray from the body's tree, refitted for this frame.
   const SegmentFaces along_ray = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                      const std::function<void(int)>& visit) {
-    body_tree->for_each_face_near_segment(a, b, boxes.body_node,
-                                          [&](int f) -> const Box3& { return boxes.body_face[f]; }, visit);
+    body_tree->for_each_face_that_may_meet([&](const Box3& box) { return internal::segment_may_meet_box(a, b, box); },
+                                           boxes.body_node,
+                                           [&](int f) -> const Box3& { return boxes.body_face[f]; }, visit);
   };
   std::vector<PointClassification> result(static_cast<std::size_t>(n));
   tbb::parallel_for(std::size_t{0}, roots.size(), [&](std::size_t i) {
@@ -323,8 +403,23 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
 
   // 2. Every garment-body face pair that shares a point (exact).
   const auto t_pairs = Clock::now();
-  const Impl::FrameBoxes boxes = s.frame_boxes();
-  std::vector<std::array<int, 2>> pairs = s.intersecting_face_pairs(boxes);
+  // After the same body and a few garment vertices moved, only the pairs
+  // around them are found again (Impl::Last).
+  const std::optional<std::vector<int>> moved = s.garment_moved_since_last();
+  std::vector<std::array<int, 2>> pairs;
+  if (moved) {
+    pairs = s.pairs_after_moving(*moved);
+  } else {
+    s.last.boxes = s.frame_boxes();
+    pairs = s.intersecting_face_pairs(s.last.boxes);
+  }
+  const bool had_distances = s.last.has_distances;  // for the positions before
+  s.last.has_pairs = true;
+  s.last.has_distances = false;
+  s.last.body_V = s.body.V;
+  s.last.garment_V = s.garment.V;
+  s.last.pairs = pairs;
+  const Impl::FrameBoxes& boxes = s.last.boxes;
   // Every garment face sharing a point with the body, tolerated or not.
   std::vector<char> face_meets_body(static_cast<std::size_t>(s.garment.num_faces()), 0);
   for (const auto& pr : pairs) face_meets_body[pr[0]] = 1;
@@ -389,7 +484,15 @@ FrameReport SequenceVerifier::verify(const MatrixX3dR& V_body, const MatrixX3dR&
   const bool need_distances = o.compute_clearance || o.clearance_threshold > 0 || !r.inside_vertices.empty();
   if (need_distances) {
     const int n = s.garment.num_vertices();
-    std::vector<double> d = s.garment_to_body_distances();
+    std::vector<double> d;
+    if (moved && had_distances) {
+      d = std::move(s.last.distances);
+      s.garment_to_body_distances(*moved, d);
+    } else {
+      d = s.garment_to_body_distances();
+    }
+    s.last.distances = d;
+    s.last.has_distances = true;
     for (InsideVertex& iv : r.inside_vertices) iv.depth = d[iv.vertex];
     if (o.compute_clearance || o.clearance_threshold > 0) {
       // Clearance is measured over the vertices not inside (an inside vertex's
