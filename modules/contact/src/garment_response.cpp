@@ -65,14 +65,22 @@ void separate_crossing_faces(const TriangleMesh& body, const TriangleMesh& garme
   }
 }
 
-// The body as the response sees it on one frame, built on first use.
+// The body as the response sees it on one frame, made ready on first use:
+// the responder's scene, refitted to the frame (rebuilt for another body).
 struct BodyQueries {
   const TriangleMesh& body;
-  std::unique_ptr<EmbreeScene> scene;
+  GarmentContactResponder::BodyScene& kept;
+  const EmbreeScene* scene = nullptr;
   MatrixX3dR N;
   void build() {
     if (scene) return;
-    scene = std::make_unique<EmbreeScene>(body);
+    if (kept.scene && kept.F == body.F) {
+      if (kept.scene->vertices() != body.V) kept.scene->update_vertices(body.V);
+    } else {
+      kept.scene = std::make_unique<EmbreeScene>(body, EmbreeScene::Updates::Refit);
+      kept.F = body.F;
+    }
+    scene = kept.scene.get();
     N = vertex_normals(body.V, body.F);
   }
 };
@@ -180,7 +188,7 @@ GarmentResponseResult GarmentContactResponder::respond(const TriangleMesh& body,
     for (int v = 0; v < n; ++v) X.row(v) += C[v].transpose();
     report = final_verifier.verify(body.V, X);
   }
-  BodyQueries q{body, nullptr, {}};
+  BodyQueries q{body, body_scene_};
   MatrixX3dR best_X = X;
   verify::FrameReport best_report = report;
   // Whether best_report is final_verifier's: a carried correction's is;

@@ -46,6 +46,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -171,6 +172,13 @@ class GarmentContactResponder {
   const Carried& carried_correction() const { return carried_; }
   void restore_carried_correction(Carried carried);
 
+  /// The body's ray and distance queries, kept from frame to frame and
+  /// refitted (not rebuilt) while the body's faces stay the same.
+  struct BodyScene {
+    std::unique_ptr<EmbreeScene> scene;
+    MatrixX3iR F;
+  };
+
  private:
   // Moves apart the crossings made in X (clean, per its report; X_pushed:
   // the same positions, kept by the caller); true when kept, with `report`
@@ -182,6 +190,7 @@ class GarmentContactResponder {
 
   TriangleMesh garment_;
   GarmentResponseOptions options_;
+  BodyScene body_scene_;  // refitted from frame to frame
   validate::SelfIntersectionTopology topology_;
   validate::SplitSeams seams_;  // of the rest garment: copies that move as one
   Carried carried_;  // from the previous frame
