@@ -8,16 +8,27 @@
 //   BM_frame_verify        the exact per-frame proof (clearance statistics off)
 //   BM_frame_verify_clearance  the same with clearance statistics (the pipeline's setting)
 //   BM_frame_all           skin + deform + verify with clearance, one frame
-// Targets: skin + deform <= 1 ms on two cores; with verification <= 15 ms.
+//   BM_frame_interval      the continuous-time proof of the interval from the previous frame
+//   BM_frame_loop/T        the whole loop of one frame on T threads (1, 2): skin, deform,
+//                          verify with clearance, the interval from the previous frame
+//   BM_frame_cgal_reference  a plain CGAL check of the same frame, one thread: an AABB
+//                          tree of the body, do_intersect per garment triangle,
+//                          Side_of_triangle_mesh per garment vertex (issue 25's ratio)
+// Targets: skin + deform <= 1 ms on two cores; with verification <= 15 ms;
+// the whole loop <= 3.3 ms on two cores (issue 25, not met yet).
 #include "tryon/bind/garment_binding.h"
 #include "tryon/body/garment.h"
 #include "tryon/body/mannequin.h"
 #include "tryon/motion/procedural_walk.h"
 #include "tryon/rig/bone_heat.h"
 #include "tryon/rig/skinning.h"
+#include "tryon/core/cgal_adapter.h"
+#include "tryon/verify/continuous_verifier.h"
 #include "tryon/verify/frame_verifier.h"
 
+#include <CGAL/Side_of_triangle_mesh.h>
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <memory>
 
@@ -169,12 +180,97 @@ void BM_frame_all(benchmark::State& state) {
   label(state, s);
 }
 
+void BM_frame_interval(benchmark::State& state) {
+  const Scene& s = scene();
+  const auto& bodies = skinned_bodies();
+  const auto& suits = deformed_suits();
+  const verify::ContinuousVerifier continuous(s.body.mesh, s.suit);
+  int f = 1, clean = 0, intervals = 0;
+  double broad = 0, narrow = 0;
+  for (auto _ : state) {
+    const verify::IntervalReport r =
+        continuous.verify(bodies[f - 1], suits[f - 1], bodies[f], suits[f], verify::FrameStatus::Clean);
+    clean += r.status == verify::IntervalStatus::Clean ? 1 : 0;
+    broad += r.timings.broad_ms;
+    narrow += r.timings.narrow_ms;
+    ++intervals;
+    f = f + 1 < s.walk.num_frames ? f + 1 : 1;
+  }
+  label(state, s);
+  state.counters["clean_fraction"] = intervals ? static_cast<double>(clean) / intervals : 0.0;
+  state.counters["broad_ms"] = intervals ? broad / intervals : 0.0;
+  state.counters["narrow_ms"] = intervals ? narrow / intervals : 0.0;
+}
+
+// The loop as the pipeline runs it for a clean frame, on state.range(0)
+// threads: the frame's proof with its statistics, and the interval's.
+void BM_frame_loop(benchmark::State& state) {
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                    static_cast<std::size_t>(state.range(0)));
+  const Scene& s = scene();
+  const rig::LinearBlendSkinning lbs(s.body.mesh.V, s.weights);
+  bind::GarmentDeformer deformer(s.binding, s.body.mesh.F);
+  verify::SequenceVerifier verifier(s.body.mesh, s.suit);
+  const verify::ContinuousVerifier continuous(s.body.mesh, s.suit);
+  MatrixX3dR V(s.body.mesh.num_vertices(), 3), G, V_before(s.body.mesh.num_vertices(), 3), G_before;
+  lbs.apply(s.transforms[0], V_before);
+  deformer.deform(V_before, G_before);
+  int f = 1, clean = 0, frames = 0;
+  for (auto _ : state) {
+    lbs.apply(s.transforms[f], V);
+    deformer.deform(V, G);
+    const verify::FrameReport r = verifier.verify(V, G);
+    const verify::IntervalReport i = continuous.verify(V_before, G_before, V, G, verify::FrameStatus::Clean);
+    clean += r.status == verify::FrameStatus::Clean && i.status == verify::IntervalStatus::Clean ? 1 : 0;
+    ++frames;
+    std::swap(V, V_before);
+    std::swap(G, G_before);
+    f = f + 1 < s.walk.num_frames ? f + 1 : 1;
+  }
+  label(state, s);
+  state.counters["threads"] = static_cast<double>(state.range(0));
+  state.counters["clean_fraction"] = frames ? static_cast<double>(clean) / frames : 0.0;
+}
+
+// The plain CGAL check of a frame that the issue compares with: what a
+// user would write with CGAL alone (one thread). It decides less (parity,
+// not the winding number; no contact rule, no lists of pairs) and is
+// timed only for the ratio.
+void BM_frame_cgal_reference(benchmark::State& state) {
+  const Scene& s = scene();
+  const auto& bodies = skinned_bodies();
+  const auto& suits = deformed_suits();
+  int f = 0, clean = 0, frames = 0;
+  for (auto _ : state) {
+    TriangleMesh body = s.body.mesh, garment = s.suit;
+    body.V = bodies[f];
+    garment.V = suits[f];
+    const cgal::SurfaceMesh sm = cgal::to_surface_mesh(body);
+    cgal::FaceTree tree;
+    cgal::build_face_tree(tree, body);
+    bool penetrating = false;
+    for (int g = 0; g < garment.num_faces(); ++g)
+      if (tree.do_intersect(cgal::triangle(garment, g))) penetrating = true;
+    const CGAL::Side_of_triangle_mesh<cgal::SurfaceMesh, cgal::Kernel> side(sm);
+    for (int v = 0; v < garment.num_vertices(); ++v)
+      if (side(cgal::point(garment, v)) != CGAL::ON_UNBOUNDED_SIDE) penetrating = true;
+    clean += penetrating ? 0 : 1;
+    ++frames;
+    f = (f + 1) % s.walk.num_frames;
+  }
+  label(state, s);
+  state.counters["clean_fraction"] = frames ? static_cast<double>(clean) / frames : 0.0;
+}
+
 BENCHMARK(BM_frame_skin)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_frame_skin_dqs)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_frame_deform)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_frame_verify)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_frame_verify_clearance)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_frame_all)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_frame_interval)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_frame_loop)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_frame_cgal_reference)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -86,6 +86,19 @@ const std::optional<Scene>& scene() {
   return s;
 }
 
+// A frame and the same frame moved by 0.1 mm (body and garment together),
+// verified in turn: each call is a new frame, as in a sequence, so nothing
+// the verifier carries from its last call (docs/verify.md, "Sequences")
+// makes the repeated frame free.
+struct TwoFrames {
+  MatrixX3dR body[2], garment[2];
+  TwoFrames(const MatrixX3dR& B, const MatrixX3dR& G) {
+    const Eigen::RowVector3d shift(1e-4, 0, 0);
+    body[0] = B, garment[0] = G;
+    body[1] = B.rowwise() + shift, garment[1] = G.rowwise() + shift;
+  }
+};
+
 void report_timings(benchmark::State& state, const verify::FrameReport& r) {
   state.counters["pairs_ms"] = r.timings.pairs_ms;
   state.counters["inside_ms"] = r.timings.inside_ms;
@@ -102,11 +115,14 @@ void BM_verify_clean_frame(benchmark::State& state) {
   verify::VerifyOptions o;
   o.compute_clearance = state.range(1) == 1;
   verify::SequenceVerifier verifier(s->body, s->garment_clean, o);
-  verifier.verify(s->body.V, s->garment_clean.V);  // first frame: body self-intersection check, not timed
+  const TwoFrames frames(s->body.V, s->garment_clean.V);
+  verifier.verify(frames.body[1], frames.garment[1]);  // first frame: body self-intersection check, not timed
   verify::FrameReport r;
+  int k = 0;
   for (auto _ : state) {
-    r = verifier.verify(s->body.V, s->garment_clean.V);
+    r = verifier.verify(frames.body[k], frames.garment[k]);
     if (r.status != verify::FrameStatus::Clean) return state.SkipWithError("frame not clean");
+    k = 1 - k;
   }
   report_timings(state, r);
 }
@@ -117,9 +133,11 @@ void BM_verify_100_clean_frames(benchmark::State& state) {
   if (!s) return state.SkipWithError("MakeHuman data not found (set TRYON_DATA_DIR)");
   verify::VerifyOptions o;
   o.compute_clearance = false;
+  const TwoFrames frames(s->body.V, s->garment_clean.V);
   for (auto _ : state) {
     verify::SequenceVerifier verifier(s->body, s->garment_clean, o);
-    for (int frame = 0; frame < 100; ++frame) benchmark::DoNotOptimize(verifier.verify(s->body.V, s->garment_clean.V));
+    for (int frame = 0; frame < 100; ++frame)
+      benchmark::DoNotOptimize(verifier.verify(frames.body[frame % 2], frames.garment[frame % 2]));
   }
 }
 BENCHMARK(BM_verify_100_clean_frames)->Unit(benchmark::kMillisecond);
@@ -130,9 +148,14 @@ void BM_verify_penetrating_frame(benchmark::State& state) {
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(state.range(0)));
   verify::VerifyOptions o;
   verify::SequenceVerifier verifier(s->body, s->garment_placed, o);
-  verifier.verify(s->body.V, s->garment_placed.V);
+  const TwoFrames frames(s->body.V, s->garment_placed.V);
+  verifier.verify(frames.body[1], frames.garment[1]);
   verify::FrameReport r;
-  for (auto _ : state) r = verifier.verify(s->body.V, s->garment_placed.V);
+  int k = 0;
+  for (auto _ : state) {
+    r = verifier.verify(frames.body[k], frames.garment[k]);
+    k = 1 - k;
+  }
   if (r.status != verify::FrameStatus::Penetrating) return state.SkipWithError("frame not penetrating");
   report_timings(state, r);
 }
@@ -145,8 +168,13 @@ void BM_body_self_intersection_check(benchmark::State& state) {
   o.compute_clearance = false;
   o.body_self_intersections_every_frame = true;
   verify::SequenceVerifier verifier(s->body, s->garment_clean, o);
+  const TwoFrames frames(s->body.V, s->garment_clean.V);
   verify::FrameReport r;
-  for (auto _ : state) r = verifier.verify(s->body.V, s->garment_clean.V);
+  int k = 0;
+  for (auto _ : state) {
+    r = verifier.verify(frames.body[k], frames.garment[k]);
+    k = 1 - k;
+  }
   state.counters["body_check_ms"] = r.timings.body_check_ms;
 }
 BENCHMARK(BM_body_self_intersection_check)->Unit(benchmark::kMillisecond);

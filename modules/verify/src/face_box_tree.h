@@ -155,7 +155,7 @@ class FaceBoxTree {
   /// traversal, each owning its faces.
   std::vector<int> subtrees(int parts) const;
 
-  static constexpr int kLeafFaces = 4;
+  static constexpr int kLeafFaces = 2;
 
  private:
   struct Node {
