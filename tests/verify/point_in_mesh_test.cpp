@@ -2,6 +2,7 @@
 #include "validate/fixtures.h"
 
 #include "tryon/core/cgal_adapter.h"
+#include "tryon/core/errors.h"
 #include "tryon/verify/point_in_mesh.h"
 
 #include <CGAL/Side_of_triangle_mesh.h>
@@ -87,4 +88,39 @@ TEST_CASE("winding number counts overlapping lobes of a self-intersecting body",
   REQUIRE(c.winding_number == 2);
   REQUIRE(classifier.classify({-0.5, 0, 0}).winding_number == 1);
   REQUIRE(classifier.classify({3, 0, 0}).side == PointSide::Outside);
+}
+
+TEST_CASE("a classifier refitted to a deformed mesh answers as one built on it", "[verify][inside]") {
+  // The torus bent and stretched (a non-rigid map: the hierarchy's boxes
+  // move apart from their rest shape), then classified after refit();
+  // CGAL's test on the deformed mesh is the reference.
+  TriangleMesh mesh = test::make_torus(32, 16);
+  verify::PointInMeshClassifier classifier(mesh);
+  for (int step = 1; step <= 3; ++step) {
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      const double x = mesh.V(v, 0);
+      mesh.V(v, 2) += 0.15 * x * x;  // bend
+      mesh.V(v, 0) *= 1.2;           // stretch
+    }
+    classifier.refit();
+    const cgal::SurfaceMesh sm = cgal::to_surface_mesh(mesh);
+    const CGAL::Side_of_triangle_mesh<cgal::SurfaceMesh, cgal::Kernel> side(sm);
+    const Eigen::AlignedBox3d box = bounding_box(mesh);
+    std::mt19937 rng(40 + step);
+    std::uniform_real_distribution<double> u(0, 1);
+    int inside = 0;
+    for (int i = 0; i < 1500; ++i) {
+      const Eigen::Vector3d p = box.min() + Eigen::Vector3d(u(rng), u(rng), u(rng)).cwiseProduct(box.sizes());
+      const PointSide expected = cgal_side(side, p);
+      INFO("step " << step << ", sample " << i);
+      REQUIRE(classifier.classify(p).side == expected);
+      inside += expected == PointSide::Inside;
+    }
+    REQUIRE(inside > 50);
+  }
+  // Another face count is refused, not answered.
+  TriangleMesh other = make_icosphere(2);
+  verify::PointInMeshClassifier on_other(other);
+  other.F.conservativeResize(other.F.rows() - 1, 3);
+  REQUIRE_THROWS_AS(on_other.refit(), InvalidInput);
 }

@@ -1,6 +1,9 @@
 #include "tryon/verify/point_in_mesh.h"
 
 #include "tryon/core/cgal_adapter.h"
+#include "tryon/core/errors.h"
+
+#include "face_box_tree.h"
 
 #include <array>
 #include <random>
@@ -106,34 +109,44 @@ PointClassification classify_with(const TriangleMesh& mesh, const Eigen::Aligned
 
 struct PointInMeshClassifier::Impl {
   const TriangleMesh& mesh;
-  // Collinear faces stay out of the tree (CGAL's segment-triangle test has a
-  // non-degenerate precondition) and are checked one by one: they only
-  // matter when the point lies on them.
-  std::vector<int> regular_faces, degenerate_faces;
-  std::unique_ptr<cgal::IndexedFaceTree> tree;
+  // A box hierarchy over every face (collinear ones too: segment_crossing
+  // handles them), built on the first positions and refitted by refit().
+  internal::FaceBoxTree tree;
+  std::vector<Box3> face_box;
+  internal::FaceBoxTree::Boxes<Box3> node_box;
   Eigen::AlignedBox3d box;
-  explicit Impl(const TriangleMesh& m) : mesh(m), box(bounding_box(m)) {
-    for (int f = 0; f < m.num_faces(); ++f)
-      (CGAL::collinear(cgal::point(m, m.F(f, 0)), cgal::point(m, m.F(f, 1)), cgal::point(m, m.F(f, 2)))
-           ? degenerate_faces
-           : regular_faces)
-          .push_back(f);
-    tree = std::make_unique<cgal::IndexedFaceTree>(m, &regular_faces);
+  explicit Impl(const TriangleMesh& m) : mesh(m), tree(m.V, m.F) { refit(); }
+  void refit() {
+    box = bounding_box(mesh);
+    face_box.resize(static_cast<std::size_t>(mesh.num_faces()));
+    for (int f = 0; f < mesh.num_faces(); ++f) {
+      const Eigen::Array3d a = mesh.V.row(mesh.F(f, 0)).transpose().array(),
+                           b = mesh.V.row(mesh.F(f, 1)).transpose().array(),
+                           c = mesh.V.row(mesh.F(f, 2)).transpose().array();
+      face_box[f] = Box3{a.min(b).min(c), a.max(b).max(c)};
+    }
+    node_box = tree.refit([&](int f) -> const Box3& { return face_box[f]; });
   }
 };
 
 PointInMeshClassifier::PointInMeshClassifier(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>(mesh)) {}
 PointInMeshClassifier::~PointInMeshClassifier() = default;
 
+void PointInMeshClassifier::refit() {
+  if (impl_->face_box.size() != static_cast<std::size_t>(impl_->mesh.num_faces()))
+    throw InvalidInput("point-in-mesh classifier: the mesh has " + std::to_string(impl_->mesh.num_faces()) +
+                       " faces, " + std::to_string(impl_->face_box.size()) + " when the classifier was made");
+  impl_->refit();
+}
+
 PointClassification PointInMeshClassifier::classify(const Eigen::Vector3d& x) const {
-  std::vector<int> faces;
-  return classify_with(impl_->mesh, impl_->box, x,
-                       [&](const Point& p, const Point& q, const Eigen::Vector3d&, const Eigen::Vector3d&, auto&& visit) {
-                         faces.clear();
-                         if (!impl_->regular_faces.empty())
-                           impl_->tree->tree().all_intersected_primitives(cgal::Segment(p, q), std::back_inserter(faces));
-                         for (int f : faces) visit(f);
-                         for (int f : impl_->degenerate_faces) visit(f);
+  const Impl& m = *impl_;
+  return classify_with(m.mesh, m.box, x,
+                       [&](const Point&, const Point&, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                           auto&& visit) {
+                         m.tree.for_each_face_that_may_meet(
+                             [&](const Box3& box) { return internal::segment_may_meet_box(a, b, box); }, m.node_box,
+                             [&](int f) -> const Box3& { return m.face_box[f]; }, visit);
                        });
 }
 

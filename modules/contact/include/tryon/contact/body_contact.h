@@ -40,6 +40,7 @@
 #include "tryon/validate/intersections.h"
 
 #include <array>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,12 @@ class BodyContactResolver {
   /// animation: reported before any frame).
   const std::vector<std::array<int, 2>>& rest_pairs() const { return rest_pairs_; }
 
+  BodyContactResolver(const BodyContactResolver&) = delete;
+  BodyContactResolver& operator=(const BodyContactResolver&) = delete;
+  BodyContactResolver(BodyContactResolver&&) = delete;
+  BodyContactResolver& operator=(BodyContactResolver&&) = delete;
+  ~BodyContactResolver();
+
   /// Moves V (the posed body's positions, the rest body's vertex count) in
   /// place. Deterministic for any thread count. A body without
   /// self-intersections costs one exact test and is left unchanged.
@@ -137,10 +144,17 @@ class BodyContactResolver {
   // pairs before (only the faces using them are tested again).
   std::vector<std::array<int, 2>> pairs_after_moving(const std::vector<std::array<int, 2>>& pairs,
                                                      const std::vector<char>& moved) const;
+  // mesh_'s ray and distance queries and its inside test, made on the first
+  // round and refitted to mesh_'s positions on later ones (both refer to
+  // mesh_: the resolver is neither copied nor moved).
+  struct Queries;
+  Queries& queries_now();
+
   TriangleMesh mesh_;  // the rest faces; positions replaced per call
   BodyContactOptions options_;
   validate::SelfIntersectionTopology topology_;
   std::vector<std::array<int, 2>> rest_pairs_;
+  std::unique_ptr<Queries> queries_;
 };
 
 }  // namespace tryon::contact

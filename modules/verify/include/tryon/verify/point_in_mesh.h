@@ -25,8 +25,9 @@ struct PointClassification {
 
 class PointInMeshClassifier {
  public:
-  /// Builds an AABB tree over `mesh`'s faces. The mesh must stay alive and
-  /// unchanged while the classifier is used.
+  /// Builds a box hierarchy over `mesh`'s faces. The mesh must stay alive
+  /// while the classifier is used, and keep its faces; after its positions
+  /// change, refit() before the next classification.
   /// @pre the mesh is closed (every edge shared by two faces); otherwise
   ///      winding numbers are not integers of any meaning
   explicit PointInMeshClassifier(const TriangleMesh& mesh);
@@ -37,6 +38,11 @@ class PointInMeshClassifier {
   /// Exact classification; thread-safe. Undecided only if every one of the
   /// fixed directions is degenerate for p (never seen in practice).
   PointClassification classify(const Eigen::Vector3d& p) const;
+
+  /// The mesh's new positions: the hierarchy's boxes refitted (its shape is
+  /// kept; the answers are exact whatever the shape). InvalidInput if the
+  /// mesh's face count changed.
+  void refit();
 
  private:
   struct Impl;
