@@ -1,5 +1,6 @@
 #include "tryon/render/renderer.h"
 
+#include "tryon/core/embree_device.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/geometry.h"
 
@@ -12,7 +13,6 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
-#include <mutex>
 #include <string>
 
 namespace tryon::render {
@@ -290,28 +290,8 @@ RTCRay make_ray(const Eigen::Vector3f& o, const Eigen::Vector3f& d, float t_near
 }  // namespace
 
 struct Renderer::Impl {
-  RTCDevice device = nullptr;
-  std::mutex error_mutex;
-  std::string first_error;
+  RTCDevice device = nullptr;  // the process-wide device (core/embree_device.h)
   SrgbEncoder encode;
-
-  ~Impl() {
-    if (device) rtcReleaseDevice(device);
-  }
-  static void on_error(void* user, RTCError code, const char* message) {
-    auto* self = static_cast<Impl*>(user);
-    std::lock_guard<std::mutex> lock(self->error_mutex);
-    if (self->first_error.empty())
-      self->first_error = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "(no message)");
-  }
-  void throw_if_failed(const char* step) {
-    std::lock_guard<std::mutex> lock(error_mutex);
-    if (!first_error.empty()) {
-      const std::string e = first_error;
-      first_error.clear();
-      throw SolverError(std::string(step) + ": " + e);
-    }
-  }
 };
 
 namespace {
@@ -328,11 +308,7 @@ struct SceneHandle {
 
 Renderer::Renderer(const RenderOptions& options) : impl_(std::make_unique<Impl>()), options_(options) {
   check_render_options(options_);
-  impl_->device = rtcNewDevice(nullptr);
-  if (!impl_->device)
-    throw SolverError("Embree: cannot create device (error " +
-                      std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
-  rtcSetDeviceErrorFunction(impl_->device, &Impl::on_error, impl_.get());
+  impl_->device = shared_embree_device();
 }
 
 Renderer::~Renderer() = default;
@@ -363,7 +339,7 @@ Image Renderer::render(const std::vector<SceneMesh>& meshes, const Camera& camer
                                                               3 * sizeof(unsigned), static_cast<size_t>(m.F.rows())));
     if (!vb || !ib) {
       rtcReleaseGeometry(geom);
-      impl_->throw_if_failed("Embree buffer allocation");
+      throw_if_embree_failed(impl_->device, "Embree buffer allocation");
       throw SolverError("Embree: buffer allocation failed");
     }
     for (Eigen::Index v = 0; v < m.V.rows(); ++v)
@@ -384,7 +360,7 @@ Image Renderer::render(const std::vector<SceneMesh>& meshes, const Camera& camer
     }
   }
   rtcCommitScene(handle.scene);
-  impl_->throw_if_failed("Embree scene build");
+  throw_if_embree_failed(impl_->device, "Embree scene build");
   const RTCScene scene = handle.scene;
 
   // Ambient occlusion per vertex: fraction of ao_samples cosine-weighted
@@ -563,7 +539,9 @@ Image Renderer::render(const std::vector<SceneMesh>& meshes, const Camera& camer
         px[2] = impl_->encode(c.z());
       }
   });
-  impl_->throw_if_failed("Embree rays");
+  // Embree keeps errors per thread: this reads the calling thread's, which
+  // traced rows too (ray queries on a committed scene report none).
+  throw_if_embree_failed(impl_->device, "Embree rays");
   return image;
 }
 
