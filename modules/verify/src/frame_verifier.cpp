@@ -91,8 +91,8 @@ struct SequenceVerifier::Impl {
   // For each garment vertex, the body face nearest to it when distances were
   // last computed (-1 before): the start of its next search.
   std::vector<int> nearest_face;
-  // The broad phase of the face pairs: a box hierarchy
-  // per mesh, built on the construction positions and refitted every frame
+  // The broad phase of the face pairs and of the rays: a box hierarchy per
+  // mesh, built on the construction positions and refitted every frame
   // (face_box_tree.h), and the garment subtrees that are the parallel tasks.
   std::optional<internal::FaceBoxTree> body_tree, garment_tree;
   std::vector<int> garment_parts;

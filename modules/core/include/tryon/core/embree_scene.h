@@ -70,9 +70,12 @@ class EmbreeScene {
   /// New positions for the same mesh (same vertex count, else InvalidInput):
   /// the float buffer is rewritten and the hierarchy refitted (rebuilt when
   /// the scene was made with Updates::None). Not thread-safe with queries.
-  /// closest_point and all_hits then answer as a new scene on the moved mesh
-  /// would: their results never depend on the tree's shape (ties are broken
-  /// by face index); first_hit may pick either of two hits at exactly equal t.
+  /// closest_point then answers as any scene on the moved mesh would: its
+  /// result never depends on the tree (distances in double on the mesh, ties
+  /// broken by face index). Ray hits are Embree's float intersections per
+  /// face: the same faces are hit, their t may differ in the last float
+  /// bits from those of a scene built with Updates::None (another primitive
+  /// layout), and first_hit may pick either of two hits at exactly equal t.
   void update_vertices(const MatrixX3dR& V);
 
   /// The positions the scene answers for (double, as given).

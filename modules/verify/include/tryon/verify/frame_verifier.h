@@ -104,6 +104,11 @@ struct FrameReport {
 /// Verifies frames of one body and one garment whose topology (faces) stays
 /// fixed: the body's topology is validated and the garment's components are
 /// found once, at construction; each frame passes new vertex positions.
+/// What it carries from call to call (face hierarchies and an Embree scene
+/// refitted to each frame, each garment vertex's nearest body face of the
+/// last frame, and after a call on the same body positions the pairs and
+/// distances away from the garment vertices that moved) makes calls
+/// faster and changes no answer: every report is a fresh verifier's.
 class SequenceVerifier {
  public:
   /// @pre body and garment pass check_mesh (else InvalidInput)
