@@ -12,7 +12,7 @@ endfunction()
 
 tryon_benchmark(mesh_io_bench SOURCES mesh_io_bench.cpp DEPS tryon::io)
 tryon_benchmark(verify_bench SOURCES verify_bench.cpp DEPS tryon::io tryon::verify TBB::tbb)
-tryon_benchmark(continuous_bench SOURCES continuous_bench.cpp DEPS tryon::io tryon::verify)
+tryon_benchmark(continuous_bench SOURCES continuous_bench.cpp DEPS tryon::io tryon::verify TBB::tbb)
 tryon_benchmark(bvh_bench SOURCES bvh_bench.cpp DEPS tryon::motion)
 tryon_benchmark(bind_bench SOURCES bind_bench.cpp DEPS tryon::io tryon::bind TBB::tbb)
 tryon_benchmark(refit_bench SOURCES refit_bench.cpp DEPS tryon::io tryon::body tryon::refit tryon::reshape tryon::validate TBB::tbb)

@@ -6,12 +6,25 @@
 // the demo's). Per interval: time, and the counters of the proof: the share
 // decided by the broad phase alone, the narrow phase's candidates before
 // subdivision. Target (issue 19): <= 5 ms per interval on 2 cores.
+//
+// Issue 25's verification loop on the same frames (BM_frames_verify_loop/T,
+// T threads): each frame's exact proof with its clearance statistics, then
+// the interval from the previous frame; beside it the plain CGAL check of
+// each frame (BM_frames_cgal_reference, one thread: an AABB tree of the
+// body, do_intersect per garment triangle, Side_of_triangle_mesh per garment
+// vertex). Skinning and deformation are not in it (animate_bench measures
+// them: 0.2 ms at the paper's sizes). For the MakeHuman body see
+// docs/benchmarks.md for the command that writes its frames.
 #include "bench_support.h"
 
+#include "tryon/core/cgal_adapter.h"
 #include "tryon/io/mesh_io.h"
 #include "tryon/verify/continuous_verifier.h"
+#include "tryon/verify/frame_verifier.h"
 
+#include <CGAL/Side_of_triangle_mesh.h>
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -86,6 +99,85 @@ void BM_continuous_interval(benchmark::State& state) {
       queries ? static_cast<double>(past_first - contacts) / queries : 0.0;
 }
 BENCHMARK(BM_continuous_interval)->Unit(benchmark::kMillisecond)->MinTime(5.0);
+
+// One frame per iteration, in order (the sequence starts again after the
+// last frame; the first frame of each pass has no interval before it).
+void BM_frames_verify_loop(benchmark::State& state) {
+  const auto& f = frames();
+  if (!f) {
+    state.SkipWithError("set TRYON_CONTINUOUS_FRAMES to a folder of exported frames (docs/benchmarks.md)");
+    return;
+  }
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                    static_cast<std::size_t>(state.range(0)));
+  verify::SequenceVerifier frame_verifier(f->body, f->garment);
+  const verify::ContinuousVerifier interval_verifier(f->body, f->garment);
+  const int n = static_cast<int>(f->bodies.size());
+  frame_verifier.verify(f->bodies[n - 1], f->garments[n - 1]);  // the sequence's first frame: the body check, untimed
+  verify::FrameStatus before = verify::FrameStatus::Undecided;
+  long frames_done = 0, clean_frames = 0, intervals = 0, clean_intervals = 0;
+  double proof_ms = 0, clearance_ms = 0, interval_ms = 0;
+  int k = 0;
+  for (auto _ : state) {
+    const verify::FrameReport r = frame_verifier.verify(f->bodies[k], f->garments[k]);
+    proof_ms += r.timings.total_ms - r.timings.clearance_ms;
+    clearance_ms += r.timings.clearance_ms;
+    ++frames_done;
+    clean_frames += r.status == verify::FrameStatus::Clean;
+    if (k > 0) {
+      const verify::IntervalReport i =
+          interval_verifier.verify(f->bodies[k - 1], f->garments[k - 1], f->bodies[k], f->garments[k], before);
+      interval_ms += i.timings.total_ms;
+      ++intervals;
+      clean_intervals += i.status == verify::IntervalStatus::Clean;
+    }
+    before = r.status;
+    k = (k + 1) % n;
+  }
+  state.SetItemsProcessed(frames_done);
+  state.counters["threads"] = static_cast<double>(state.range(0));
+  state.counters["body_vertices"] = f->body.num_vertices();
+  state.counters["garment_vertices"] = f->garment.num_vertices();
+  state.counters["clean_frame_fraction"] = static_cast<double>(clean_frames) / frames_done;
+  state.counters["clean_interval_fraction"] = intervals ? static_cast<double>(clean_intervals) / intervals : 0.0;
+  state.counters["proof_ms"] = proof_ms / frames_done;
+  state.counters["clearance_ms"] = clearance_ms / frames_done;
+  state.counters["interval_ms"] = intervals ? interval_ms / intervals : 0.0;
+}
+BENCHMARK(BM_frames_verify_loop)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+
+// The plain CGAL check of a frame, for the ratio (it decides less: ray
+// parity, no contact rule, no lists).
+void BM_frames_cgal_reference(benchmark::State& state) {
+  const auto& f = frames();
+  if (!f) {
+    state.SkipWithError("set TRYON_CONTINUOUS_FRAMES to a folder of exported frames (docs/benchmarks.md)");
+    return;
+  }
+  const int n = static_cast<int>(f->bodies.size());
+  long frames_done = 0, clean_frames = 0;
+  int k = 0;
+  for (auto _ : state) {
+    TriangleMesh body = f->body, garment = f->garment;
+    body.V = f->bodies[k];
+    garment.V = f->garments[k];
+    const cgal::SurfaceMesh sm = cgal::to_surface_mesh(body);
+    cgal::FaceTree tree;
+    cgal::build_face_tree(tree, body);
+    bool penetrating = false;
+    for (int g = 0; g < garment.num_faces(); ++g)
+      if (tree.do_intersect(cgal::triangle(garment, g))) penetrating = true;
+    const CGAL::Side_of_triangle_mesh<cgal::SurfaceMesh, cgal::Kernel> side(sm);
+    for (int v = 0; v < garment.num_vertices(); ++v)
+      if (side(cgal::point(garment, v)) != CGAL::ON_UNBOUNDED_SIDE) penetrating = true;
+    clean_frames += penetrating ? 0 : 1;
+    ++frames_done;
+    k = (k + 1) % n;
+  }
+  state.SetItemsProcessed(frames_done);
+  state.counters["clean_frame_fraction"] = static_cast<double>(clean_frames) / frames_done;
+}
+BENCHMARK(BM_frames_cgal_reference)->Unit(benchmark::kMillisecond)->MinTime(5.0);
 
 }  // namespace
 
