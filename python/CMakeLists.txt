@@ -16,7 +16,8 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
     # Shown as a skip, never as a pass.
     add_test(NAME "python: the package's tests (pytest)" COMMAND ${CMAKE_COMMAND} -E echo
              "skipped: the Python package was not built (pybind11-dev, python3-dev missing)")
-    set_tests_properties("python: the package's tests (pytest)" PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:")
+    set_tests_properties("python: the package's tests (pytest)" PROPERTIES SKIP_REGULAR_EXPRESSION "skipped:"
+                         LABELS python)
   endif()
   return()
 endif()
@@ -51,5 +52,5 @@ if(TRYON_BUILD_TESTS)
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider "${CMAKE_CURRENT_SOURCE_DIR}/tests")
   set_tests_properties("python: the package's tests (pytest)" PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TRYON_CLI=$<TARGET_FILE:tryon>;TRYON_DEFAULT_DATA_DIR=${TRYON_DATA_DIR}"
-    SKIP_RETURN_CODE 77)
+    SKIP_RETURN_CODE 77 LABELS python)
 endif()

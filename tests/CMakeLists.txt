@@ -72,7 +72,7 @@ add_executable(tryon_tests
   rig/skin_weights_io_test.cpp
   apps/rig_cli_test.cpp
   rig/embed_skeleton_test.cpp
-  reshape/measure_test.cpp
+  reshape/reshape_measure_test.cpp
   reshape/makehuman_test.cpp
   reshape/feasibility_test.cpp
   reshape/shape_model_test.cpp
@@ -120,6 +120,42 @@ catch_discover_tests(tryon_tests
   EXTRA_ARGS -w NoTests
   PROPERTIES ENVIRONMENT "TRYON_CLI=$<TARGET_FILE:tryon>")
 
+# One label per module, the folder of the test's source file
+# (`ctest -L verify`): label_tests.cmake, run after each build of the tests,
+# asks the executable which test cases each module's files hold.
+get_target_property(tryon_test_sources tryon_tests SOURCES)
+foreach(source IN LISTS tryon_test_sources)
+  get_filename_component(folder "${source}" DIRECTORY)
+  get_filename_component(stem "${source}" NAME_WE)
+  if(folder STREQUAL "support" OR folder STREQUAL "")
+    continue()
+  endif()
+  # Catch's file-name tag is the name without its folder: two test files
+  # of one name would label each other's tests.
+  if(DEFINED "tryon_test_folder_of_${stem}" AND NOT "${tryon_test_folder_of_${stem}}" STREQUAL "${folder}")
+    message(FATAL_ERROR "tests/${folder}/${stem} and tests/${tryon_test_folder_of_${stem}}/${stem}: "
+                        "test files need distinct names (their module labels come from Catch's file-name tags)")
+  endif()
+  set("tryon_test_folder_of_${stem}" "${folder}")
+  list(APPEND tryon_test_module_names "${folder}")
+  list(APPEND "tryon_test_stems_${folder}" "${stem}")
+endforeach()
+list(REMOVE_DUPLICATES tryon_test_module_names)
+set(tryon_test_modules "")
+foreach(module IN LISTS tryon_test_module_names)
+  string(REPLACE ";" "," stems "${tryon_test_stems_${module}}")
+  if(tryon_test_modules)
+    string(APPEND tryon_test_modules "|")
+  endif()
+  string(APPEND tryon_test_modules "${module}=${stems}")
+endforeach()
+set(tryon_test_labels "${CMAKE_CURRENT_BINARY_DIR}/tryon_tests_labels.cmake")
+add_custom_command(TARGET tryon_tests POST_BUILD
+  COMMAND "${CMAKE_COMMAND}" -D "TEST_EXECUTABLE=$<TARGET_FILE:tryon_tests>" -D "OUTPUT=${tryon_test_labels}"
+          -D "MODULES=${tryon_test_modules}" -P "${CMAKE_CURRENT_SOURCE_DIR}/label_tests.cmake"
+  VERBATIM)
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${tryon_test_labels}")
+
 # The BVH libFuzzer target (clang-14), run for a bounded time by ctest; the
 # fuzz build of every reader is tests/fuzz/run_fuzzers.sh.
 add_subdirectory(fuzz)
@@ -130,9 +166,9 @@ add_test(NAME "report: report.html in headless Chromium (viewer, clicks, layout)
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/report/browser/run_report_page_test.sh" "$<TARGET_FILE:tryon>"
                  "${TRYON_NODE_TOOLS_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/report_page")
 set_tests_properties("report: report.html in headless Chromium (viewer, clicks, layout)" PROPERTIES
-  SKIP_RETURN_CODE 77 TIMEOUT 300)
+  SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS report)
 add_test(NAME "report: the batch report.html in headless Chromium (embedded pictures, links, filter, sort, layout)"
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/report/browser/run_batch_page_test.sh" "$<TARGET_FILE:tryon>"
                  "${TRYON_NODE_TOOLS_DIR}" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/batch_page")
 set_tests_properties("report: the batch report.html in headless Chromium (embedded pictures, links, filter, sort, layout)"
-  PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS report)
