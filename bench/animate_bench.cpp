@@ -16,17 +16,17 @@
 //                          Side_of_triangle_mesh per garment vertex (issue 25's ratio)
 // Targets: skin + deform <= 1 ms on two cores; with verification <= 15 ms;
 // the whole loop <= 3.3 ms on two cores (issue 25, not met yet).
+#include "cgal_reference_check.h"
+
 #include "tryon/bind/garment_binding.h"
 #include "tryon/body/garment.h"
 #include "tryon/body/mannequin.h"
 #include "tryon/motion/procedural_walk.h"
 #include "tryon/rig/bone_heat.h"
 #include "tryon/rig/skinning.h"
-#include "tryon/core/cgal_adapter.h"
 #include "tryon/verify/continuous_verifier.h"
 #include "tryon/verify/frame_verifier.h"
 
-#include <CGAL/Side_of_triangle_mesh.h>
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -232,10 +232,8 @@ void BM_frame_loop(benchmark::State& state) {
   state.counters["clean_fraction"] = frames ? static_cast<double>(clean) / frames : 0.0;
 }
 
-// The plain CGAL check of a frame that the issue compares with: what a
-// user would write with CGAL alone (one thread). It decides less (parity,
-// not the winding number; no contact rule, no lists of pairs) and is
-// timed only for the ratio.
+// The plain CGAL check of a frame that the issue compares with
+// (cgal_reference_check.h).
 void BM_frame_cgal_reference(benchmark::State& state) {
   const Scene& s = scene();
   const auto& bodies = skinned_bodies();
@@ -245,15 +243,7 @@ void BM_frame_cgal_reference(benchmark::State& state) {
     TriangleMesh body = s.body.mesh, garment = s.suit;
     body.V = bodies[f];
     garment.V = suits[f];
-    const cgal::SurfaceMesh sm = cgal::to_surface_mesh(body);
-    cgal::FaceTree tree;
-    cgal::build_face_tree(tree, body);
-    bool penetrating = false;
-    for (int g = 0; g < garment.num_faces(); ++g)
-      if (tree.do_intersect(cgal::triangle(garment, g))) penetrating = true;
-    const CGAL::Side_of_triangle_mesh<cgal::SurfaceMesh, cgal::Kernel> side(sm);
-    for (int v = 0; v < garment.num_vertices(); ++v)
-      if (side(cgal::point(garment, v)) != CGAL::ON_UNBOUNDED_SIDE) penetrating = true;
+    const bool penetrating = !bench::cgal_reference_is_clean(body, garment);
     clean += penetrating ? 0 : 1;
     ++frames;
     f = (f + 1) % s.walk.num_frames;

@@ -16,13 +16,12 @@
 // them: 0.2 ms at the paper's sizes). For the MakeHuman body see
 // docs/benchmarks.md for the command that writes its frames.
 #include "bench_support.h"
+#include "cgal_reference_check.h"
 
-#include "tryon/core/cgal_adapter.h"
 #include "tryon/io/mesh_io.h"
 #include "tryon/verify/continuous_verifier.h"
 #include "tryon/verify/frame_verifier.h"
 
-#include <CGAL/Side_of_triangle_mesh.h>
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -146,8 +145,7 @@ void BM_frames_verify_loop(benchmark::State& state) {
 }
 BENCHMARK(BM_frames_verify_loop)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
 
-// The plain CGAL check of a frame, for the ratio (it decides less: ray
-// parity, no contact rule, no lists).
+// The plain CGAL check of a frame, for the ratio (cgal_reference_check.h).
 void BM_frames_cgal_reference(benchmark::State& state) {
   const auto& f = frames();
   if (!f) {
@@ -161,15 +159,7 @@ void BM_frames_cgal_reference(benchmark::State& state) {
     TriangleMesh body = f->body, garment = f->garment;
     body.V = f->bodies[k];
     garment.V = f->garments[k];
-    const cgal::SurfaceMesh sm = cgal::to_surface_mesh(body);
-    cgal::FaceTree tree;
-    cgal::build_face_tree(tree, body);
-    bool penetrating = false;
-    for (int g = 0; g < garment.num_faces(); ++g)
-      if (tree.do_intersect(cgal::triangle(garment, g))) penetrating = true;
-    const CGAL::Side_of_triangle_mesh<cgal::SurfaceMesh, cgal::Kernel> side(sm);
-    for (int v = 0; v < garment.num_vertices(); ++v)
-      if (side(cgal::point(garment, v)) != CGAL::ON_UNBOUNDED_SIDE) penetrating = true;
+    const bool penetrating = !bench::cgal_reference_is_clean(body, garment);
     clean_frames += penetrating ? 0 : 1;
     ++frames_done;
     k = (k + 1) % n;
