@@ -60,22 +60,12 @@ BodyContactResolver::BodyContactResolver(const TriangleMesh& rest_body, const Bo
   rest_pairs_ = validate::self_intersecting_face_pairs(mesh_, topology_);
 }
 
-struct BodyContactResolver::Queries {
-  EmbreeScene scene;
-  verify::PointInMeshClassifier inside;
-  explicit Queries(const TriangleMesh& mesh) : scene(mesh, EmbreeScene::Updates::Refit), inside(mesh) {}
-};
-
 BodyContactResolver::~BodyContactResolver() = default;
 
-BodyContactResolver::Queries& BodyContactResolver::queries_now() {
-  if (!queries_) {
-    queries_ = std::make_unique<Queries>(mesh_);
-  } else if (queries_->scene.vertices() != mesh_.V) {
-    queries_->scene.update_vertices(mesh_.V);
-    queries_->inside.refit();
-  }
-  return *queries_;
+void BodyContactResolver::keep_queries_current() {
+  if (!keep_scene_current(scene_, mesh_)) return;
+  if (inside_) inside_->refit();
+  else inside_ = std::make_unique<verify::PointInMeshClassifier>(mesh_);
 }
 
 std::vector<std::array<int, 2>> BodyContactResolver::pairs_after_moving(const std::vector<std::array<int, 2>>& pairs,
@@ -90,9 +80,9 @@ std::vector<std::array<int, 2>> BodyContactResolver::push_round(std::vector<int>
   const int n = mesh_.num_vertices();
   const double eps = just_outside(mesh_);
   const MatrixX3dR N = vertex_normals(mesh_.V, mesh_.F);
-  const Queries& q = queries_now();
-  const EmbreeScene& scene = q.scene;
-  const verify::PointInMeshClassifier& inside = q.inside;
+  keep_queries_current();
+  const EmbreeScene& scene = *scene_;
+  const verify::PointInMeshClassifier& inside = *inside_;
   const std::vector<int> around = internal::ring_neighbourhood(topology_, candidates, o.candidate_rings);
   candidates.insert(candidates.end(), around.begin(), around.end());
   std::sort(candidates.begin(), candidates.end());
@@ -272,7 +262,8 @@ BodyContactResult BodyContactResolver::widen_gaps(MatrixX3dR& V, const std::vect
   // between two parts is nearest only one of them).
   std::vector<int> seeds;
   {
-    const EmbreeScene& scene = queries_now().scene;
+    keep_queries_current();
+    const EmbreeScene& scene = *scene_;
     auto add_corners = [&](int face) {
       for (int k = 0; k < 3; ++k) seeds.push_back(mesh_.F(face, k));
     };

@@ -69,18 +69,13 @@ void separate_crossing_faces(const TriangleMesh& body, const TriangleMesh& garme
 // the responder's scene, refitted to the frame (rebuilt for another body).
 struct BodyQueries {
   const TriangleMesh& body;
-  GarmentContactResponder::BodyScene& kept;
+  std::unique_ptr<EmbreeScene>& kept;
   const EmbreeScene* scene = nullptr;
   MatrixX3dR N;
   void build() {
     if (scene) return;
-    if (kept.scene && kept.F == body.F) {
-      if (kept.scene->vertices() != body.V) kept.scene->update_vertices(body.V);
-    } else {
-      kept.scene = std::make_unique<EmbreeScene>(body, EmbreeScene::Updates::Refit);
-      kept.F = body.F;
-    }
-    scene = kept.scene.get();
+    keep_scene_current(kept, body);
+    scene = kept.get();
     N = vertex_normals(body.V, body.F);
   }
 };

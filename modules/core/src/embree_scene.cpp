@@ -193,6 +193,17 @@ void EmbreeScene::update_vertices(const MatrixX3dR& V) {
 }
 
 const MatrixX3dR& EmbreeScene::vertices() const { return impl_->V; }
+const MatrixX3iR& EmbreeScene::faces() const { return impl_->F; }
+
+bool keep_scene_current(std::unique_ptr<EmbreeScene>& scene, const TriangleMesh& mesh) {
+  if (!scene || scene->faces() != mesh.F) {
+    scene = std::make_unique<EmbreeScene>(mesh, EmbreeScene::Updates::Refit);
+    return true;
+  }
+  if (scene->vertices() == mesh.V) return false;
+  scene->update_vertices(mesh.V);
+  return true;
+}
 
 EmbreeScene::~EmbreeScene() = default;
 

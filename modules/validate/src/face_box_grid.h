@@ -10,12 +10,7 @@ namespace tryon::validate::internal {
 
 using FaceBox = Box3;
 using tryon::boxes_overlap;
-
-inline FaceBox face_box(const TriangleMesh& m, int f) {
-  const Eigen::Array3d a = m.V.row(m.F(f, 0)).transpose().array(), b = m.V.row(m.F(f, 1)).transpose().array(),
-                       c = m.V.row(m.F(f, 2)).transpose().array();
-  return {a.min(b).min(c), a.max(b).max(c)};
-}
+using tryon::face_box;
 
 class FaceBoxGrid {
  public:

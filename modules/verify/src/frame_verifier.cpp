@@ -121,7 +121,6 @@ struct SequenceVerifier::Impl {
   } last;
   std::optional<std::vector<int>> garment_moved_since_last() const;
   std::vector<std::array<int, 2>> pairs_after_moving(const std::vector<int>& moved);
-  const EmbreeScene& body_scene_now();
   std::vector<double> garment_to_body_distances();
   // The distances of `vertices` only, into d (sized to the garment).
   void garment_to_body_distances(const std::vector<int>& vertices, std::vector<double>& d);
@@ -134,11 +133,7 @@ SequenceVerifier::Impl::FrameBoxes SequenceVerifier::Impl::frame_boxes() const {
   FrameBoxes out;
   auto refit = [](const TriangleMesh& m, const internal::FaceBoxTree& tree, auto& face_box, auto& node_box) {
     face_box.resize(static_cast<std::size_t>(m.num_faces()));
-    tbb::parallel_for(0, m.num_faces(), [&](int f) {
-      const Eigen::Array3d a = m.V.row(m.F(f, 0)).transpose().array(), b = m.V.row(m.F(f, 1)).transpose().array(),
-                           c = m.V.row(m.F(f, 2)).transpose().array();
-      face_box[f] = Box3{a.min(b).min(c), a.max(b).max(c)};
-    });
+    tbb::parallel_for(0, m.num_faces(), [&](int f) { face_box[f] = tryon::face_box(m, f); });
     node_box = tree.refit([&](int f) -> const Box3& { return face_box[f]; });
   };
   tbb::parallel_invoke([&] { refit(body, *body_tree, out.body_face, out.body_node); },
@@ -167,16 +162,6 @@ std::vector<std::array<int, 2>> SequenceVerifier::Impl::intersecting_face_pairs(
   return pairs;
 }
 
-// The body's queries at the frame's positions (body.V), refitted only when
-// they moved (the contact response verifies one frame several times).
-const EmbreeScene& SequenceVerifier::Impl::body_scene_now() {
-  if (!body_scene)
-    body_scene = std::make_unique<EmbreeScene>(body, EmbreeScene::Updates::Refit);
-  else if (body_scene->vertices() != body.V)
-    body_scene->update_vertices(body.V);
-  return *body_scene;
-}
-
 // Distance from every garment vertex to the body (Embree point queries, the
 // distance itself in double: approximate, for statistics and depths). The
 // nearest face of the last frame starts each query (temporal coherence):
@@ -195,7 +180,10 @@ std::vector<double> SequenceVerifier::Impl::garment_to_body_distances() {
 }
 
 void SequenceVerifier::Impl::garment_to_body_distances(const std::vector<int>& vertices, std::vector<double>& d) {
-  const EmbreeScene& scene = body_scene_now();
+  // Refitted only when the body moved (the contact response verifies one
+  // frame several times).
+  keep_scene_current(body_scene, body);
+  const EmbreeScene& scene = *body_scene;
   const int n = garment.num_vertices();
   if (nearest_face.size() != static_cast<std::size_t>(n)) nearest_face.assign(n, -1);
   const double first_radius = 0.02 * bounding_box(body).diagonal().norm();
@@ -244,10 +232,7 @@ std::vector<std::array<int, 2>> SequenceVerifier::Impl::pairs_after_moving(const
     if (vertex_moved[garment.F(f, 0)] || vertex_moved[garment.F(f, 1)] || vertex_moved[garment.F(f, 2)]) {
       face_moved[f] = 1;
       faces.push_back(f);
-      const Eigen::Array3d a = garment.V.row(garment.F(f, 0)).transpose().array(),
-                           b = garment.V.row(garment.F(f, 1)).transpose().array(),
-                           c = garment.V.row(garment.F(f, 2)).transpose().array();
-      last.boxes.garment_face[f] = Box3{a.min(b).min(c), a.max(b).max(c)};
+      last.boxes.garment_face[f] = face_box(garment, f);
     }
   last.boxes.garment_node = garment_tree->refit([&](int f) -> const Box3& { return last.boxes.garment_face[f]; });
   std::vector<std::vector<int>> hits(faces.size());

@@ -119,12 +119,7 @@ struct PointInMeshClassifier::Impl {
   void refit() {
     box = bounding_box(mesh);
     face_box.resize(static_cast<std::size_t>(mesh.num_faces()));
-    for (int f = 0; f < mesh.num_faces(); ++f) {
-      const Eigen::Array3d a = mesh.V.row(mesh.F(f, 0)).transpose().array(),
-                           b = mesh.V.row(mesh.F(f, 1)).transpose().array(),
-                           c = mesh.V.row(mesh.F(f, 2)).transpose().array();
-      face_box[f] = Box3{a.min(b).min(c), a.max(b).max(c)};
-    }
+    for (int f = 0; f < mesh.num_faces(); ++f) face_box[f] = tryon::face_box(mesh, f);
     node_box = tree.refit([&](int f) -> const Box3& { return face_box[f]; });
   }
 };

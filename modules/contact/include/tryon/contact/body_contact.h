@@ -44,6 +44,13 @@
 #include <string>
 #include <vector>
 
+namespace tryon {
+class EmbreeScene;
+}
+namespace tryon::verify {
+class PointInMeshClassifier;
+}
+
 namespace tryon::contact {
 
 struct BodyContactOptions {
@@ -144,17 +151,18 @@ class BodyContactResolver {
   // pairs before (only the faces using them are tested again).
   std::vector<std::array<int, 2>> pairs_after_moving(const std::vector<std::array<int, 2>>& pairs,
                                                      const std::vector<char>& moved) const;
-  // mesh_'s ray and distance queries and its inside test, made on the first
-  // round and refitted to mesh_'s positions on later ones (both refer to
-  // mesh_: the resolver is neither copied nor moved).
-  struct Queries;
-  Queries& queries_now();
+  // scene_ and inside_ made on the first round and refitted to mesh_'s
+  // positions on later ones.
+  void keep_queries_current();
 
   TriangleMesh mesh_;  // the rest faces; positions replaced per call
   BodyContactOptions options_;
   validate::SelfIntersectionTopology topology_;
   std::vector<std::array<int, 2>> rest_pairs_;
-  std::unique_ptr<Queries> queries_;
+  // mesh_'s ray and distance queries and its inside test (the classifier
+  // refers to mesh_: the resolver is neither copied nor moved).
+  std::unique_ptr<EmbreeScene> scene_;
+  std::unique_ptr<verify::PointInMeshClassifier> inside_;
 };
 
 }  // namespace tryon::contact

@@ -172,13 +172,6 @@ class GarmentContactResponder {
   const Carried& carried_correction() const { return carried_; }
   void restore_carried_correction(Carried carried);
 
-  /// The body's ray and distance queries, kept from frame to frame and
-  /// refitted (not rebuilt) while the body's faces stay the same.
-  struct BodyScene {
-    std::unique_ptr<EmbreeScene> scene;
-    MatrixX3iR F;
-  };
-
  private:
   // Moves apart the crossings made in X (clean, per its report; X_pushed:
   // the same positions, kept by the caller); true when kept, with `report`
@@ -190,7 +183,9 @@ class GarmentContactResponder {
 
   TriangleMesh garment_;
   GarmentResponseOptions options_;
-  BodyScene body_scene_;  // refitted from frame to frame
+  // The body's ray and distance queries, kept from frame to frame and
+  // refitted (core's keep_scene_current) while the body's faces stay the same.
+  std::unique_ptr<EmbreeScene> body_scene_;
   validate::SelfIntersectionTopology topology_;
   validate::SplitSeams seams_;  // of the rest garment: copies that move as one
   Carried carried_;  // from the previous frame

@@ -12,6 +12,8 @@
 // is monotone in x, so two closed boxes that overlap get overlapping cell
 // ranges, and share a cell: no overlapping pair is ever missed. The final box
 // test compares the boxes' own doubles (exact).
+#include "tryon/core/mesh.h"
+
 #include <Eigen/Core>
 
 #include <algorithm>
@@ -29,6 +31,13 @@ inline bool boxes_overlap(const Box3& a, const Box3& b) { return (a.lo <= b.hi).
 
 /// The smallest box holding both.
 inline Box3 box_union(const Box3& a, const Box3& b) { return {a.lo.min(b.lo), a.hi.max(b.hi)}; }
+
+/// The box of face f's three corners (exact: the corners' own doubles).
+inline Box3 face_box(const TriangleMesh& m, int f) {
+  const Eigen::Array3d a = m.V.row(m.F(f, 0)).transpose().array(), b = m.V.row(m.F(f, 1)).transpose().array(),
+                       c = m.V.row(m.F(f, 2)).transpose().array();
+  return {a.min(b).min(c), a.max(b).max(c)};
+}
 
 class BoxGrid {
  public:

@@ -78,8 +78,9 @@ class EmbreeScene {
   /// layout), and first_hit may pick either of two hits at exactly equal t.
   void update_vertices(const MatrixX3dR& V);
 
-  /// The positions the scene answers for (double, as given).
+  /// The positions the scene answers for (double, as given), and its faces.
   const MatrixX3dR& vertices() const;
+  const MatrixX3iR& faces() const;
 
   int num_faces() const { return num_faces_; }
 
@@ -90,5 +91,11 @@ class EmbreeScene {
   std::unique_ptr<Impl> impl_;
   int num_faces_ = 0;
 };
+
+/// Makes `scene` answer for `mesh` as it is now: built (Updates::Refit) when
+/// absent or made for other faces, refitted when the positions moved, left
+/// as it is otherwise. True when it was built or refitted. For a mesh that
+/// deforms from call to call (a posed body).
+bool keep_scene_current(std::unique_ptr<EmbreeScene>& scene, const TriangleMesh& mesh);
 
 }  // namespace tryon
