@@ -95,7 +95,7 @@ add_executable(tryon_tests
   fuzz/regression_test.cpp)
 target_include_directories(tryon_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tryon_tests PRIVATE
-  Catch2::Catch2 TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF tryon_assimp ZLIB::ZLIB
+  Catch2::Catch2 TBB::tbb nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF tryon_assimp ZLIB::ZLIB CGAL::CGAL
   tryon::io tryon::validate tryon::verify tryon::bind tryon::motion tryon::body tryon::reshape
   tryon::rig tryon::refit tryon::contact tryon::render tryon::report tryon::pipeline tryon::batch)
 

@@ -9,4 +9,4 @@ tryon_module(NAME body
     src/template_cache.cpp
     src/population.cpp
   PUBLIC_DEPS tryon::core
-  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json CGAL::CGAL)

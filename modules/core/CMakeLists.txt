@@ -12,5 +12,8 @@ tryon_module(NAME core
     src/sha256.cpp
     src/embree_scene.cpp
     src/cgal_adapter.cpp
-  PUBLIC_DEPS Eigen3::Eigen CGAL::CGAL nlohmann_json::nlohmann_json
-  PRIVATE_DEPS embree OpenSSL::Crypto)
+  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
+  # CGAL stays private: its -frounding-math and include paths reach only the
+  # modules that include it (tryon/core/cgal_adapter.h among them), which link
+  # CGAL::CGAL themselves.
+  PRIVATE_DEPS CGAL::CGAL embree OpenSSL::Crypto)

@@ -5,4 +5,4 @@ tryon_module(NAME spatial
     src/uniform_grid.cpp
     src/aabb_tree.cpp
   PUBLIC_DEPS tryon::core
-  PRIVATE_DEPS TBB::tbb)
+  PRIVATE_DEPS TBB::tbb CGAL::CGAL)

@@ -7,4 +7,4 @@ tryon_module(NAME validate
     src/crossings_made.cpp
     src/untangle.cpp
   PUBLIC_DEPS tryon::core nlohmann_json::nlohmann_json
-  PRIVATE_DEPS TBB::tbb TBB::tbbmalloc)
+  PRIVATE_DEPS TBB::tbb TBB::tbbmalloc CGAL::CGAL)

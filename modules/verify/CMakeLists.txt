@@ -8,4 +8,4 @@ tryon_module(NAME verify
     src/garment_scale.cpp
     src/report_io.cpp
   PUBLIC_DEPS tryon::core
-  PRIVATE_DEPS tryon::validate TBB::tbb TBB::tbbmalloc nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS tryon::validate TBB::tbb TBB::tbbmalloc nlohmann_json::nlohmann_json CGAL::CGAL)
