@@ -78,7 +78,7 @@ TEST_CASE("a job array on a local Slurm cluster, one task cancelled and the arra
   const int rc = WEXITSTATUS(status);
   const std::string log = read_file_to_string(dir / "log");
   if (rc == 77 && !test::is_ci()) {
-    WARN("skipped: " << log);
+    test::skip_test(log);
     return;
   }
   INFO(log);

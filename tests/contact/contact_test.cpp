@@ -509,7 +509,7 @@ TEST_CASE("Animate: a garment not clean at rest is named before the frame loop, 
   const auto mhclo = test::find_data("makehuman/clothes/male_casualsuit01/male_casualsuit01.mhclo");
   const auto obj = test::find_data("makehuman/clothes/male_casualsuit01/male_casualsuit01.obj");
   if (!base || !mhclo || !obj) {
-    WARN("skipped: the MakeHuman data is not installed");
+    test::skip_test("the MakeHuman data is not installed");
     return;
   }
   test::ScratchDir dir;

@@ -24,7 +24,7 @@ std::vector<render::Image> moving_square(int w, int h, int n) {
 bool has_ffmpeg() {
   if (render::find_ffmpeg()) return true;
   if (test::is_ci()) FAIL("CI=true and ffmpeg is not on PATH: apt-get install -y ffmpeg");
-  WARN("skipping: ffmpeg not on PATH (Debian package ffmpeg)");
+  test::skip_test("ffmpeg not on PATH (Debian package ffmpeg)");
   return false;
 }
 

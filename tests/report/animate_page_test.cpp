@@ -3,6 +3,7 @@
 // status for undecided and unresolved runs, old reports described as old,
 // and names that cannot break out of the embedded script.
 #include "report/report_checks.h"
+#include "support/test_support.h"
 
 #include "tryon/report/animate_page.h"
 
@@ -143,6 +144,6 @@ TEST_CASE("The animate page says what an older report.json lacks, and names cann
     CHECK(body.find('<') == std::string::npos);
     CHECK(body.find("\\u003c/script>") != std::string::npos);
   } else {
-    WARN("this build has no viewer: the script escaping is not exercised");
+    tryon::test::skip_test("this build has no viewer: the script escaping is not exercised");
   }
 }

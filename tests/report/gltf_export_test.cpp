@@ -18,6 +18,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 
 using namespace tryon;
 namespace fs = std::filesystem;
@@ -230,28 +231,101 @@ TEST_CASE("animation glb passes the Khronos glTF validator with zero errors", "[
   REQUIRE(v2.report["issues"]["numWarnings"] == 0);
 }
 
-TEST_CASE("animation glb imports in Blender where Blender is installed", "[report][gltf][blender]") {
+namespace {
+
+// Greatest distance from a point of `expected` to the nearest point of `got`
+// (brute force: the fixture has a few thousand vertices).
+double farthest_unmatched(const MatrixX3dR& expected, const std::vector<Eigen::Vector3d>& got) {
+  double worst = 0;
+  for (Eigen::Index i = 0; i < expected.rows(); ++i) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& p : got) nearest = std::min(nearest, (p - expected.row(i).transpose()).squaredNorm());
+    worst = std::max(worst, std::sqrt(nearest));
+  }
+  return worst;
+}
+
+std::vector<Eigen::Vector3d> points(const nlohmann::json& list) {
+  std::vector<Eigen::Vector3d> p;
+  for (const auto& x : list) p.emplace_back(x[0].get<double>(), x[1].get<double>(), x[2].get<double>());
+  return p;
+}
+
+}  // namespace
+
+// Blender's own glTF importer is a second reader: its armature and shape
+// keys, evaluated at a frame, must put the body and the garment where our
+// scene has them (test::skin_positions, the baked garment frame). Blender
+// is z-up: its (x, y, z) is glTF's (x, -z, y). Blender may split or merge
+// vertices, so points are matched by distance, both ways.
+TEST_CASE("animation glb imported in Blender poses the body and garment as the scene", "[report][gltf][blender]") {
   const std::string blender = env_or("TRYON_BLENDER", "blender");
   if (run_shell("command -v " + shell_quote(blender)).first != 0) {
-    WARN("skipping: blender is not installed (Debian package blender)");
+    if (test::is_ci()) FAIL("CI=true and blender is not installed: bash .ci/deps installs it");
+    test::skip_test("blender is not installed (Debian package blender)");
     return;
   }
+  const report::AnimationScene& s = fixture();
   test::ScratchDir dir;
-  report::write_animation_glb(dir / "animation.glb", fixture(), {});
+  const report::GlbSummary summary = report::write_animation_glb(dir / "animation.glb", s, {});
+  REQUIRE(summary.morph_frame_indices.size() >= 3);
+  // A frame that is both a body key and a garment morph target.
+  const int frame = summary.morph_frame_indices[2];
+  REQUIRE(frame > 0);
   const std::string script =
-      "import bpy,sys\n"
+      "import bpy, json, sys\n"
+      "import numpy\n"
+      "# Debian 12's Blender 3.4 importer still names numpy.bool, which numpy\n"
+      "# 1.24 removed (it was the builtin bool).\n"
+      "if not hasattr(numpy, 'bool'): numpy.bool = bool\n"
+      "glb, key, out = sys.argv[-3], int(sys.argv[-2]), sys.argv[-1]\n"
       "bpy.ops.wm.read_factory_settings(use_empty=True)\n"
-      "r=bpy.ops.import_scene.gltf(filepath=sys.argv[-1])\n"
-      "meshes=[o for o in bpy.data.objects if o.type=='MESH']\n"
-      "arms=[o for o in bpy.data.objects if o.type=='ARMATURE']\n"
-      "print('TRYON', r, len(meshes), len(arms))\n"
-      "sys.exit(0 if 'FINISHED' in r and len(meshes)==2 and len(arms)==1 else 1)\n";
-  test::write_text(dir / "import.py", script);
-  const auto [rc, out] = run_shell(shell_quote(blender) + " -b --factory-startup --python " +
-                                   shell_quote((dir / "import.py").string()) + " -- " +
-                                   shell_quote((dir / "animation.glb").string()));
+      "r = bpy.ops.import_scene.gltf(filepath=glb)\n"
+      "assert 'FINISHED' in r, r\n"
+      "meshes = {o.name: o for o in bpy.data.objects if o.type == 'MESH'}\n"
+      "arms = [o for o in bpy.data.objects if o.type == 'ARMATURE']\n"
+      "# The body's keys: one per exported frame on every joint's rotation curve.\n"
+      "frames = sorted({k.co[0] for a in bpy.data.actions for c in a.fcurves\n"
+      "                 if 'rotation_quaternion' in c.data_path for k in c.keyframe_points})\n"
+      "t = frames[key]\n"
+      "bpy.context.scene.frame_set(int(t), subframe=t - int(t))\n"
+      "deps = bpy.context.evaluated_depsgraph_get()\n"
+      "result = {'meshes': sorted(meshes), 'armatures': len(arms), 'keys': len(frames), 'points': {}}\n"
+      "for name, o in meshes.items():\n"
+      "    e = o.evaluated_get(deps)\n"
+      "    m = e.to_mesh()\n"
+      "    w = e.matrix_world\n"
+      "    result['points'][name] = [[p.x, p.z, -p.y] for p in (w @ v.co for v in m.vertices)]\n"
+      "    e.to_mesh_clear()\n"
+      "json.dump(result, open(out, 'w'))\n";
+  test::write_text(dir / "pose.py", script);
+  const auto [rc, out] = run_shell(shell_quote(blender) + " -b --factory-startup --python-exit-code 1 --python " +
+                                   shell_quote((dir / "pose.py").string()) + " -- " +
+                                   shell_quote((dir / "animation.glb").string()) + " " + std::to_string(frame) + " " +
+                                   shell_quote((dir / "pose.json").string()));
   INFO(out);
   REQUIRE(rc == 0);
+  const nlohmann::json got = test::read_json(dir / "pose.json");
+  REQUIRE(got["armatures"] == 1);
+  REQUIRE(got["keys"] == summary.num_frames);
+  REQUIRE(got["meshes"].size() == 2);
+  REQUIRE(got["points"].contains("body"));
+  REQUIRE(got["points"].contains("top"));
+  const MatrixX3dR body = test::skin_positions(s, s.body_V, s.skin_joints, s.skin_weights, static_cast<std::size_t>(frame));
+  const MatrixX3dR& top = s.garments[0].V_frames[static_cast<std::size_t>(frame)];
+  const auto blender_body = points(got["points"]["body"]), blender_top = points(got["points"]["top"]);
+  // Both ways: every scene vertex has a Blender vertex on it, and back.
+  CHECK(farthest_unmatched(body, blender_body) < 1e-5);
+  CHECK(farthest_unmatched(top, blender_top) < 1e-5);
+  MatrixX3dR back(static_cast<Eigen::Index>(blender_body.size()), 3);
+  for (std::size_t i = 0; i < blender_body.size(); ++i) back.row(static_cast<Eigen::Index>(i)) = blender_body[i].transpose();
+  std::vector<Eigen::Vector3d> scene_body;
+  for (Eigen::Index i = 0; i < body.rows(); ++i) scene_body.push_back(body.row(i).transpose());
+  CHECK(farthest_unmatched(back, scene_body) < 1e-5);
+  // Not the rest pose: the frame moves the arms by centimetres.
+  double moved = 0;
+  for (Eigen::Index i = 0; i < body.rows(); ++i) moved = std::max(moved, (body.row(i) - s.body_V.row(i)).norm());
+  CHECK(moved > 0.05);
 }
 
 TEST_CASE("top4_influences keeps the four largest weights renormalised", "[report][gltf]") {

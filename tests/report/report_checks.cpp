@@ -53,7 +53,7 @@ GltfValidation validate_gltf_file(const fs::path& file) {
     if (is_ci())
       FAIL("CI=true and the glTF validator cannot run (node: '" << node << "', gltf-validator: '" << validator
                                                                 << "'): bash .ci/deps installs both");
-    WARN("skipping: node or gltf-validator missing (npm install --prefix /opt/tryon-tools gltf-validator)");
+    skip_test("node or gltf-validator missing (npm install --prefix /opt/tryon-tools gltf-validator)");
     return v;
   }
   const auto [rc, out] = run_shell(shell_quote(node) + " " +

@@ -21,6 +21,20 @@ fs::path data_dir() {
   return fs::path(TRYON_DEFAULT_DATA_DIR);
 }
 
+namespace {
+int& skip_count() {
+  static int count = 0;
+  return count;
+}
+}  // namespace
+
+void skip_test(const std::string& reason) {
+  WARN("skipped: " << reason);
+  ++skip_count();
+}
+
+int skipped_test_count() { return skip_count(); }
+
 bool is_ci() {
   const char* ci = std::getenv("CI");
   return ci && std::string(ci) == "true";
@@ -34,7 +48,7 @@ std::optional<fs::path> find_data(const std::string& relative) {
     FAIL("CI=true and the test data " << p
                                       << " is missing: put ../shared/data beside the repository or set "
                                          "TRYON_DATA_DIR");
-  WARN("skipped: test data " << p << " not found (set TRYON_DATA_DIR; under CI=true this is a failure)");
+  skip_test("test data " + p.string() + " not found (set TRYON_DATA_DIR; under CI=true this is a failure)");
   return std::nullopt;
 }
 
@@ -42,7 +56,7 @@ std::optional<fs::path> find_system_file(const fs::path& path, const std::string
   std::error_code ec;
   if (fs::exists(path, ec)) return path;
   if (is_ci()) FAIL("CI=true and " << path << " is missing: apt-get install -y " << package);
-  WARN("skipped: " << path << " not found (apt-get install -y " << package << ")");
+  skip_test(path.string() + " not found (apt-get install -y " + package + ")");
   return std::nullopt;
 }
 

@@ -19,8 +19,20 @@ std::filesystem::path data_dir();
 /// True when running under CI (CI=true): missing data is then a failure.
 bool is_ci();
 
+/// Marks the running test case skipped and prints why; the case then returns.
+/// ctest reports it as skipped, not passed: main.cpp exits with
+/// kSkipExitCode (ctest's SKIP_RETURN_CODE) when no check failed and at
+/// least one case skipped. A case that skips part of its work is reported
+/// skipped as a whole.
+void skip_test(const std::string& reason);
+/// How many times skip_test was called in this process.
+int skipped_test_count();
+/// ctest's SKIP_RETURN_CODE for tryon_tests (tests/CMakeLists.txt), as for
+/// the browser and Python tests.
+constexpr int kSkipExitCode = 77;
+
 /// `relative` under data_dir() if it exists. Otherwise: under CI the test
-/// fails with a message; elsewhere it prints why it skips and returns nullopt.
+/// fails with a message; elsewhere it skips (skip_test) and returns nullopt.
 std::optional<std::filesystem::path> find_data(const std::string& relative);
 
 /// Same for a file outside the data folder (e.g. Debian's assimp-testmodels).
