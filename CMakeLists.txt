@@ -36,11 +36,13 @@ if(TRYON_FUZZ_TARGETS)
 endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
 include(TryonDependencies)
 include(TryonModule)
 
 add_subdirectory(modules)
 add_subdirectory(apps)
+include(TryonInstall)
 
 if(TRYON_BUILD_TESTS)
   enable_testing()

@@ -68,11 +68,11 @@ tryon_require(assimp_FOUND "Assimp 5" libassimp-dev)
 find_library(TRYON_ASSIMP_LIBRARY NAMES assimp)
 get_target_property(TRYON_ASSIMP_INCLUDES assimp::assimp INTERFACE_INCLUDE_DIRECTORIES)
 add_library(tryon_assimp INTERFACE)
+# io links it privately, so a static tryon::io's users link it too.
+set_target_properties(tryon_assimp PROPERTIES EXPORT_NAME assimp_library)
+install(TARGETS tryon_assimp EXPORT tryonTargets)
 target_link_libraries(tryon_assimp INTERFACE ${TRYON_ASSIMP_LIBRARY})
 target_include_directories(tryon_assimp INTERFACE ${TRYON_ASSIMP_INCLUDES})
-
-find_package(spdlog QUIET CONFIG)
-tryon_require(spdlog_FOUND "spdlog" libspdlog-dev)
 
 if(TRYON_BUILD_TESTS)
   find_package(Catch2 2 QUIET CONFIG)

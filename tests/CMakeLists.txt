@@ -116,9 +116,11 @@ tryon_warnings(tryon_tests)
 
 # One ctest test per TEST_CASE, so a failure names the case. `-w NoTests`
 # makes a name that matches no test case fail instead of passing silently.
+# A case that skips (test::skip_test) makes the process exit with 77, which
+# ctest shows as skipped rather than passed.
 catch_discover_tests(tryon_tests
   EXTRA_ARGS -w NoTests
-  PROPERTIES ENVIRONMENT "TRYON_CLI=$<TARGET_FILE:tryon>")
+  PROPERTIES ENVIRONMENT "TRYON_CLI=$<TARGET_FILE:tryon>" SKIP_RETURN_CODE 77)
 
 # One label per module, the folder of the test's source file
 # (`ctest -L verify`): label_tests.cmake, run after each build of the tests,
@@ -172,3 +174,11 @@ add_test(NAME "report: the batch report.html in headless Chromium (embedded pict
                  "${TRYON_NODE_TOOLS_DIR}" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/batch_page")
 set_tests_properties("report: the batch report.html in headless Chromium (embedded pictures, links, filter, sort, layout)"
   PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS report)
+
+# install(EXPORT) (issue 26): a fresh `cmake --install`, and a project of
+# its own that finds it with find_package(tryon) and links tryon::verify.
+add_test(NAME "install: another CMake project builds against an installed tryon with find_package(tryon)"
+         COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh" "${CMAKE_BINARY_DIR}"
+                 "${CMAKE_CURRENT_BINARY_DIR}/install_test")
+set_tests_properties("install: another CMake project builds against an installed tryon with find_package(tryon)"
+  PROPERTIES TIMEOUT 600 LABELS install)

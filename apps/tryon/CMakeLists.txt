@@ -18,3 +18,4 @@ add_executable(tryon
   progress.cpp)
 target_link_libraries(tryon PRIVATE tryon::body tryon::reshape tryon::io tryon::validate tryon::motion tryon::verify tryon::bind tryon::rig tryon::refit tryon::render tryon::report tryon::pipeline tryon::batch CLI11::CLI11 nlohmann_json::nlohmann_json)
 tryon_warnings(tryon)
+install(TARGETS tryon EXPORT tryonTargets RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
