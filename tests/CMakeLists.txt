@@ -12,6 +12,7 @@ add_executable(tryon_tests
   core/json_file_test.cpp
   core/checksum_test.cpp
   core/embree_scene_test.cpp
+  core/junit_test.cpp
   io/obj_test.cpp
   io/assimp_test.cpp
   io/assimp_skin_test.cpp

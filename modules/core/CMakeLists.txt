@@ -9,6 +9,7 @@ tryon_module(NAME core
     src/binary_file.cpp
     src/json_file.cpp
     src/number_text.cpp
+    src/junit.cpp
     src/sha256.cpp
     src/embree_scene.cpp
     src/cgal_adapter.cpp

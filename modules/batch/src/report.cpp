@@ -9,6 +9,7 @@
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/exit_codes.h"
+#include "tryon/core/junit.h"
 #include "tryon/core/number_text.h"
 #include "tryon/report/html.h"
 
@@ -54,9 +55,6 @@ struct Entry {
   /// The error a failed job shows.
   std::string error() const { return result() ? result()->error : problem(); }
 };
-
-// XML and HTML text and attribute values: the same five entities.
-std::string xml_escape(const std::string& s) { return report::html_escape(s); }
 
 // "intervals between frames: C of N proven clean, P penetrating, U undecided, K not checked".
 std::string intervals_text(const JobResult::IntervalCounts& c) {
@@ -187,59 +185,67 @@ std::string report_json(const Plan& plan, const std::vector<Entry>& entries, con
   return j.dump(2) + "\n";
 }
 
-std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const ReportSummary& s) {
-  std::ostringstream x;
-  const int failures = s.penetrating + s.too_close;
-  const int errors = s.failed + s.missing + s.undecided;
-  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites>\n";
-  x << "  <testsuite name=\"tryon.batch." << xml_escape(plan.name) << "\" tests=\"" << s.jobs << "\" failures=\""
-    << failures << "\" errors=\"" << errors << "\">\n";
-  for (const Entry& e : entries) {
-    // No time attribute: the file must compare byte for byte (timings.json has them).
-    x << "    <testcase classname=\"tryon.batch." << xml_escape(e.spec->body.id + "." + e.spec->garments.id)
-      << "\" name=\"" << xml_escape(e.spec->motion.id + " [" + e.spec->id + "]") << "\">";
-    if (!e.result()) {
-      const std::string msg = e.problem().empty() ? "job has no result: run `tryon batch run` again"
-                              : e.problem_is_failure() ? "failed: " + e.problem()
-                                                     : "no result that can be read (" + e.problem() + "): run `tryon batch run` again";
-      x << "\n      <error message=\"" << xml_escape(e.problem_is_failure() ? "failed" : "no result") << "\">"
-        << xml_escape(msg) << "</error>\n    ";
-    } else {
-      const JobResult& r = *e.result();
-      std::string msg = to_string(r.status);
-      if (r.status == JobStatus::Failed) msg += ": " + r.error;
-      int bad = 0;
-      for (const FrameVerdict& v : r.verdicts) bad += v.status != verify::FrameStatus::Clean;
-      if (r.status != JobStatus::Failed && bad > 0)
-        msg += ": " + std::to_string(bad) + " of " + std::to_string(r.verdicts.size()) + " verdicts not clean";
-      if (r.raw)
-        msg += "; raw (no contact handling): " + std::to_string(r.raw->frames_clean) + " frames clean, " +
-               std::to_string(r.raw->frames_penetrating) + " penetrating; " +
-               std::to_string(r.raw->frames_unresolved) + " unresolved";
-      if (r.intervals) msg += "; " + intervals_text(*r.intervals);
-      if (!r.worst.empty())
-        msg += "; worst: " + r.worst.front().kind + " " + std::to_string(r.worst.front().element) + " of " +
-               r.worst.front().garment + (r.worst.front().depth > 0 ? ", depth " + fixed_text(r.worst.front().depth * 1000, 2) + " mm" : "");
-      if (r.status == JobStatus::Penetrating || r.status == JobStatus::TooClose)
-        x << "\n      <failure message=\"" << xml_escape(msg) << "\">" << xml_escape(msg) << "</failure>\n    ";
-      else if (r.status == JobStatus::Failed || r.status == JobStatus::Undecided)
-        x << "\n      <error message=\"" << xml_escape(msg) << "\">" << xml_escape(msg) << "</error>\n    ";
-      // Both verdicts, and the intervals, for every job that has them (a clean job too).
-      if (r.raw || r.intervals) {
-        std::string out = std::string("final: ") + to_string(r.status);
-        if (r.raw)
-          out += "; raw (no contact handling): " + std::to_string(r.raw->frames_clean) + " frames clean, " +
-                 std::to_string(r.raw->frames_penetrating) + " penetrating, " +
-                 std::to_string(r.raw->frames_undecided) + " undecided; " +
-                 std::to_string(r.raw->frames_unresolved) + " unresolved after the contact response";
-        if (r.intervals) out += "; " + intervals_text(*r.intervals);
-        x << "\n      <system-out>" << xml_escape(out) << "</system-out>\n    ";
-      }
-    }
-    x << "</testcase>\n";
+// What the job's JUnit case says: its verdict, the raw one, the intervals
+// and the worst violation.
+std::string job_message(const JobResult& r) {
+  std::string msg = to_string(r.status);
+  if (r.status == JobStatus::Failed) msg += ": " + r.error;
+  int bad = 0;
+  for (const FrameVerdict& v : r.verdicts) bad += v.status != verify::FrameStatus::Clean;
+  if (r.status != JobStatus::Failed && bad > 0)
+    msg += ": " + std::to_string(bad) + " of " + std::to_string(r.verdicts.size()) + " verdicts not clean";
+  if (r.raw)
+    msg += "; raw (no contact handling): " + std::to_string(r.raw->frames_clean) + " frames clean, " +
+           std::to_string(r.raw->frames_penetrating) + " penetrating; " + std::to_string(r.raw->frames_unresolved) +
+           " unresolved";
+  if (r.intervals) msg += "; " + intervals_text(*r.intervals);
+  if (!r.worst.empty())
+    msg += "; worst: " + r.worst.front().kind + " " + std::to_string(r.worst.front().element) + " of " +
+           r.worst.front().garment +
+           (r.worst.front().depth > 0 ? ", depth " + fixed_text(r.worst.front().depth * 1000, 2) + " mm" : "");
+  return msg;
+}
+
+// Both verdicts, and the intervals, for every job that has them (a clean job too).
+std::string job_output(const JobResult& r) {
+  if (!r.raw && !r.intervals) return "";
+  std::string out = std::string("final: ") + to_string(r.status);
+  if (r.raw)
+    out += "; raw (no contact handling): " + std::to_string(r.raw->frames_clean) + " frames clean, " +
+           std::to_string(r.raw->frames_penetrating) + " penetrating, " + std::to_string(r.raw->frames_undecided) +
+           " undecided; " + std::to_string(r.raw->frames_unresolved) + " unresolved after the contact response";
+  if (r.intervals) out += "; " + intervals_text(*r.intervals);
+  return out;
+}
+
+junit::TestCase job_case(const Entry& e) {
+  junit::TestCase t;
+  // No time: the file must compare byte for byte (timings.json has them).
+  t.classname = "tryon.batch." + e.spec->body.id + "." + e.spec->garments.id;
+  t.name = e.spec->motion.id + " [" + e.spec->id + "]";
+  if (!e.result()) {
+    t.outcome = junit::Outcome::Error;
+    t.message = e.problem_is_failure() ? "failed" : "no result";
+    t.text = e.problem().empty()         ? "job has no result: run `tryon batch run` again"
+             : e.problem_is_failure() ? "failed: " + e.problem()
+                                      : "no result that can be read (" + e.problem() + "): run `tryon batch run` again";
+    return t;
   }
-  x << "  </testsuite>\n</testsuites>\n";
-  return x.str();
+  const JobResult& r = *e.result();
+  if (r.status == JobStatus::Penetrating || r.status == JobStatus::TooClose)
+    t.outcome = junit::Outcome::Failure;
+  else if (r.status == JobStatus::Failed || r.status == JobStatus::Undecided)
+    t.outcome = junit::Outcome::Error;
+  if (t.outcome != junit::Outcome::Passed) t.message = t.text = job_message(r);
+  t.system_out = job_output(r);
+  return t;
+}
+
+std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries) {
+  junit::TestSuite suite;
+  suite.name = "tryon.batch." + plan.name;
+  for (const Entry& e : entries) suite.cases.push_back(job_case(e));
+  return junit::to_xml(suite);
 }
 
 // The job's picture embedded in the page (a data URI: the page stays one
@@ -248,16 +254,16 @@ std::string junit_xml(const Plan& plan, const std::vector<Entry>& entries, const
 std::string picture_cell(const Entry& e, const fs::path& run_dir) {
   const JobPicture* p = picture_of(e);
   if (!p && e.result() && !e.result()->pictures.empty())
-    return "missing or changed: " + xml_escape(e.result()->pictures.front().file);
+    return "missing or changed: " + report::html_escape(e.result()->pictures.front().file);
   if (!p) return "";
-  std::string src = xml_escape(p->file);
+  std::string src = report::html_escape(p->file);
   try {
     src = report::png_data_uri(read_file_to_string(run_dir / p->file));
   } catch (const Error&) {
     // Not a PNG (or unreadable since it was checked): linked as it is.
   }
-  return "<img src=\"" + src + "\" data-file=\"" + xml_escape(p->file) + "\" alt=\"" + xml_escape(p->caption) +
-         "\" title=\"" + xml_escape(p->caption) + "\" style=\"max-width:min(400px,100%);height:auto\">";
+  return "<img src=\"" + src + "\" data-file=\"" + report::html_escape(p->file) + "\" alt=\"" + report::html_escape(p->caption) +
+         "\" title=\"" + report::html_escape(p->caption) + "\" style=\"max-width:min(400px,100%);height:auto\">";
 }
 
 // What a job's row shows beside its status: the depth of its worst
@@ -347,14 +353,14 @@ const char* status_colour(const std::string& s) {
   return "#ffffff";
 }
 
-std::string job_anchor(const JobSpec& spec) { return "job-" + xml_escape(spec.id); }
+std::string job_anchor(const JobSpec& spec) { return "job-" + report::html_escape(spec.id); }
 
 std::string html_report(const Plan& plan, const std::vector<Entry>& entries, const ReportSummary& s,
                         const fs::path& run_dir) {
   std::map<std::string, const Entry*> cell;  // body|garment|motion
   for (const Entry& e : entries) cell[e.spec->body.id + "|" + e.spec->garments.id + "|" + e.spec->motion.id] = &e;
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>tryon batch: " << xml_escape(plan.name)
+  h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>tryon batch: " << report::html_escape(plan.name)
     << "</title>\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
        "<style>*{box-sizing:border-box}body{font-family:sans-serif;margin:0 auto;padding:16px;max-width:1180px}"
        "h1,p{overflow-wrap:anywhere}.scroll{overflow-x:auto;max-width:100%}table{border-collapse:collapse;margin:1em 0;"
@@ -362,7 +368,7 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
        "td,th{border:1px solid #999;padding:3px 8px;font-size:90%}th{background:#eee}#jobs th{cursor:pointer}"
        "#jobs th[data-order=up]::after{content:' \\25B2'}#jobs th[data-order=down]::after{content:' \\25BC'}"
        ".num{text-align:right}td a{color:inherit}svg{max-width:100%;height:auto}</style></head><body>\n";
-  h << "<h1>tryon batch: " << xml_escape(plan.name) << "</h1>\n";
+  h << "<h1>tryon batch: " << report::html_escape(plan.name) << "</h1>\n";
   // Each count opens the jobs table filtered to it.
   auto counted = [](int n, const char* status, const char* words) {
     return "<a href=\"#status=" + std::string(status) + "\">" + std::to_string(n) + " " + words + "</a>";
@@ -384,16 +390,16 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
          "frames were selected but not applied.</p>\n";
   h << "<h2>Pass/fail matrix</h2>\n";
   for (const std::string& m : plan.motions) {
-    h << "<h3>motion " << xml_escape(m) << "</h3>\n<div class=\"scroll\"><table><tr><th>body \\ garment</th>";
-    for (const std::string& g : plan.garments) h << "<th>" << xml_escape(g) << "</th>";
+    h << "<h3>motion " << report::html_escape(m) << "</h3>\n<div class=\"scroll\"><table><tr><th>body \\ garment</th>";
+    for (const std::string& g : plan.garments) h << "<th>" << report::html_escape(g) << "</th>";
     h << "</tr>\n";
     for (const std::string& b : plan.bodies) {
-      h << "<tr><th>" << xml_escape(b) << "</th>";
+      h << "<tr><th>" << report::html_escape(b) << "</th>";
       for (const std::string& g : plan.garments) {
         const auto it = cell.find(b + "|" + g + "|" + m);
         const std::string st = it == cell.end() ? "-" : it->second->status();
         h << "<td style=\"background:" << status_colour(st) << "\" title=\""
-          << (it == cell.end() ? "" : xml_escape(it->second->spec->id)) << "\">";
+          << (it == cell.end() ? "" : report::html_escape(it->second->spec->id)) << "\">";
         if (it == cell.end())
           h << st;
         else
@@ -412,11 +418,11 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     h << "<div class=\"scroll\"><table><tr><th>job</th><th>body</th><th>garment</th><th>motion</th><th>frame</th>"
          "<th>item</th><th>kind</th><th>element</th><th>position (m)</th><th>depth (mm)</th><th>picture</th></tr>\n";
     for (const WorstCase& w : worst)
-      h << "<tr><td><a href=\"#" << job_anchor(*w.entry->spec) << "\">" << xml_escape(w.entry->spec->id) << "</a></td><td>"
-        << xml_escape(w.entry->spec->body.id) << "</td><td>"
-        << xml_escape(w.entry->spec->garments.id) << "</td><td>" << xml_escape(w.entry->spec->motion.id)
+      h << "<tr><td><a href=\"#" << job_anchor(*w.entry->spec) << "\">" << report::html_escape(w.entry->spec->id) << "</a></td><td>"
+        << report::html_escape(w.entry->spec->body.id) << "</td><td>"
+        << report::html_escape(w.entry->spec->garments.id) << "</td><td>" << report::html_escape(w.entry->spec->motion.id)
         << "</td><td class=\"num\">" << (w.v.frame < 0 ? std::string("rest") : std::to_string(w.v.frame))
-        << "</td><td>" << xml_escape(w.v.garment) << "</td><td>" << w.v.kind << "</td><td class=\"num\">"
+        << "</td><td>" << report::html_escape(w.v.garment) << "</td><td>" << w.v.kind << "</td><td class=\"num\">"
         << w.v.element << "</td><td>" << fixed_text(w.v.x, 4) << ", " << fixed_text(w.v.y, 4) << ", " << fixed_text(w.v.z, 4)
         << "</td><td class=\"num\">" << fixed_text(w.v.depth * 1000, 2) << "</td><td>" << picture_cell(*w.entry, run_dir)
         << "</td></tr>\n";
@@ -432,9 +438,9 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     if (e.status() == "failed") {
       if (!any_failed) h << "<table><tr><th>job</th><th>body</th><th>garment</th><th>motion</th><th>error</th></tr>\n";
       any_failed = true;
-      h << "<tr><td>" << xml_escape(e.spec->id) << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>"
-        << xml_escape(e.spec->garments.id) << "</td><td>" << xml_escape(e.spec->motion.id) << "</td><td>"
-        << xml_escape(e.error()) << "</td></tr>\n";
+      h << "<tr><td>" << report::html_escape(e.spec->id) << "</td><td>" << report::html_escape(e.spec->body.id) << "</td><td>"
+        << report::html_escape(e.spec->garments.id) << "</td><td>" << report::html_escape(e.spec->motion.id) << "</td><td>"
+        << report::html_escape(e.error()) << "</td></tr>\n";
     }
   h << (any_failed ? "</table>\n" : "<p>None.</p>\n");
   h << "<h2>Clearance distribution</h2>\n<p>Per-job minimum garment-to-body distance (approximate).</p>\n";
@@ -470,12 +476,12 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
       sort_key = !r.worst.empty() && r.worst.front().kind == "inside_vertex" ? fixed_text(-r.worst.front().depth * 1000, 3)
                                                                              : "-1000000";
     }
-    h << "<tr id=\"" << job_anchor(*e.spec) << "\" data-status=\"" << e.status() << "\"><td>" << xml_escape(e.spec->id)
-      << "</td><td>" << xml_escape(e.spec->body.id) << "</td><td>" << xml_escape(e.spec->garments.id) << "</td><td>"
-      << xml_escape(e.spec->motion.id) << "</td><td style=\"background:" << status_colour(e.status()) << "\">"
+    h << "<tr id=\"" << job_anchor(*e.spec) << "\" data-status=\"" << e.status() << "\"><td>" << report::html_escape(e.spec->id)
+      << "</td><td>" << report::html_escape(e.spec->body.id) << "</td><td>" << report::html_escape(e.spec->garments.id) << "</td><td>"
+      << report::html_escape(e.spec->motion.id) << "</td><td style=\"background:" << status_colour(e.status()) << "\">"
       << e.status() << "</td><td class=\"num\">"
       << (e.result() ? std::to_string(e.result()->motion_frames.size()) : std::string("")) << "</td><td class=\"num\""
-      << " data-sort=\"" << xml_escape(sort_key) << "\">" << xml_escape(shown) << "</td></tr>\n";
+      << " data-sort=\"" << report::html_escape(sort_key) << "\">" << report::html_escape(shown) << "</td></tr>\n";
   }
   h << "</tbody></table></div>\n<script>" << kJobsTableScript << "</script>\n";
   // Timings: the only part that differs between runs of one plan.
@@ -489,8 +495,8 @@ std::string html_report(const Plan& plan, const std::vector<Entry>& entries, con
     const nlohmann::json stage_times = e.timings->value("stages_ms", nlohmann::json::object());
     for (const auto& [k, v] : stage_times.items())
       stages += (stages.empty() ? "" : ", ") + k + " " + fixed_text(v.get<double>(), 0);
-    h << "<tr><td>" << xml_escape(e.spec->id) << "</td><td class=\"num\">" << fixed_text(total / 1000, 2) << "</td><td>"
-      << xml_escape(stages) << "</td></tr>\n";
+    h << "<tr><td>" << report::html_escape(e.spec->id) << "</td><td class=\"num\">" << fixed_text(total / 1000, 2) << "</td><td>"
+      << report::html_escape(stages) << "</td></tr>\n";
   }
   h << "</table>\n<p>Sum of job times: " << fixed_text(sum / 1000, 1) << " s.</p>\n<!-- timings:end -->\n";
   h << "</body></html>\n";
@@ -591,7 +597,7 @@ ReportSummary write_batch_report(const fs::path& run_dir) {
   const std::vector<Entry>& entries = folder.entries;
   const ReportSummary& s = folder.summary;
   const std::string json = report_json(plan, entries, s);
-  const std::string junit = junit_xml(plan, entries, s);
+  const std::string junit = junit_xml(plan, entries);
   const std::string html = html_report(plan, entries, s, run_dir);
   ojson t;
   t["format"] = "tryon-batch-timings";

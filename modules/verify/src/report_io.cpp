@@ -1,6 +1,7 @@
 #include "tryon/verify/report_io.h"
 
 #include "tryon/core/atomic_file.h"
+#include "tryon/core/junit.h"
 
 #include <nlohmann/json.hpp>
 
@@ -80,21 +81,6 @@ nlohmann::json frame_report_to_json(const FrameReport& r, const std::string& nam
 }
 
 namespace {
-
-std::string xml_escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string summary(const FrameReport& r) {
   std::ostringstream s;
@@ -205,52 +191,39 @@ std::string report_to_json(const std::vector<FrameReport>& frames, const ReportC
 
 std::string report_to_junit(const std::vector<FrameReport>& frames, const ReportContext& c,
                             const std::vector<IntervalRecord>& intervals) {
-  int failures = 0, errors = 0;
+  junit::TestSuite suite;
+  suite.name = "tryon.verify." + c.garment;
   double total_s = 0;
-  for (const FrameReport& r : frames) {
-    failures += r.status == FrameStatus::Penetrating || r.status == FrameStatus::TooClose;
-    errors += r.status == FrameStatus::Undecided;
-    total_s += r.timings.total_ms / 1000.0;
-  }
-  for (const IntervalRecord& i : intervals) {
-    failures += i.report.status == IntervalStatus::Penetrating;
-    errors += i.report.status == IntervalStatus::Undecided;
-    total_s += i.report.timings.total_ms / 1000.0;
-  }
-  std::ostringstream x;
-  const std::string suite = "tryon.verify." + c.garment;
-  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  x << "<testsuites>\n";
-  x << "  <testsuite name=\"" << xml_escape(suite) << "\" tests=\"" << frames.size() + intervals.size()
-    << "\" failures=\"" << failures
-    << "\" errors=\"" << errors << "\" time=\"" << total_s << "\">\n";
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const FrameReport& r = frames[i];
-    x << "    <testcase classname=\"" << xml_escape(suite) << "\" name=\"" << xml_escape(frame_name(c, i))
-      << "\" time=\"" << r.timings.total_ms / 1000.0 << "\"";
-    if (r.status == FrameStatus::Clean) {
-      x << "/>\n";
-      continue;
+    junit::TestCase t;
+    t.classname = suite.name;
+    t.name = frame_name(c, i);
+    t.time_s = r.timings.total_ms / 1000.0;
+    total_s += *t.time_s;
+    if (r.status != FrameStatus::Clean) {
+      t.outcome = r.status == FrameStatus::Undecided ? junit::Outcome::Error : junit::Outcome::Failure;
+      t.type = to_string(r.status);
+      t.message = summary(r);
     }
-    x << ">\n";
-    const char* tag = r.status == FrameStatus::Undecided ? "error" : "failure";
-    x << "      <" << tag << " type=\"" << to_string(r.status) << "\" message=\"" << xml_escape(summary(r)) << "\"/>\n";
-    x << "    </testcase>\n";
+    suite.cases.push_back(std::move(t));
   }
   for (const IntervalRecord& i : intervals) {
     const IntervalReport& r = i.report;
-    x << "    <testcase classname=\"" << xml_escape(suite) << "\" name=\"" << xml_escape(interval_name(i))
-      << "\" time=\"" << r.timings.total_ms / 1000.0 << "\"";
-    if (r.status == IntervalStatus::Clean) {
-      x << "/>\n";
-      continue;
+    junit::TestCase t;
+    t.classname = suite.name;
+    t.name = interval_name(i);
+    t.time_s = r.timings.total_ms / 1000.0;
+    total_s += *t.time_s;
+    if (r.status != IntervalStatus::Clean) {
+      t.outcome = r.status == IntervalStatus::Undecided ? junit::Outcome::Error : junit::Outcome::Failure;
+      t.type = std::string("interval ") + to_string(r.status);
+      t.message = interval_summary_line(r);
     }
-    const char* tag = r.status == IntervalStatus::Undecided ? "error" : "failure";
-    x << ">\n      <" << tag << " type=\"interval " << to_string(r.status) << "\" message=\""
-      << xml_escape(interval_summary_line(r)) << "\"/>\n    </testcase>\n";
+    suite.cases.push_back(std::move(t));
   }
-  x << "  </testsuite>\n</testsuites>\n";
-  return x.str();
+  suite.time_s = total_s;
+  return junit::to_xml(suite);
 }
 
 void write_text_file(const std::filesystem::path& path, const std::string& text) {
