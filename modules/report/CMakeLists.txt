@@ -41,4 +41,4 @@ tryon_module(NAME report
     src/verify_page.cpp
     "${viewer_cpp}"
   PUBLIC_DEPS tryon::core nlohmann_json::nlohmann_json
-  PRIVATE_DEPS TinyGLTF::TinyGLTF)
+  PRIVATE_DEPS TinyGLTF::TinyGLTF OpenSSL::Crypto)

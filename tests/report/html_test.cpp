@@ -35,6 +35,13 @@ TEST_CASE("base64 matches RFC 4648 test vectors", "[report][html]") {
   REQUIRE(report::base64_encode("fooba") == "Zm9vYmE=");
   REQUIRE(report::base64_encode("foobar") == "Zm9vYmFy");
   REQUIRE(report::base64_encode(std::string("\xff\x00\xfe", 3)) == "/wD+");
+  // Longer than one piece given to OpenSSL (3 MiB): zeros encode as "A"s,
+  // and only the very end is padded.
+  const std::string zeros((3u << 20) + 2, '\0');
+  const std::string encoded = report::base64_encode(zeros);
+  REQUIRE(encoded.size() == (zeros.size() + 2) / 3 * 4);
+  REQUIRE(encoded.find_first_not_of('A') == encoded.size() - 1);
+  REQUIRE(encoded.back() == '=');
   const std::string png("\x89PNG\r\n\x1a\n....", 12);
   REQUIRE(report::png_data_uri(png).rfind("data:image/png;base64,iVBORw0KGg", 0) == 0);
   REQUIRE_THROWS_AS(report::png_data_uri("GIF89a"), InvalidInput);
