@@ -13,6 +13,7 @@ add_executable(tryon_tests
   core/checksum_test.cpp
   core/embree_scene_test.cpp
   core/junit_test.cpp
+  validate/cgal_reference_test.cpp
   io/obj_test.cpp
   io/assimp_test.cpp
   io/assimp_skin_test.cpp

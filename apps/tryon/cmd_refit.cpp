@@ -10,6 +10,7 @@
 #include "tryon/refit/refit_garment.h"
 #include "tryon/reshape/feasibility.h"
 #include "tryon/reshape/measure.h"
+#include "tryon/rig/embed_skeleton.h"
 
 #include <iostream>
 #include <memory>
@@ -188,6 +189,10 @@ int run_refit(const RefitCliOptions& cli, const GlobalOptions& global) {
   const TriangleMesh template_body = io::read_mesh(o.template_body, template_read);
   const TriangleMesh body = io::read_mesh(o.body, body_read);
   const TriangleMesh garment = io::read_mesh(o.garment, garment_read);
+  // The clearance, the ease and the binding's reach are metres: a body in
+  // another unit is refused before minutes of meaningless work.
+  rig::check_body_size_in_metres(template_body, o.template_body);
+  rig::check_body_size_in_metres(body, o.body);
   warn_if_implausible_body_height(template_body, o.template_body);
   verify::check_garment_on_body(template_body.V, garment.V, o.template_body, o.garment);
   refit::check_refit_bodies(template_body, body, "the template body " + o.template_body, o.body);

@@ -53,6 +53,31 @@ TEST_CASE("tryon refit fits a garment and writes the report", "[refit][cli]") {
   CHECK_FALSE(std::filesystem::exists(dir / "fit2.obj"));
 }
 
+TEST_CASE("tryon refit refuses bodies in another unit than metres (1e-8 or 1e8), naming the height, before any work",
+          "[refit][cli]") {
+  test::ScratchDir dir;
+  const body::Mannequin t = body::generate_mannequin(body::default_body_parameters(), {2000, 0, {}});
+  const body::Garment g = body::generate_garment(t, body::GarmentType::Shirt);
+  io::write_mesh(dir / "t.obj", t.mesh);
+  io::write_mesh(dir / "g.obj", g.mesh);
+  for (const char* scale : {"1e-8", "1e8"}) {
+    INFO(scale);
+    const auto r = test::run_tryon({"refit", "--template-body", (dir / "t.obj").string(), "--body",
+                                    (dir / "t.obj").string(), "--garment", (dir / "g.obj").string(), "-o",
+                                    (dir / "fit.obj").string(), "--scale", scale, "--report", (dir / "fit.json").string()});
+    CHECK(r.exit_code == 1);
+    CHECK_THAT(r.output, Catch::Contains("not a person in metres") && Catch::Contains("--scale 0.001"));
+    CHECK_FALSE(std::filesystem::exists(dir / "fit.obj"));
+    CHECK_FALSE(std::filesystem::exists(dir / "fit.json"));
+  }
+  // Read as metres, the same files refit.
+  const auto ok = test::run_tryon({"refit", "--template-body", (dir / "t.obj").string(), "--body",
+                                   (dir / "t.obj").string(), "--garment", (dir / "g.obj").string(), "-o",
+                                   (dir / "fit.obj").string()});
+  INFO(ok.output);
+  CHECK(ok.exit_code == 0);
+}
+
 TEST_CASE("tryon refit refuses a body of another topology and writes nothing", "[refit][cli]") {
   test::ScratchDir dir;
   const body::Mannequin t = body::generate_mannequin(body::default_body_parameters());

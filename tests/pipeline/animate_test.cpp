@@ -221,6 +221,20 @@ TEST_CASE("Animate: bad input is refused before anything is written", "[pipeline
   const test::CommandResult m = test::run_tryon({"animate", "--motion", (dir / "missing.bvh").string(), "--out", (dir / "out").string()});
   CHECK(m.exit_code == 1);
   CHECK_THAT(m.output, Catch::Contains("missing.bvh"));
+  // A body read in another unit than metres (a 17 nm or a 175,000 km person).
+  REQUIRE(test::run_tryon({"generate", "--body", (dir / "body.obj").string(), "--faces", "2000", "--garment", "shirt",
+                           "--garment-out", (dir / "shirt.obj").string()})
+              .exit_code == 0);
+  for (const char* scale : {"1e-8", "1e8"}) {
+    INFO(scale);
+    const test::CommandResult u =
+        test::run_tryon({"animate", "--body", (dir / "body.obj").string(), "--garment", (dir / "shirt.obj").string(),
+                         "--scale", scale, "--garment-scale", scale, "--out", (dir / "out").string()});
+    CHECK(u.exit_code == 1);
+    CHECK_THAT(u.output, Catch::Contains("body.obj: the body's bounding box is") &&
+                             Catch::Contains("not a person in metres"));
+    CHECK_FALSE(fs::exists(dir / "out"));
+  }
 }
 
 TEST_CASE("Animate: a reused output folder keeps no file of an earlier run that this run does not write",

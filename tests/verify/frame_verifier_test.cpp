@@ -392,6 +392,50 @@ TEST_CASE("orientation and verdict do not depend on the scale, down to 1e-108 m"
   }
 }
 
+TEST_CASE("a penetrating frame at 1e-8 and 1e8 has the same lists as at 1, and its distances scale with it",
+          "[verify]") {
+  const TriangleMesh body = make_icosphere(3);
+  TriangleMesh garment = make_icosphere(2, 1.05);
+  for (Eigen::Index v = 0; v < garment.V.rows(); ++v)  // a cap pushed through the body
+    if (garment.V(v, 1) > 0.7) garment.V.row(v) *= 0.8;
+  // Turned off the body's vertex directions (the two spheres' subdivisions
+  // share them, which puts garment and body edges in common planes): the
+  // scaled copies' rounding must not be able to flip a pair.
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  garment.V = (garment.V * turn.transpose()).eval();
+  verify::VerifyOptions o;
+  o.require_same_units = false;  // a 1e-8 m body is not a person in metres; the geometry is the same
+  o.per_vertex_distances = true;
+  const verify::FrameReport unit = verify::verify_frame(body, garment, o);
+  REQUIRE(unit.status == FrameStatus::Penetrating);
+  REQUIRE_FALSE(unit.intersecting_pairs.empty());
+  REQUIRE_FALSE(unit.inside_vertices.empty());
+  // 2^-27 and 2^27 scale exactly; 1e-8 and 1e8 round every coordinate.
+  for (const double scale : {1e-8, 1e8, std::ldexp(1.0, -27), std::ldexp(1.0, 27)}) {
+    INFO("scale " << scale);
+    TriangleMesh b = body, g = garment;
+    b.V *= scale;
+    g.V *= scale;
+    const verify::FrameReport r = verify::verify_frame(b, g, o);
+    CHECK(r.status == unit.status);
+    CHECK(r.intersecting_pairs == unit.intersecting_pairs);
+    CHECK(r.touching_vertices == unit.touching_vertices);
+    REQUIRE(r.inside_vertices.size() == unit.inside_vertices.size());
+    for (std::size_t i = 0; i < r.inside_vertices.size(); ++i) {
+      CHECK(r.inside_vertices[i].vertex == unit.inside_vertices[i].vertex);
+      CHECK(r.inside_vertices[i].winding_number == unit.inside_vertices[i].winding_number);
+      CHECK(r.inside_vertices[i].depth == Approx(unit.inside_vertices[i].depth * scale).epsilon(1e-5));
+    }
+    CHECK(r.clearance.min == Approx(unit.clearance.min * scale).epsilon(1e-5));
+    CHECK(r.clearance.mean == Approx(unit.clearance.mean * scale).epsilon(1e-5));
+    REQUIRE(r.clearance.per_vertex.size() == unit.clearance.per_vertex.size());
+    double worst = 0;
+    for (std::size_t v = 0; v < r.clearance.per_vertex.size(); ++v)
+      worst = std::max(worst, std::abs(r.clearance.per_vertex[v] / scale - unit.clearance.per_vertex[v]));
+    CHECK(worst < 1e-6);
+  }
+}
+
 TEST_CASE("a self-intersecting body is reported and decided by winding number", "[verify]") {
   const TriangleMesh a = make_icosphere(3);
   TriangleMesh b = a;

@@ -246,9 +246,12 @@ ClosestSurfacePoint EmbreeScene::closest_point_from(const Eigen::Vector3d& p, co
   query.y = static_cast<float>(p.y());
   query.z = static_cast<float>(p.z());
   query.time = 0.0f;
-  // The float query point is off by up to half an ulp: widen the radius by
-  // that so the true closest face is never culled.
-  const float slack = 4.0f * std::numeric_limits<float>::epsilon() * static_cast<float>(p.cwiseAbs().maxCoeff() + 1.0);
+  // The float query point is off by up to half an ulp of its largest
+  // coordinate: widen the radius by that so the true closest face is never
+  // culled. Relative only (the smallest normal float guards the origin): an
+  // absolute metre here made every face a candidate on a body of 1e-8 m.
+  const float slack = 4.0f * std::numeric_limits<float>::epsilon() * static_cast<float>(p.cwiseAbs().maxCoeff()) +
+                      4.0f * std::numeric_limits<float>::min();
   query.radius = static_cast<float>(std::min(max_distance, 1e30)) * (1.0f + 1e-6f) + slack;
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);

@@ -188,6 +188,7 @@ Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& temp
       throw InvalidInput("reshaping a body read from a file needs a reshape model: reshape it with `tryon reshape` "
                          "first and give the result as the body (and the original as refit.template)");
     in.body = read_body(c, ro, in);
+    rig::check_body_size_in_metres(in.body, c.body.file);
     in.files.push_back(input_file_json("body", c.body.file));
     check_rig_mapping_applies(c, in);
     if (c.refit.template_body.empty()) {
@@ -196,6 +197,7 @@ Inputs prepare_inputs(const PipelineConfig& c, const std::filesystem::path& temp
       // The garments were made for another body: the refit carries them from it
       // to this one vertex by vertex, so it must be this body's topology.
       in.template_body = io::read_mesh(c.refit.template_body, ro);
+      rig::check_body_size_in_metres(in.template_body, c.refit.template_body);
       in.files.push_back(input_file_json("refit template", c.refit.template_body));
       refit::check_refit_bodies(in.template_body, in.body, "the refit template " + c.refit.template_body, c.body.file);
     }

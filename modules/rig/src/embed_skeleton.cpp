@@ -108,6 +108,17 @@ void check_result(const motion::Skeleton& s, const internal::DistanceField& fiel
 
 }  // namespace
 
+void check_body_size_in_metres(const TriangleMesh& body, const std::string& name, const EmbedOptions& options) {
+  if (body.num_vertices() == 0) return;
+  const Eigen::Vector3d sides = bounding_box(body).sizes();
+  if (sides.maxCoeff() >= options.min_height && sides.minCoeff() <= options.max_height) return;
+  throw InvalidInput(name + ": the body's bounding box is " + fmt(sides.x(), 4) + " x " + fmt(sides.y(), 4) + " x " +
+                     fmt(sides.z(), 4) + " units: not a person in metres (height " + fmt(options.min_height) + " to " +
+                     fmt(options.max_height) +
+                     " m); lengths here are metres (clearance, ease, binding reach). Read a file in millimetres with "
+                     "--scale 0.001, centimetres --scale 0.01, decimetres --scale 0.1 (MakeHuman's base.obj)");
+}
+
 EmbedResult embed_skeleton(const TriangleMesh& input, const EmbedOptions& options) {
   const auto t_start = Clock::now();
   check_mesh(input, "body");
