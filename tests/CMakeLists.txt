@@ -112,7 +112,8 @@ target_compile_definitions(tryon_tests PRIVATE
   TRYON_CLI_PATH="$<TARGET_FILE:tryon>"
   TRYON_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TRYON_NODE_PATH="$<$<BOOL:${TRYON_NODE_EXECUTABLE}>:${TRYON_NODE_EXECUTABLE}>"
-  TRYON_GLTF_VALIDATOR_DIR="${TRYON_GLTF_VALIDATOR_DIR}")
+  TRYON_GLTF_VALIDATOR_DIR="${TRYON_GLTF_VALIDATOR_DIR}"
+  TRYON_QUICK_DEMO_FIXTURE="${CMAKE_CURRENT_BINARY_DIR}/fixtures/quick_demo")
 add_dependencies(tryon_tests tryon)
 tryon_warnings(tryon_tests)
 
@@ -156,8 +157,19 @@ endforeach()
 set(tryon_test_labels "${CMAKE_CURRENT_BINARY_DIR}/tryon_tests_labels.cmake")
 add_custom_command(TARGET tryon_tests POST_BUILD
   COMMAND "${CMAKE_COMMAND}" -D "TEST_EXECUTABLE=$<TARGET_FILE:tryon_tests>" -D "OUTPUT=${tryon_test_labels}"
-          -D "MODULES=${tryon_test_modules}" -P "${CMAKE_CURRENT_SOURCE_DIR}/label_tests.cmake"
+          -D "MODULES=${tryon_test_modules}" -D "FIXTURES=quick_demo"
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/label_tests.cmake"
   VERBATIM)
+
+# Fixtures made once per ctest run (issue 26), for the cases tagged with
+# their name (label_tests.cmake gives those FIXTURES_REQUIRED): the quick
+# demo's output folder (test::quick_demo_output()).
+set(tryon_quick_demo_fixture "${CMAKE_CURRENT_BINARY_DIR}/fixtures/quick_demo")
+add_test(NAME "fixture: the quick demo, run once for the tests that read it"
+         COMMAND bash -c "rm -rf \"$1\" && \"$0\" --quiet demo --quick --out \"$1\"" "$<TARGET_FILE:tryon>"
+                 "${tryon_quick_demo_fixture}")
+set_tests_properties("fixture: the quick demo, run once for the tests that read it" PROPERTIES
+  FIXTURES_SETUP quick_demo LABELS pipeline)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${tryon_test_labels}")
 
 # The BVH libFuzzer target (clang-14), run for a bounded time by ctest; the
@@ -168,9 +180,9 @@ add_subdirectory(fuzz)
 # puppeteer-core (both installed by .ci/deps), on the quick demo's page.
 add_test(NAME "report: report.html in headless Chromium (viewer, clicks, layout)"
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/report/browser/run_report_page_test.sh" "$<TARGET_FILE:tryon>"
-                 "${TRYON_NODE_TOOLS_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/report_page")
+                 "${TRYON_NODE_TOOLS_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/report_page" "${tryon_quick_demo_fixture}")
 set_tests_properties("report: report.html in headless Chromium (viewer, clicks, layout)" PROPERTIES
-  SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS report)
+  SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS report FIXTURES_REQUIRED quick_demo)
 add_test(NAME "report: the batch report.html in headless Chromium (embedded pictures, links, filter, sort, layout)"
          COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/report/browser/run_batch_page_test.sh" "$<TARGET_FILE:tryon>"
                  "${TRYON_NODE_TOOLS_DIR}" "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/batch_page")

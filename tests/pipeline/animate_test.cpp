@@ -20,21 +20,11 @@ using nlohmann::json;
 namespace {
 
 // One quick demo per test run (about ten seconds), shared by the cases below.
-const fs::path& quick_demo() {
-  static test::ScratchDir dir;
-  static const fs::path out = [] {
-    const fs::path o = dir / "demo";
-    const test::CommandResult r = test::run_tryon({"demo", "--quick", "--out", o.string()});
-    INFO(r.output);
-    REQUIRE(r.exit_code == 0);
-    return o;
-  }();
-  return out;
-}
+const fs::path& quick_demo() { return test::quick_demo_output(); }
 
 }  // namespace
 
-TEST_CASE("Demo: the quick demo writes every output and a complete report", "[pipeline][demo]") {
+TEST_CASE("Demo: the quick demo writes every output and a complete report", "[pipeline][demo][quick_demo]") {
   const fs::path& out = quick_demo();
   for (const char* f : {"config.json", "report.json", "timings.json", "report.html", "animation.glb", "rest.png",
                         "strip.png"})
@@ -84,7 +74,7 @@ TEST_CASE("Demo: the quick demo writes every output and a complete report", "[pi
   CHECK(test::read_json(out / "timings.json") == r.at("timings"));
 }
 
-TEST_CASE("Demo: animation.glb is valid glTF 2.0 with the body, skeleton, garment and frames", "[pipeline][demo][validator]") {
+TEST_CASE("Demo: animation.glb is valid glTF 2.0 with the body, skeleton, garment and frames", "[pipeline][demo][validator][quick_demo]") {
   const fs::path& out = quick_demo();
   const json r = test::read_json(out / "report.json");
   const test::GltfValidation v = test::validate_gltf_file(out / "animation.glb");
@@ -135,7 +125,7 @@ TEST_CASE("Demo: animation.glb is valid glTF 2.0 with the body, skeleton, garmen
   CHECK(body_found);
 }
 
-TEST_CASE("Demo: every value report.html shows exists in report.json", "[pipeline][demo]") {
+TEST_CASE("Demo: every value report.html shows exists in report.json", "[pipeline][demo][quick_demo]") {
   const fs::path& out = quick_demo();
   const json r = test::read_json(out / "report.json");
   int plots = 0;
@@ -166,7 +156,7 @@ TEST_CASE("Demo: every value report.html shows exists in report.json", "[pipelin
     }
 }
 
-TEST_CASE("Demo: rerunning with the written configuration gives the same bytes", "[pipeline][demo]") {
+TEST_CASE("Demo: rerunning with the written configuration gives the same bytes", "[pipeline][demo][quick_demo]") {
   const fs::path& out = quick_demo();
   test::ScratchDir dir;
   const fs::path again = dir / "again";
@@ -238,7 +228,7 @@ TEST_CASE("Animate: bad input is refused before anything is written", "[pipeline
 }
 
 TEST_CASE("Animate: a reused output folder keeps no file of an earlier run that this run does not write",
-          "[pipeline][animate]") {
+          "[pipeline][animate][quick_demo]") {
   const fs::path& out = quick_demo();
   test::ScratchDir dir;
   const fs::path reused = dir / "reused";

@@ -16,10 +16,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 TEST_CASE("animation.glb's body carries the body contact: skinned base plus morph target is the verified body",
-          "[pipeline][gltf][contact]") {
+          "[pipeline][gltf][contact][quick_demo]") {
   test::ScratchDir dir;
-  REQUIRE(test::run_tryon({"demo", "--quick", "--out", (dir / "demo").string()}).exit_code == 0);
-  json config = test::read_json(dir / "demo" / "config.json");
+  json config = test::read_json(test::quick_demo_output() / "config.json");
   config["output"]["frames"] = "ply";
   config["output"]["pictures"] = false;
   config["output"]["viewer"] = false;

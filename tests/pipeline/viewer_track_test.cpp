@@ -65,9 +65,7 @@ class Reader {
 
 // The quick demo's configuration with frames exported and the given budget.
 json run_with_budget(const fs::path& dir, long long max_bytes) {
-  test::ScratchDir first;
-  const fs::path demo = first / "demo";
-  REQUIRE(test::run_tryon({"demo", "--quick", "--out", demo.string()}).exit_code == 0);
+  const fs::path& demo = test::quick_demo_output();
   json config = test::read_json(demo / "config.json");
   config["output"]["frames"] = "ply";
   config["output"]["viewer_max_bytes"] = max_bytes;
@@ -83,7 +81,7 @@ json run_with_budget(const fs::path& dir, long long max_bytes) {
 }  // namespace
 
 TEST_CASE("viewer.bin holds each kept frame as verified, and a small budget keeps every event's worst frame",
-          "[pipeline][report][viewer]") {
+          "[pipeline][report][viewer][quick_demo]") {
   test::ScratchDir dir;
   const json report = run_with_budget(dir.path(), 250000);
   const fs::path out = dir / "out";

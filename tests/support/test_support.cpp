@@ -60,6 +60,24 @@ std::optional<fs::path> find_system_file(const fs::path& path, const std::string
   return std::nullopt;
 }
 
+const fs::path& quick_demo_output() {
+  static ScratchDir own;
+  static const fs::path out = [] {
+    const fs::path fixture = TRYON_QUICK_DEMO_FIXTURE;
+    const char* env = std::getenv("TRYON_CLI");
+    const fs::path program = env && *env ? env : TRYON_CLI_PATH;
+    std::error_code ec;
+    const auto made = fs::last_write_time(fixture / "report.json", ec);
+    if (!ec && made >= fs::last_write_time(program, ec) && !ec) return fixture;
+    const fs::path o = own / "demo";
+    const CommandResult r = run_tryon({"-q", "demo", "--quick", "--out", o.string()});
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return o;
+  }();
+  return out;
+}
+
 CommandResult run_tryon(const std::vector<std::string>& args) {
   const char* env = std::getenv("TRYON_CLI");
   const std::string program = env && *env ? env : TRYON_CLI_PATH;

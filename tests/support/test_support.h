@@ -38,6 +38,13 @@ std::optional<std::filesystem::path> find_data(const std::string& relative);
 /// Same for a file outside the data folder (e.g. Debian's assimp-testmodels).
 std::optional<std::filesystem::path> find_system_file(const std::filesystem::path& path, const std::string& package);
 
+/// The output folder of `tryon demo --quick`. Under ctest it is made once per
+/// run, by the fixture test "fixture: the quick demo" (tests/CMakeLists.txt),
+/// for the cases tagged [quick_demo]; a run outside ctest, or a folder older
+/// than the tryon program, makes its own here, once per process. Read it,
+/// never write into it: other cases read it at the same time.
+const std::filesystem::path& quick_demo_output();
+
 struct CommandResult {
   int exit_code = -1;
   std::string output;  ///< stdout and stderr together

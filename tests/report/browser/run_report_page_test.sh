@@ -3,13 +3,19 @@
 # page and runs report_page_test.cjs on it (issue 22). Skips (exit 77) when
 # Chromium, Node.js or puppeteer-core is missing, or tryon was built without
 # its viewer; under CI=true each of those fails instead.
-# Usage: run_report_page_test.sh TRYON NODE_TOOLS_DIR OUT_DIR
+# Usage: run_report_page_test.sh TRYON NODE_TOOLS_DIR OUT_DIR [DEMO_DIR]
+# DEMO_DIR: the quick demo's folder made by ctest's fixture, read only;
+# without it (or when it is older than TRYON) the demo runs into OUT_DIR.
 set -euo pipefail
-tryon=$1 tools=$2 out=$3
+tryon=$1 tools=$2 out=$3 demo=${4:-}
 here=$(cd "$(dirname "$0")" && pwd)
 source "$here/browser_test_env.sh"
 rm -rf "$out"
-"$tryon" --quiet demo --quick --out "$out"
-if grep -q "built without its viewer" "$out/report.html"; then skip "tryon was built without the viewer (no esbuild or three.js)"; fi
+mkdir -p "$out"
+if [ -z "$demo" ] || [ ! "$demo/report.json" -nt "$tryon" ]; then
+  demo="$out/demo"
+  "$tryon" --quiet demo --quick --out "$demo"
+fi
+if grep -q "built without its viewer" "$demo/report.html"; then skip "tryon was built without the viewer (no esbuild or three.js)"; fi
 mkdir -p "$out/screenshots"
-node "$here/report_page_test.cjs" "$out/report.html" "$out/screenshots"
+node "$here/report_page_test.cjs" "$demo/report.html" "$out/screenshots"
