@@ -13,8 +13,10 @@
 // each frame (BM_frames_cgal_reference, one thread: an AABB tree of the
 // body, do_intersect per garment triangle, Side_of_triangle_mesh per garment
 // vertex). Skinning and deformation are not in it (animate_bench measures
-// them: 0.2 ms at the paper's sizes). For the MakeHuman body see
-// docs/benchmarks.md for the command that writes its frames.
+// them: 0.2 ms at the paper's sizes), and the verifiers' setup with the
+// first frame (BM_frames_first_frame/T). For the MakeHuman body,
+// bench/frame_loop_makehuman.sh writes the frames of each shared garment
+// and runs these cases on them.
 #include "bench_support.h"
 #include "cgal_reference_check.h"
 
@@ -144,6 +146,34 @@ void BM_frames_verify_loop(benchmark::State& state) {
   state.counters["interval_ms"] = intervals ? interval_ms / intervals : 0.0;
 }
 BENCHMARK(BM_frames_verify_loop)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
+
+// The sequence's setup and first frame, timed apart from the loop: new
+// verifiers for the rest pose (their trees, the body's Embree scene) and
+// the first frame's proof with its statistics, which also checks the body
+// for self-intersections.
+void BM_frames_first_frame(benchmark::State& state) {
+  const auto& f = frames();
+  if (!f) {
+    state.SkipWithError("set TRYON_CONTINUOUS_FRAMES to a folder of exported frames (docs/benchmarks.md)");
+    return;
+  }
+  const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
+                                    static_cast<std::size_t>(state.range(0)));
+  double body_check_ms = 0;
+  long iterations = 0;
+  for (auto _ : state) {
+    verify::SequenceVerifier frame_verifier(f->body, f->garment);
+    const verify::ContinuousVerifier interval_verifier(f->body, f->garment);
+    const verify::FrameReport r = frame_verifier.verify(f->bodies[0], f->garments[0]);
+    benchmark::DoNotOptimize(r.status);
+    benchmark::DoNotOptimize(&interval_verifier);
+    body_check_ms += r.timings.body_check_ms;
+    ++iterations;
+  }
+  state.counters["threads"] = static_cast<double>(state.range(0));
+  state.counters["body_check_ms"] = body_check_ms / iterations;
+}
+BENCHMARK(BM_frames_first_frame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
 // The plain CGAL check of a frame, for the ratio (cgal_reference_check.h).
 void BM_frames_cgal_reference(benchmark::State& state) {
