@@ -5,6 +5,7 @@ tryon_module(NAME batch
     src/job.cpp
     src/job_pictures.cpp
     src/manifest.cpp
+    src/plan_io.cpp
     src/manifest_yaml.cpp
     src/rest_pose_job.cpp
     src/runner.cpp

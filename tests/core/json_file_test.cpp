@@ -48,6 +48,34 @@ TEST_CASE("JSON numbers beyond a double, deep nesting: InvalidInput with the lin
                     Catch::Contains("m.json: a manifest of 11 bytes is larger than the limit of 10 bytes"));
 }
 
+TEST_CASE("json_value_lines: the line of every value by JSON pointer, escaped keys and strings included",
+          "[core][json_file]") {
+  const std::string text =
+      "{\n"
+      "  \"a\": 1,\n"
+      "  \"b/c~\": {\"x\": [10,\n"
+      "    20, {}, []],\n"
+      "    \"caf\\u00e9\": \"} ] , \\\" {\"\n"
+      "  },\n"
+      "  \"list\": [\n"
+      "    {\"k\": null}\n"
+      "  ]\n"
+      "}\n";
+  REQUIRE_NOTHROW(tryon::parse_json_text(text, "t.json"));
+  const std::map<std::string, int> lines = tryon::json_value_lines(text);
+  const std::map<std::string, int> expected = {
+      {"", 1},          {"/a", 2},        {"/b~1c~0", 3}, {"/b~1c~0/x", 3},  {"/b~1c~0/x/0", 3},
+      {"/b~1c~0/x/1", 4}, {"/b~1c~0/x/2", 4}, {"/b~1c~0/x/3", 4}, {"/b~1c~0/caf\xc3\xa9", 5},
+      {"/list", 7},     {"/list/0", 8},   {"/list/0/k", 8}};
+  CHECK(lines == expected);
+  // A pointer with no value of its own is placed at its closest enclosing value.
+  CHECK(tryon::json_line_of(lines, "/list/0/unknown") == 8);
+  CHECK(tryon::json_line_of(lines, "/b~1c~0/x/7") == 3);
+  CHECK(tryon::json_line_of(lines, "/nothing") == 1);
+  CHECK(tryon::json_line_of({}, "/a") == 0);
+  CHECK(tryon::json_pointer_token("a/b~c") == "a~1b~0c");
+}
+
 TEST_CASE("json_integer: integers in range only (found by fuzz_measure_definition)", "[core][json_file]") {
   using nlohmann::json;
   CHECK(json_integer(json(42), "n", 0, 100) == 42);

@@ -82,6 +82,31 @@ TEST_CASE("Pipeline config: mistakes are named by their JSON pointer", "[pipelin
   CHECK(message(json::object()) == "accepted");
 }
 
+TEST_CASE("Pipeline config: a mistake in a file is named by its line and JSON pointer", "[pipeline][config]") {
+  test::ScratchDir dir;
+  auto message = [&](const std::string& text) -> std::string {
+    test::write_text(dir / "run.json", text);
+    try {
+      read_pipeline_config(dir / "run.json");
+    } catch (const InvalidInput& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  const std::string file = (dir / "run.json").string();
+  CHECK_THAT(message("{\n  \"motion\": {\n    \"fps\": 30,\n    \"fsp\": 30\n  }\n}\n"),
+             Catch::StartsWith(file + ":4: /motion/fsp is not a known key"));
+  CHECK_THAT(message("{\"output\": {\n\n \"width\": \"640\"}}"),
+             Catch::StartsWith(file + ":3: /output/width must be an integer"));
+  // A key that is no pointer token as written ("a/b") is named escaped, on its line.
+  CHECK_THAT(message("{\n\"body\": {},\n\"a/b\": 1}"), Catch::StartsWith(file + ":3: /a~1b is not a known key"));
+  // The garments' array: the line of the element.
+  CHECK_THAT(message("{\"garments\": [\n  {\"generate\": \"suit\"},\n  {\"generat\": \"suit\"}\n]}"),
+             Catch::StartsWith(file + ":3: /garments/1/generat is not a known key"));
+  // A syntax error keeps the parser's line.
+  CHECK_THAT(message("{\n\n  \"motion\": {,}\n}"), Catch::StartsWith(file + ":3: not valid JSON"));
+}
+
 TEST_CASE("Pipeline config: a missing file is named before any rule it breaks", "[pipeline][config]") {
   // The order of tryon animate and run_animation: files, then the rules.
   auto message = [](const PipelineConfig& c) -> std::string {

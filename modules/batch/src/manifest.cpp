@@ -9,8 +9,8 @@
 #include "tryon/core/random.h"
 #include "tryon/motion/bvh.h"
 #include "tryon/pipeline/pipeline_config.h"
-#include "tryon/report/html.h"
 
+#include "manifest_checker.h"
 #include "manifest_yaml.h"
 
 #include <nlohmann/json.hpp>
@@ -43,101 +43,6 @@ std::string join_lines(const std::vector<std::string>& problems) {
 }
 
 
-// The line (1-based) where each value starts, by JSON pointer. nlohmann::json
-// keeps no positions, so the text (already parsed once, hence valid) is
-// scanned again with a container stack.
-std::map<std::string, int> value_lines(const std::string& text) {
-  std::map<std::string, int> lines;
-  struct Level {
-    bool is_object;
-    std::string prefix;
-    int index = 0;
-    std::string key;
-  };
-  std::vector<Level> stack;
-  int line = 1;
-  std::size_t i = 0;
-  auto skip_ws = [&] {
-    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) {
-      if (text[i] == '\n') ++line;
-      ++i;
-    }
-  };
-  auto read_string = [&] {
-    std::string s;
-    ++i;  // opening quote
-    while (i < text.size() && text[i] != '"') {
-      if (text[i] == '\\' && i + 1 < text.size()) {
-        s += text[i + 1];  // approximate unescape: enough for keys
-        i += 2;
-      } else {
-        s += text[i++];
-      }
-    }
-    ++i;
-    return s;
-  };
-  auto current_pointer = [&]() -> std::string {
-    if (stack.empty()) return "";
-    const Level& l = stack.back();
-    return l.prefix + "/" + (l.is_object ? report::json_pointer_token(l.key) : std::to_string(l.index));
-  };
-  bool expect_value = true;
-  while (true) {
-    skip_ws();
-    if (i >= text.size()) break;
-    const char c = text[i];
-    if (expect_value) {
-      lines.emplace(current_pointer(), line);
-      if (c == '{' || c == '[') {
-        stack.push_back({c == '{', current_pointer(), 0, ""});
-        ++i;
-        skip_ws();
-        if (i < text.size() && (text[i] == '}' || text[i] == ']')) {
-          ++i;
-          stack.pop_back();
-          expect_value = false;
-          continue;
-        }
-        if (stack.back().is_object) {
-          skip_ws();
-          stack.back().key = read_string();
-          skip_ws();
-          ++i;  // ':'
-        }
-        continue;
-      }
-      if (c == '"') read_string();
-      else
-        while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i])) && text[i] != ',' &&
-               text[i] != '}' && text[i] != ']')
-          ++i;
-      expect_value = false;
-      continue;
-    }
-    if (stack.empty()) break;
-    if (c == ',') {
-      ++i;
-      Level& l = stack.back();
-      if (l.is_object) {
-        skip_ws();
-        l.key = read_string();
-        skip_ws();
-        ++i;  // ':'
-      } else {
-        ++l.index;
-      }
-      expect_value = true;
-    } else if (c == '}' || c == ']') {
-      ++i;
-      stack.pop_back();
-    } else {
-      ++i;  // not reached for valid JSON
-    }
-  }
-  return lines;
-}
-
 const std::vector<std::string> kParameterNames = [] {
   std::vector<std::string> names;
   for (const body::BodyParameterField& f : body::body_parameter_fields()) names.push_back(f.name);
@@ -165,149 +70,8 @@ std::string describe(const body::BodyParameters& p) {
   return s.str();
 }
 
-class Checker {
- public:
-  Checker(const std::string& name, std::map<std::string, int> lines, fs::path base)
-      : name_(name), lines_(std::move(lines)), base_(std::move(base)) {}
-
-  void problem(const std::string& pointer, const std::string& what) {
-    // The line of the value itself, else of the closest enclosing value.
-    std::string p = pointer;
-    int line = 0;
-    while (true) {
-      const auto it = lines_.find(p);
-      if (it != lines_.end()) {
-        line = it->second;
-        break;
-      }
-      const auto slash = p.rfind('/');
-      if (slash == std::string::npos) break;
-      p = p.substr(0, slash);
-    }
-    problems_.push_back(name_ + (line > 0 ? ":" + std::to_string(line) : "") + ": " +
-                        (pointer.empty() ? "(top level)" : pointer) + ": " + what);
-  }
-  const std::vector<std::string>& problems() const { return problems_; }
-
-  // Unknown keys are reported; returns false if `j` is not an object.
-  bool check_object(const ojson& j, const std::string& at, const std::set<std::string>& allowed) {
-    if (!j.is_object()) {
-      problem(at, std::string("expected an object, found ") + j.type_name());
-      return false;
-    }
-    for (const auto& [k, v] : j.items()) {
-      if (allowed.count(k)) continue;
-      std::string list;
-      for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      problem(at + "/" + report::json_pointer_token(k), "unknown key \"" + k + "\" (accepted here: " + list + ")");
-    }
-    return true;
-  }
-
-  std::optional<double> number(const ojson& j, const std::string& key, const std::string& at) {
-    if (!j.contains(key)) return std::nullopt;
-    const ojson& v = j.at(key);
-    if (!v.is_number() || !std::isfinite(v.get<double>())) {
-      problem(at + "/" + key, std::string("expected a finite number, found ") + v.type_name());
-      return std::nullopt;
-    }
-    return v.get<double>();
-  }
-  std::optional<long long> integer(const ojson& j, const std::string& key, const std::string& at, long long lo,
-                                   long long hi) {
-    if (!j.contains(key)) return std::nullopt;
-    const ojson& v = j.at(key);
-    if (!v.is_number_integer()) {
-      problem(at + "/" + key, std::string("expected an integer, found ") + v.type_name());
-      return std::nullopt;
-    }
-    const long long x = v.get<long long>();
-    if (x < lo || x > hi) {
-      problem(at + "/" + key, std::to_string(x) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-      return std::nullopt;
-    }
-    return x;
-  }
-  std::optional<std::string> string(const ojson& j, const std::string& key, const std::string& at) {
-    if (!j.contains(key)) return std::nullopt;
-    const ojson& v = j.at(key);
-    if (!v.is_string()) {
-      problem(at + "/" + key, std::string("expected a string, found ") + v.type_name());
-      return std::nullopt;
-    }
-    return v.get<std::string>();
-  }
-  std::vector<std::string> strings(const ojson& j, const std::string& key, const std::string& at) {
-    std::vector<std::string> out;
-    if (!j.contains(key)) return out;
-    const ojson& v = j.at(key);
-    if (!v.is_array()) {
-      problem(at + "/" + key, "expected an array of strings");
-      return out;
-    }
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      if (!v[i].is_string()) problem(at + "/" + key + "/" + std::to_string(i), "expected a string");
-      else out.push_back(v[i].get<std::string>());
-    }
-    return out;
-  }
-
-  // An id: non-empty, letters, digits, '.', '_', '-' (it appears in reports and logs).
-  std::optional<std::string> id(const ojson& j, const std::string& at) {
-    if (!j.contains("id")) {
-      problem(at, "missing \"id\"");
-      return std::nullopt;
-    }
-    const auto s = string(j, "id", at);
-    if (!s) return std::nullopt;
-    const bool ok = !s->empty() && std::all_of(s->begin(), s->end(), [](char c) {
-      return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
-    });
-    if (!ok) {
-      problem(at + "/id", "\"" + *s + "\" is not a valid id (letters, digits, '.', '_', '-')");
-      return std::nullopt;
-    }
-    return s;
-  }
-
-  // An existing input file: absolute path and checksum.
-  std::optional<std::pair<std::string, std::string>> input_file(const ojson& j, const std::string& at) {
-    const auto f = string(j, "file", at);
-    if (!f) return std::nullopt;
-    fs::path p = *f;
-    if (p.is_relative()) p = base_ / p;
-    std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) {
-      problem(at + "/file", "file " + p.string() + " does not exist" + (fs::exists(p, ec) ? " as a regular file" : ""));
-      return std::nullopt;
-    }
-    p = fs::weakly_canonical(p);
-    try {
-      return std::make_pair(p.string(), file_sha256(p));
-    } catch (const std::exception& e) {
-      problem(at + "/file", e.what());
-      return std::nullopt;
-    }
-  }
-
-  const fs::path& base() const { return base_; }
-
-  // Every id an entry declares (valid entry or not), for the duplicate check.
-  void declare(const std::string& list, const std::string& id, const std::string& at) {
-    const auto [it, inserted] = declared_[list].emplace(id, at);
-    if (!inserted) problem(at, "duplicate " + list + " id \"" + id + "\" (also at " + it->second + ")");
-  }
-
- private:
-  std::string name_;
-  std::map<std::string, int> lines_;
-  fs::path base_;
-  std::vector<std::string> problems_;
-  std::map<std::string, std::map<std::string, std::string>> declared_;
-};
-
 // Reads "parameters" (a subset of the seven, the rest from `base`).
-body::BodyParameters read_parameters(Checker& c, const ojson& entry, const std::string& at, body::BodyParameters base) {
+body::BodyParameters read_parameters(ManifestChecker& c, const ojson& entry, const std::string& at, body::BodyParameters base) {
   if (!entry.contains("parameters")) return base;
   const ojson& p = entry.at("parameters");
   const std::string pat = at + "/parameters";
@@ -317,7 +81,7 @@ body::BodyParameters read_parameters(Checker& c, const ojson& entry, const std::
   return base;
 }
 
-void read_file_options(Checker& c, const ojson& j, const std::string& at, double& scale,
+void read_file_options(ManifestChecker& c, const ojson& j, const std::string& at, double& scale,
                        std::vector<std::string>& groups) {
   if (const auto s = c.number(j, "scale", at)) {
     if (*s > 0) scale = *s;
@@ -326,7 +90,7 @@ void read_file_options(Checker& c, const ojson& j, const std::string& at, double
   groups = c.strings(j, "groups", at);
 }
 
-std::vector<BodySource> read_body(Checker& c, const ojson& e, const std::string& at) {
+std::vector<BodySource> read_body(ManifestChecker& c, const ojson& e, const std::string& at) {
   std::vector<BodySource> out;
   if (!e.is_object()) {
     c.problem(at, "expected an object");
@@ -498,7 +262,7 @@ std::vector<BodySource> read_body(Checker& c, const ojson& e, const std::string&
   return out;
 }
 
-std::optional<GarmentItem> read_garment_item(Checker& c, const ojson& e, const std::string& at,
+std::optional<GarmentItem> read_garment_item(ManifestChecker& c, const ojson& e, const std::string& at,
                                              const std::set<std::string>& extra_keys) {
   GarmentItem it;
   std::set<std::string> allowed = extra_keys;
@@ -547,7 +311,7 @@ std::optional<GarmentItem> read_garment_item(Checker& c, const ojson& e, const s
   return ok ? std::optional<GarmentItem>(it) : std::nullopt;
 }
 
-std::optional<GarmentSet> read_garment_set(Checker& c, const ojson& e, const std::string& at) {
+std::optional<GarmentSet> read_garment_set(ManifestChecker& c, const ojson& e, const std::string& at) {
   if (!e.is_object()) {
     c.problem(at, "expected an object");
     return std::nullopt;
@@ -580,7 +344,7 @@ std::optional<GarmentSet> read_garment_set(Checker& c, const ojson& e, const std
   return ok ? std::optional<GarmentSet>(set) : std::nullopt;
 }
 
-std::optional<MotionSource> read_motion(Checker& c, const ojson& e, const std::string& at) {
+std::optional<MotionSource> read_motion(ManifestChecker& c, const ojson& e, const std::string& at) {
   if (!c.check_object(e, at, {"id", "file", "first", "last", "step"})) return std::nullopt;
   MotionSource m;
   const auto id = c.id(e, at);
@@ -625,7 +389,7 @@ std::optional<MotionSource> read_motion(Checker& c, const ojson& e, const std::s
 // "rest-pose"), whether jobs draw their worst violation ("pictures", default
 // true) and the animate pipeline's configuration ("animate", checked
 // here by the pipeline's own parser, docs/pipeline.md).
-std::string read_pipeline(Checker& c, const ojson& root) {
+std::string read_pipeline(ManifestChecker& c, const ojson& root) {
   if (!root.contains("pipeline")) return "{}";
   const ojson& p = root.at("pipeline");
   if (!c.check_object(p, "/pipeline", {"verify", "animate", "executor", "pictures"})) return "{}";
@@ -659,7 +423,7 @@ std::string read_pipeline(Checker& c, const ojson& root) {
 }
 
 template <class T, class Read>
-std::vector<T> read_list(Checker& c, const ojson& root, const std::string& key, Read read) {
+std::vector<T> read_list(ManifestChecker& c, const ojson& root, const std::string& key, Read read) {
   std::vector<T> out;
   const std::string at = "/" + key;
   if (!root.contains(key)) {
@@ -709,9 +473,9 @@ Plan plan_jobs_from_text(const std::string& text, const std::string& name, const
     } catch (const InvalidInput& e) {
       throw ManifestError({e.what()});
     }
-    lines = value_lines(text);
+    lines = json_value_lines(text);
   }
-  Checker c(name, std::move(lines), base_folder);
+  ManifestChecker c(name, std::move(lines), base_folder);
   Plan plan;
   plan.name = fs::path(name).stem().string();
   if (c.check_object(root, "", {"format", "version", "name", "bodies", "garments", "motions", "pipeline"})) {
@@ -782,150 +546,6 @@ Plan plan_jobs(const fs::path& manifest) {
   Plan plan = plan_jobs_from_text(text, manifest.string(), absolute.parent_path());
   plan.manifest = absolute.string();
   return plan;
-}
-
-std::string plan_to_json(const Plan& plan) {
-  ojson j;
-  j["format"] = "tryon-batch-plan";
-  j["version"] = 1;
-  j["name"] = plan.name;
-  j["manifest"] = plan.manifest;
-  j["manifest_sha256"] = plan.manifest_sha256;
-  j["bodies"] = plan.bodies;
-  j["garments"] = plan.garments;
-  j["motions"] = plan.motions;
-  ojson jobs = ojson::array();
-  for (const JobSpec& s : plan.jobs)
-    jobs.push_back({{"id", s.id}, {"body", s.body.id}, {"garment", s.garments.id}, {"motion", s.motion.id}});
-  j["jobs"] = jobs;
-  return j.dump(2) + "\n";
-}
-
-namespace {
-
-// The same plan planned again: every jobs/<id>.json that is missing or not
-// what the plan writes (a disk error, a hand edit) is written again.
-void restore_job_specs(const Plan& plan, const fs::path& run_dir, std::vector<std::string>* restored) {
-  for (const JobSpec& s : plan.jobs) {
-    const fs::path path = run_dir / "jobs" / (s.id + ".json");
-    const std::string spec = job_spec_to_json(s);
-    std::error_code ec;
-    if (fs::is_regular_file(path, ec) && read_file_to_string(path) == spec) continue;
-    write_file_atomically(path, spec);
-    if (restored) restored->push_back(s.id);
-  }
-}
-
-}  // namespace
-
-bool write_plan(const Plan& plan, const fs::path& run_dir_in, std::vector<std::string>* restored_job_specs) {
-  const fs::path run_dir = fs::absolute(run_dir_in);
-  const std::string text = plan_to_json(plan);
-  std::error_code ec;
-  if (fs::exists(run_dir, ec)) {
-    if (!fs::is_directory(run_dir, ec)) throw InvalidInput(run_dir.string() + ": exists and is not a folder");
-    if (fs::exists(run_dir / "plan.json", ec)) {
-      if (read_file_to_string(run_dir / "plan.json") == text) {
-        restore_job_specs(plan, run_dir, restored_job_specs);
-        return false;
-      }
-      throw InvalidInput(run_dir.string() + ": holds another plan (plan.json differs); plan into a new folder");
-    }
-    if (!fs::is_empty(run_dir, ec)) throw InvalidInput(run_dir.string() + ": exists, is not empty and is not a run folder");
-  }
-  const fs::path parent = run_dir.parent_path();
-  if (!fs::is_directory(parent, ec)) throw IoError("cannot create " + run_dir.string() + ": folder " + parent.string() + " does not exist");
-  const fs::path tmp = parent / ("." + run_dir.filename().string() + ".plan-tmp-" + std::to_string(::getpid()));
-  fs::remove_all(tmp, ec);
-  try {
-    fs::create_directory(tmp);
-    for (const char* sub : {"jobs", "results", "timings", "logs", "locks"}) fs::create_directory(tmp / sub);
-    for (const JobSpec& s : plan.jobs) {
-      const std::string spec = job_spec_to_json(s);
-      write_file_atomically(tmp / "jobs" / (s.id + ".json"), [&](std::ostream& o) { o << spec; });
-    }
-    write_file_atomically(tmp / "plan.json", [&](std::ostream& o) { o << text; });
-    fs::rename(tmp, run_dir);  // replaces an empty folder, atomically
-  } catch (const fs::filesystem_error& e) {
-    fs::remove_all(tmp, ec);
-    throw IoError("cannot create " + run_dir.string() + ": " + e.what());
-  } catch (...) {
-    fs::remove_all(tmp, ec);
-    throw;
-  }
-  return true;
-}
-
-Plan read_plan(const fs::path& run_dir) {
-  const fs::path path = run_dir / "plan.json";
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw InvalidInput(run_dir.string() + ": not a run folder (no plan.json; create one with `tryon batch plan`)");
-  const nlohmann::json j = read_json_file(path);
-  Plan plan;
-  try {
-    if (j.at("format") != "tryon-batch-plan") throw InvalidInput(path.string() + ": /format: expected \"tryon-batch-plan\"");
-    plan.name = j.at("name").get<std::string>();
-    plan.manifest = j.at("manifest").get<std::string>();
-    plan.manifest_sha256 = j.at("manifest_sha256").get<std::string>();
-    plan.bodies = j.at("bodies").get<std::vector<std::string>>();
-    plan.garments = j.at("garments").get<std::vector<std::string>>();
-    plan.motions = j.at("motions").get<std::vector<std::string>>();
-    std::set<std::string> triples;
-    for (const auto& e : j.at("jobs")) {
-      JobSpec listed;
-      listed.id = e.at("id").get<std::string>();
-      listed.body.id = e.at("body").get<std::string>();
-      listed.garments.id = e.at("garment").get<std::string>();
-      listed.motion.id = e.at("motion").get<std::string>();
-      triples.insert(listed.body.id + "|" + listed.garments.id + "|" + listed.motion.id);
-      std::string problem;
-      try {
-        const JobSpec spec = read_job_spec(run_dir, listed.id);
-        if (spec.body.id != listed.body.id || spec.garments.id != listed.garments.id || spec.motion.id != listed.motion.id)
-          problem = (run_dir / "jobs" / (listed.id + ".json")).string() + ": its body, garment set or motion is not plan.json's";
-        else
-          plan.jobs.push_back(spec);
-      } catch (const std::exception& x) {  // ours, and nlohmann's for a member of the wrong type
-        problem = x.what();
-      }
-      // A job whose spec cannot be used keeps what plan.json says of it.
-      if (!problem.empty()) plan.jobs.push_back(listed);
-      plan.job_problems.push_back(problem);
-    }
-    // Every (body, garment set, motion) once: a job taken out of plan.json
-    // would silently be one fewer job in the report.
-    const std::size_t expected = plan.bodies.size() * plan.garments.size() * plan.motions.size();
-    if (plan.jobs.size() != expected || triples.size() != expected)
-      throw InvalidInput(path.string() + ": lists " + std::to_string(plan.jobs.size()) + " jobs (" +
-                         std::to_string(triples.size()) + " distinct), not one per body x garment set x motion (" +
-                         std::to_string(expected) + ")");
-    for (const JobSpec& s : plan.jobs) {
-      const auto known = [](const std::vector<std::string>& ids, const std::string& id) {
-        return std::find(ids.begin(), ids.end(), id) != ids.end();
-      };
-      if (!known(plan.bodies, s.body.id) || !known(plan.garments, s.garments.id) || !known(plan.motions, s.motion.id))
-        throw InvalidInput(path.string() + ": job " + s.id + " names a body, garment set or motion the plan does not list");
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InvalidInput(path.string() + ": " + e.what());
-  }
-  return plan;
-}
-
-JobSpec read_job_spec(const fs::path& run_dir, const std::string& id) {
-  const fs::path path = run_dir / "jobs" / (id + ".json");
-  JobSpec spec;
-  try {
-    spec = job_spec_from_json(read_file_to_string(path), path.string());
-  } catch (const nlohmann::json::exception& e) {
-    throw InvalidInput(path.string() + ": " + e.what());
-  }
-  if (spec.id != id) throw InvalidInput(path.string() + ": holds job " + spec.id + ", expected " + id);
-  if (job_id_of(spec) != id)
-    throw InvalidInput(path.string() + ": its content is not that of job " + id + " (changed after the plan: its "
-                       "content stands for job " + job_id_of(spec) + ")");
-  return spec;
 }
 
 }  // namespace tryon::batch

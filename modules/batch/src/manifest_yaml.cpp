@@ -18,12 +18,6 @@ namespace tryon::batch::internal {
 namespace {
 using ojson = nlohmann::ordered_json;
 
-std::string token(const std::string& key) {
-  std::string out;
-  for (char c : key) out += c == '~' ? std::string("~0") : c == '/' ? std::string("~1") : std::string(1, c);
-  return out;
-}
-
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 
 // YAML 1.2 core schema: [-+]?[0-9]+ (an integer).
@@ -124,7 +118,7 @@ ojson yaml_to_json(const std::string& text, const std::string& name, std::map<st
       return false;
     }
     const std::string pointer =
-        top.pointer + "/" + (top.is_mapping ? token(top.key) : std::to_string(top.index++));
+        top.pointer + "/" + (top.is_mapping ? json_pointer_token(top.key) : std::to_string(top.index++));
     // A mapping's member is on its key's line (a block mapping value starts below it).
     lines.emplace(pointer, static_cast<int>((top.is_mapping ? top.key_line : line) + 1));
     if (top.is_mapping) {
@@ -138,7 +132,7 @@ ojson yaml_to_json(const std::string& text, const std::string& name, std::map<st
   auto child_pointer = [&]() {
     if (stack.empty()) return std::string();
     const Level& top = stack.back();
-    return top.pointer + "/" + (top.is_mapping ? token(top.key) : std::to_string(top.index));
+    return top.pointer + "/" + (top.is_mapping ? json_pointer_token(top.key) : std::to_string(top.index));
   };
   while (true) {
     yaml_event_t event;

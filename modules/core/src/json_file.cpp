@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -162,6 +163,111 @@ long long json_integer(const nlohmann::json& value, const std::string& what, lon
   const long long v = value.get<long long>();
   if (v < lo || v > hi) refuse();
   return v;
+}
+
+std::string json_pointer_token(const std::string& key) {
+  std::string out;
+  for (const char c : key) {
+    if (c == '~')
+      out += "~0";
+    else if (c == '/')
+      out += "~1";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::map<std::string, int> json_value_lines(std::string_view text) {
+  std::map<std::string, int> lines;
+  struct Level {
+    bool is_object;
+    std::string prefix;
+    int index = 0;
+    std::string key;
+  };
+  std::vector<Level> stack;
+  int line = 1;
+  std::size_t i = 0;
+  auto skip_space = [&] {
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) {
+      if (text[i] == '\n') ++line;
+      ++i;
+    }
+  };
+  // A string literal from its opening quote, decoded by nlohmann (escapes
+  // included: a key "caf\u00e9" is the pointer token "café").
+  auto read_string = [&] {
+    const std::size_t start = i++;
+    while (i < text.size() && text[i] != '"') i += text[i] == '\\' ? 2 : 1;
+    ++i;
+    return nlohmann::json::parse(text.substr(start, i - start)).get<std::string>();
+  };
+  auto read_key = [&](Level& l) {
+    skip_space();
+    l.key = read_string();
+    skip_space();
+    ++i;  // ':'
+  };
+  auto current_pointer = [&]() -> std::string {
+    if (stack.empty()) return "";
+    const Level& l = stack.back();
+    return l.prefix + "/" + (l.is_object ? json_pointer_token(l.key) : std::to_string(l.index));
+  };
+  bool expect_value = true;
+  while (true) {
+    skip_space();
+    if (i >= text.size()) break;
+    const char c = text[i];
+    if (expect_value) {
+      lines.emplace(current_pointer(), line);
+      if (c == '{' || c == '[') {
+        stack.push_back({c == '{', current_pointer(), 0, ""});
+        ++i;
+        skip_space();
+        if (i < text.size() && (text[i] == '}' || text[i] == ']')) {
+          ++i;
+          stack.pop_back();
+          expect_value = false;
+          continue;
+        }
+        if (stack.back().is_object) read_key(stack.back());
+        continue;
+      }
+      if (c == '"')
+        read_string();
+      else
+        while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i])) && text[i] != ',' &&
+               text[i] != '}' && text[i] != ']')
+          ++i;
+      expect_value = false;
+      continue;
+    }
+    if (stack.empty()) break;
+    if (c == ',') {
+      ++i;
+      Level& l = stack.back();
+      if (l.is_object)
+        read_key(l);
+      else
+        ++l.index;
+      expect_value = true;
+    } else {  // '}' or ']' in valid JSON
+      ++i;
+      stack.pop_back();
+    }
+  }
+  return lines;
+}
+
+int json_line_of(const std::map<std::string, int>& lines, const std::string& pointer) {
+  std::string p = pointer;
+  while (true) {
+    if (const auto it = lines.find(p); it != lines.end()) return it->second;
+    const auto slash = p.rfind('/');
+    if (slash == std::string::npos) return 0;
+    p.resize(slash);
+  }
 }
 
 void check_text_size(std::string_view text, std::size_t limit, const std::string& name, const std::string& what) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 namespace tryon::pipeline {
@@ -18,15 +19,20 @@ using nlohmann::json;
 
 // Reads one JSON object strictly: every key read is remembered, and finish()
 // refuses the keys nobody asked for (a typo must not silently use a default).
+// A failure names the file, the line of the value (when the text is known:
+// `lines`, json_value_lines) and its JSON pointer.
 class ObjectReader {
  public:
-  ObjectReader(const json& j, std::string pointer, const std::string& name, std::filesystem::path base)
-      : j_(j), pointer_(std::move(pointer)), name_(name), base_(std::move(base)) {
+  ObjectReader(const json& j, std::string pointer, const std::string& name, std::filesystem::path base,
+               const std::map<std::string, int>* lines = nullptr)
+      : j_(j), pointer_(std::move(pointer)), name_(name), base_(std::move(base)), lines_(lines) {
     if (!j_.is_object()) fail(pointer_, "must be an object");
   }
 
   [[noreturn]] void fail(const std::string& pointer, const std::string& what) const {
-    throw InvalidInput(name_ + ": " + (pointer.empty() ? "/" : pointer) + " " + what);
+    const int line = lines_ ? json_line_of(*lines_, pointer) : 0;
+    throw InvalidInput(name_ + (line > 0 ? ":" + std::to_string(line) : "") + ": " + (pointer.empty() ? "/" : pointer) +
+                       " " + what);
   }
   std::string at(const std::string& key) const { return pointer_ + "/" + key; }
 
@@ -96,11 +102,13 @@ class ObjectReader {
       }
     }
   }
-  ObjectReader child(const std::string& key, const json& value) const { return {value, at(key), name_, base_}; }
+  ObjectReader child(const std::string& key, const json& value) const {
+    return {value, at(key), name_, base_, lines_};
+  }
 
   void finish() const {
     for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (!seen_.count(it.key())) fail(at(it.key()), "is not a known key");
+      if (!seen_.count(it.key())) fail(at(json_pointer_token(it.key())), "is not a known key");
   }
 
  private:
@@ -108,6 +116,7 @@ class ObjectReader {
   std::string pointer_;
   const std::string& name_;
   std::filesystem::path base_;
+  const std::map<std::string, int>* lines_;
   std::set<std::string> seen_;
 };
 
@@ -152,9 +161,13 @@ json parameters_to_json(const body::BodyParameters& p) {
   return j;
 }
 
-PipelineConfig parse_pipeline_config(const json& j, const std::string& name, const std::filesystem::path& base_dir) {
+namespace {
+
+// parse_pipeline_config, with the lines of the values when the text is known.
+PipelineConfig parse_config(const json& j, const std::string& name, const std::filesystem::path& base_dir,
+                            const std::map<std::string, int>* lines) {
   PipelineConfig c;
-  ObjectReader root(j, "", name, base_dir);
+  ObjectReader root(j, "", name, base_dir, lines);
   if (const json* v = root.find("body")) {
     ObjectReader r = root.child("body", *v);
     r.path("file", c.body.file);
@@ -263,6 +276,8 @@ PipelineConfig parse_pipeline_config(const json& j, const std::string& name, con
   return c;
 }
 
+}  // namespace
+
 body::BodyParameters parse_body_parameters(const json& j, const std::string& name,
                                            const body::BodyParameters& defaults) {
   body::BodyParameters p = defaults;
@@ -293,8 +308,15 @@ PipelineConfig with_absolute_paths(PipelineConfig c) {
   return c;
 }
 
+PipelineConfig parse_pipeline_config(const json& j, const std::string& name, const std::filesystem::path& base_dir) {
+  return parse_config(j, name, base_dir, nullptr);
+}
+
 PipelineConfig read_pipeline_config(const std::filesystem::path& path) {
-  return parse_pipeline_config(read_json_file(path), path.string(), path.parent_path());
+  const std::string text = read_file_to_string(path);
+  const json j = parse_json_text(text, path.string());
+  const std::map<std::string, int> lines = json_value_lines(text);  // after the parse: valid JSON
+  return parse_config(j, path.string(), path.parent_path(), &lines);
 }
 
 json config_to_json(const PipelineConfig& c) {

@@ -4,6 +4,7 @@
 #include "page_format.h"
 #include "tryon/core/errors.h"
 #include "tryon/report/html.h"
+#include "tryon/core/json_file.h"
 #include "tryon/report/viewer_script.h"
 
 #include <algorithm>

@@ -27,16 +27,6 @@ std::string html_escape(const std::string& text) {
   return out;
 }
 
-std::string json_pointer_token(const std::string& key) {
-  std::string out;
-  for (char c : key) {
-    if (c == '~') out += "~0";
-    else if (c == '/') out += "~1";
-    else out += c;
-  }
-  return out;
-}
-
 std::string base64_encode(const std::string& bytes) {
   // OpenSSL's encoder, in pieces a multiple of 3 bytes long (its length is an
   // int, and such pieces' encodings join without padding between them).

@@ -7,6 +7,7 @@
 #include "tryon/core/atomic_file.h"
 #include "tryon/core/errors.h"
 #include "tryon/report/html.h"
+#include "tryon/core/json_file.h"
 
 #include <algorithm>
 #include <filesystem>

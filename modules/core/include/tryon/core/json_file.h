@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <string_view>
 
@@ -35,6 +36,18 @@ nlohmann::json read_json_file(const std::filesystem::path& path);
 /// integer in [lo, hi]" for another type, a fraction, or a value out of the
 /// range (nlohmann's get<int>() of 1e128 is an undefined conversion).
 long long json_integer(const nlohmann::json& value, const std::string& what, long long lo, long long hi);
+
+/// The 1-based line where each value of `text` starts, by JSON pointer (""
+/// for the root, "/motion/fps", "/garments/0"), for messages that name the
+/// line of a value that parsed but is wrong. nlohmann-json keeps no
+/// positions, so the text is scanned again. @pre text is valid JSON (parse
+/// it first: parse_json_text).
+std::map<std::string, int> json_value_lines(std::string_view text);
+/// The line of the value at `pointer`, else of its closest enclosing value
+/// in `lines` (an unknown key's object); 0 when none is there.
+int json_line_of(const std::map<std::string, int>& lines, const std::string& pointer);
+/// A key as a JSON pointer token (RFC 6901: "~" as "~0", "/" as "~1").
+std::string json_pointer_token(const std::string& key);
 
 /// Throws InvalidInput "<name>: <what> of <size> bytes is larger than the
 /// limit of <limit> bytes" when text is longer than `limit`.

@@ -12,9 +12,6 @@ namespace tryon::report {
 /// and in quoted attribute values).
 std::string html_escape(const std::string& text);
 
-/// `key` as one reference token of a JSON pointer (RFC 6901: ~ -> ~0, / -> ~1).
-std::string json_pointer_token(const std::string& key);
-
 /// RFC 4648 base64 (with padding) of arbitrary bytes.
 std::string base64_encode(const std::string& bytes);
 
