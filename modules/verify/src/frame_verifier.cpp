@@ -296,11 +296,12 @@ std::vector<PointClassification> SequenceVerifier::Impl::classify_garment_vertic
                                            [&](int f) -> const Box3& { return boxes.body_face[f]; }, visit);
   };
   std::vector<PointClassification> result(static_cast<std::size_t>(n));
+  const Eigen::AlignedBox3d body_box = bounding_box(body);  // once, not once per ray (13,380 vertices)
   tbb::parallel_for(std::size_t{0}, roots.size(), [&](std::size_t i) {
     const std::vector<int>& m = members[roots[i]];
     PointClassification c;
     for (int v : m) {
-      c = classify_point(body, garment.V.row(v).transpose(), along_ray);
+      c = classify_point(body, body_box, garment.V.row(v).transpose(), along_ray);
       if (c.side != PointSide::Undecided) break;
     }
     for (int v : m) result[v] = c;

@@ -165,7 +165,12 @@ PointClassification classify_point_brute_force(const TriangleMesh& mesh, const E
 }
 
 PointClassification classify_point(const TriangleMesh& mesh, const Eigen::Vector3d& x, const SegmentFaces& faces) {
-  return classify_with(mesh, bounding_box(mesh), x,
+  return classify_point(mesh, bounding_box(mesh), x, faces);
+}
+
+PointClassification classify_point(const TriangleMesh& mesh, const Eigen::AlignedBox3d& mesh_box,
+                                   const Eigen::Vector3d& x, const SegmentFaces& faces) {
+  return classify_with(mesh, mesh_box, x,
                        [&](const Point&, const Point&, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                            auto&& visit) { faces(a, b, [&](int f) { visit(f); }); });
 }

@@ -63,5 +63,11 @@ using SegmentFaces = std::function<void(const Eigen::Vector3d& a, const Eigen::V
 /// ray (e.g. a hierarchy the caller keeps up to date): exact whatever the
 /// search, as long as it never leaves out a face the segment meets.
 PointClassification classify_point(const TriangleMesh& mesh, const Eigen::Vector3d& p, const SegmentFaces& faces);
+/// The same with the mesh's bounding box given (`bounding_box(mesh)`, which
+/// the rays leave): for many points of one frame, the box is computed once
+/// instead of once per point. @pre mesh_box == bounding_box(mesh) (the rays,
+/// hence the answers, are then those of the overload above).
+PointClassification classify_point(const TriangleMesh& mesh, const Eigen::AlignedBox3d& mesh_box,
+                                   const Eigen::Vector3d& p, const SegmentFaces& faces);
 
 }  // namespace tryon::verify
