@@ -34,6 +34,12 @@ TEST_CASE("a binary file reads back what was written and refuses damaged copies"
 
   CHECK_THROWS_WITH(BinaryFileReader(path, kMagic, 4, "test"),
                     Catch::Contains("test format version 3, this tryon reads version 4"));
+  // A format whose older versions are still read (the shape model's).
+  const std::string written = read_file_to_string(path);
+  CHECK(BinaryFileReader(written, "x.bin", kMagic, 1, 3, "test").version() == 3);
+  CHECK(BinaryFileReader(written, "x.bin", kMagic, 3, 5, "test").version() == 3);
+  CHECK_THROWS_WITH(BinaryFileReader(written, "x.bin", kMagic, 4, 6, "test"),
+                    Catch::Contains("test format version 3, this tryon reads version 4 to 6"));
   constexpr char other[8] = {'T', 'R', 'Y', 'O', 'N', 'O', 'T', 'H'};
   CHECK_THROWS_WITH(BinaryFileReader(path, other, 3, "test"), Catch::Contains("not a tryon test file (no TRYONOTH header)"));
 

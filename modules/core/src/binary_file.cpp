@@ -29,6 +29,10 @@ BinaryFileReader::BinaryFileReader(const std::filesystem::path& path, const char
 
 BinaryFileReader::BinaryFileReader(std::string bytes, std::string name, const char (&magic)[8], std::uint32_t version,
                                    const std::string& kind)
+    : BinaryFileReader(std::move(bytes), std::move(name), magic, version, version, kind) {}
+
+BinaryFileReader::BinaryFileReader(std::string bytes, std::string name, const char (&magic)[8], std::uint32_t oldest,
+                                   std::uint32_t newest, const std::string& kind)
     : data_(std::move(bytes)), name_(std::move(name)), kind_(kind) {
   if (data_.size() < 8 || std::memcmp(data_.data(), magic, 8) != 0)
     throw InvalidInput(name_ + ": not a tryon " + kind_ + " file (no " + std::string(magic, 8) + " header)");
@@ -36,9 +40,12 @@ BinaryFileReader::BinaryFileReader(std::string bytes, std::string name, const ch
   if (data_.size() < kHeader + kTrailer) throw InvalidInput(name_ + ": truncated " + kind_ + " file");
   std::uint32_t stored_version;
   std::memcpy(&stored_version, data_.data() + 8, sizeof stored_version);
-  if (stored_version != version)
+  if (stored_version < oldest || stored_version > newest)
     throw InvalidInput(name_ + ": " + kind_ + " format version " + std::to_string(stored_version) +
-                       ", this tryon reads version " + std::to_string(version));
+                       ", this tryon reads version " +
+                       (oldest == newest ? std::to_string(newest)
+                                         : std::to_string(oldest) + " to " + std::to_string(newest)));
+  version_ = stored_version;
   std::uint64_t stored;
   std::memcpy(&stored, data_.data() + data_.size() - kTrailer, kTrailer);
   if (fnv1a64_bytes(data_.data(), data_.size() - kTrailer) != stored)

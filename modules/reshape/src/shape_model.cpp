@@ -3,6 +3,7 @@
 
 #include "tryon/body/population.h"
 #include "tryon/core/atomic_file.h"
+#include "tryon/core/binary_file.h"
 #include "tryon/core/checksum.h"
 #include "tryon/core/errors.h"
 #include "tryon/core/json_file.h"
@@ -132,64 +133,46 @@ SelfIntersectionRepair remove_body_self_intersections(TriangleMesh& body,
 }
 
 // --- binary writer / reader (little-endian hosts; the format is little-endian) ---
-struct Writer {
-  std::string out;
-  template <class T>
-  void pod(const T& v) {
-    out.append(reinterpret_cast<const char*>(&v), sizeof v);
-  }
-  void str(const std::string& s) {
-    pod<std::uint64_t>(s.size());
-    out += s;
-  }
-  template <class Derived>
-  void mat(const Eigen::DenseBase<Derived>& m) {
-    pod<std::int64_t>(m.rows());
-    pod<std::int64_t>(m.cols());
-    for (Eigen::Index i = 0; i < m.rows(); ++i)
-      for (Eigen::Index j = 0; j < m.cols(); ++j) pod(m(i, j));
-  }
-};
+// The model's own fields on the shared binary layout (core/binary_file.h):
+// strings with a uint64 length, matrices as int64 rows and columns then the
+// elements row by row.
+void put_string(BinaryFileWriter& w, const std::string& s) {
+  w.put<std::uint64_t>(s.size());
+  w.put_bytes(s.data(), s.size());
+}
 
-struct Reader {
-  const std::string& in;
-  std::size_t pos;
-  std::string file;
-  void need(std::size_t n) {
-    if (in.size() - pos < n) throw InvalidInput(file + ": model file is truncated");
-  }
-  template <class T>
-  T pod() {
-    need(sizeof(T));
-    T v;
-    std::memcpy(&v, in.data() + pos, sizeof v);
-    pos += sizeof v;
-    return v;
-  }
-  std::string str() {
-    const auto n = pod<std::uint64_t>();
-    need(n);
-    std::string s = in.substr(pos, n);
-    pos += n;
-    return s;
-  }
-  template <class M>
-  M mat(Eigen::Index rows = -1, Eigen::Index cols = -1) {
-    const auto r = pod<std::int64_t>(), c = pod<std::int64_t>();
-    if (r < 0 || c < 0 || (rows >= 0 && r != rows) || (cols >= 0 && c != cols))
-      throw InvalidInput(file + ": model file has an array of unexpected size " + std::to_string(r) + " x " +
-                         std::to_string(c));
-    // r * c may overflow: the element count is compared with what is left by division.
-    const std::uint64_t left = (in.size() - pos) / sizeof(typename M::Scalar);
-    if (c > 0 && static_cast<std::uint64_t>(r) > left / static_cast<std::uint64_t>(c))
-      throw InvalidInput(file + ": model file is truncated (an array of " + std::to_string(r) + " x " +
-                         std::to_string(c) + " does not fit in the rest of the file)");
-    M m(r, c);
-    for (Eigen::Index i = 0; i < r; ++i)
-      for (Eigen::Index j = 0; j < c; ++j) m(i, j) = pod<typename M::Scalar>();
-    return m;
-  }
-};
+template <class Derived>
+void put_matrix(BinaryFileWriter& w, const Eigen::DenseBase<Derived>& m) {
+  w.put<std::int64_t>(m.rows());
+  w.put<std::int64_t>(m.cols());
+  for (Eigen::Index i = 0; i < m.rows(); ++i)
+    for (Eigen::Index j = 0; j < m.cols(); ++j) w.put(m(i, j));
+}
+
+std::string get_string(BinaryFileReader& r, const char* what) {
+  const auto n = r.get<std::uint64_t>(what);
+  if (n > r.remaining()) throw InvalidInput(r.name() + ": truncated shape model file (reading " + what + ")");
+  std::string s(static_cast<std::size_t>(n), '\0');
+  r.get_bytes(s.data(), s.size(), what);
+  return s;
+}
+
+template <class M>
+M get_matrix(BinaryFileReader& r, const char* what, Eigen::Index rows = -1, Eigen::Index cols = -1) {
+  const auto nr = r.get<std::int64_t>(what), nc = r.get<std::int64_t>(what);
+  if (nr < 0 || nc < 0 || (rows >= 0 && nr != rows) || (cols >= 0 && nc != cols))
+    throw InvalidInput(r.name() + ": the " + what + " is an array of unexpected size " + std::to_string(nr) + " x " +
+                       std::to_string(nc));
+  // nr * nc may overflow: the element count is compared with what is left by division.
+  const std::uint64_t left = r.remaining() / sizeof(typename M::Scalar);
+  if (nc > 0 && static_cast<std::uint64_t>(nr) > left / static_cast<std::uint64_t>(nc))
+    throw InvalidInput(r.name() + ": truncated shape model file (the " + what + ", " + std::to_string(nr) + " x " +
+                       std::to_string(nc) + ", does not fit in the rest of the file)");
+  M m(nr, nc);
+  for (Eigen::Index i = 0; i < nr; ++i)
+    for (Eigen::Index j = 0; j < nc; ++j) m(i, j) = r.get<typename M::Scalar>(what);
+  return m;
+}
 
 void finish_model(ShapeModel& m) {
   m.prediction = m.basis * m.coefficient_map;
@@ -417,37 +400,33 @@ MatrixX3dR predict_vertices(const ShapeModel& model, const ParameterVector& p) {
 }
 
 void write_shape_model(const std::filesystem::path& path, const ShapeModel& m) {
-  Writer w;
-  w.out.append(kMagic, sizeof kMagic);
-  w.pod(kFormatVersion);
-  w.pod(m.shape_template.fingerprint());
-  w.str(m.shape_template.name);
-  w.pod<std::int32_t>(m.shape_template.num_vertices);
-  w.mat(Eigen::Map<const Eigen::VectorXi>(m.shape_template.body_vertices.data(),
-                                           static_cast<Eigen::Index>(m.shape_template.body_vertices.size())));
-  w.mat(m.shape_template.F_body);
-  w.str(m.definition.source_json);
-  w.pod<std::int32_t>(m.num_training_bodies);
-  w.mat(m.mean);
-  w.mat(m.basis);
-  w.mat(m.variances);
-  w.mat(m.coefficient_map);
-  w.mat(m.feasibility.mean);
-  w.mat(m.feasibility.covariance_inverse);
-  w.mat(m.feasibility.min);
-  w.mat(m.feasibility.max);
-  w.pod(m.feasibility.threshold);
-  w.pod<std::uint64_t>(m.feasibility.groups.size());
+  BinaryFileWriter w(kMagic, kFormatVersion);
+  w.put(m.shape_template.fingerprint());
+  put_string(w, m.shape_template.name);
+  w.put<std::int32_t>(m.shape_template.num_vertices);
+  put_matrix(w, Eigen::Map<const Eigen::VectorXi>(m.shape_template.body_vertices.data(),
+                                                  static_cast<Eigen::Index>(m.shape_template.body_vertices.size())));
+  put_matrix(w, m.shape_template.F_body);
+  put_string(w, m.definition.source_json);
+  w.put<std::int32_t>(m.num_training_bodies);
+  put_matrix(w, m.mean);
+  put_matrix(w, m.basis);
+  put_matrix(w, m.variances);
+  put_matrix(w, m.coefficient_map);
+  put_matrix(w, m.feasibility.mean);
+  put_matrix(w, m.feasibility.covariance_inverse);
+  put_matrix(w, m.feasibility.min);
+  put_matrix(w, m.feasibility.max);
+  w.put(m.feasibility.threshold);
+  w.put<std::uint64_t>(m.feasibility.groups.size());
   for (const FeasibilityGroup& g : m.feasibility.groups) {
-    w.str(g.name);
-    w.mat(g.mean);
-    w.mat(g.covariance_inverse);
-    w.pod(g.threshold);
+    put_string(w, g.name);
+    put_matrix(w, g.mean);
+    put_matrix(w, g.covariance_inverse);
+    w.put(g.threshold);
   }
-  w.pod(m.feasibility.max_conditional_z);
-  const std::uint64_t checksum = fnv1a64_bytes(w.out.data(), w.out.size());
-  w.pod(checksum);
-  write_file_atomically(path, [&](std::ostream& s) { s.write(w.out.data(), static_cast<std::streamsize>(w.out.size())); });
+  w.put(m.feasibility.max_conditional_z);
+  w.write(path);
 }
 
 ShapeModel read_shape_model(const std::filesystem::path& path) {
@@ -455,55 +434,46 @@ ShapeModel read_shape_model(const std::filesystem::path& path) {
 }
 
 ShapeModel parse_shape_model(const std::string& in, const std::string& file) {
-  if (in.size() < sizeof kMagic + 12 || std::memcmp(in.data(), kMagic, sizeof kMagic) != 0)
-    throw InvalidInput(file + ": not a tryon shape model (train one with tryon train-model)");
-  std::uint64_t stored;
-  std::memcpy(&stored, in.data() + in.size() - sizeof stored, sizeof stored);
-  Reader r{in, sizeof kMagic, file};
-  const auto version = r.pod<std::uint32_t>();
-  if (version < 1 || version > kFormatVersion)
-    throw InvalidInput(file + ": shape model format version " + std::to_string(version) + ", this program reads 1 to " +
-                       std::to_string(kFormatVersion));
-  if (fnv1a64_bytes(in.data(), in.size() - sizeof stored) != stored)
-    throw InvalidInput(file + ": checksum mismatch (the model file is damaged)");
-  const std::string body(in.data(), in.size() - sizeof stored);
-  Reader b{body, r.pos, file};
+  BinaryFileReader b(in, file, kMagic, 1, kFormatVersion, "shape model");
+  const std::uint32_t version = b.version();
   ShapeModel m;
-  const auto fingerprint = b.pod<std::uint64_t>();
-  m.shape_template.name = b.str();
-  m.shape_template.num_vertices = b.pod<std::int32_t>();
-  const Eigen::VectorXi bv = b.mat<Eigen::MatrixXi>(-1, 1);
+  const auto fingerprint = b.get<std::uint64_t>("template fingerprint");
+  m.shape_template.name = get_string(b, "template name");
+  m.shape_template.num_vertices = b.get<std::int32_t>("template vertex count");
+  const Eigen::VectorXi bv = get_matrix<Eigen::MatrixXi>(b, "template body vertices", -1, 1);
   m.shape_template.body_vertices.assign(bv.data(), bv.data() + bv.size());
-  m.shape_template.F_body = b.mat<Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(-1, 3);
+  m.shape_template.F_body = get_matrix<Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(b, "template faces", -1, 3);
   if (m.shape_template.fingerprint() != fingerprint)
     throw InvalidInput(file + ": the template stored in the model does not match its fingerprint");
-  m.definition = parse_measure_definition(b.str(), file + " (measure definition)");
-  m.num_training_bodies = b.pod<std::int32_t>();
+  m.definition = parse_measure_definition(get_string(b, "measure definition"), file + " (measure definition)");
+  m.num_training_bodies = b.get<std::int32_t>("training body count");
   const Eigen::Index d = 3 * static_cast<Eigen::Index>(m.shape_template.num_vertices);
-  m.mean = b.mat<Eigen::MatrixXd>(d, 1);
-  m.basis = b.mat<Eigen::MatrixXd>(d, -1);
+  m.mean = get_matrix<Eigen::MatrixXd>(b, "mean shape", d, 1);
+  m.basis = get_matrix<Eigen::MatrixXd>(b, "PCA basis", d, -1);
   const Eigen::Index k = m.basis.cols();
-  m.variances = b.mat<Eigen::MatrixXd>(k, 1);
-  m.coefficient_map = b.mat<Eigen::MatrixXd>(k, kNumParameters + 1);
-  m.feasibility.mean = b.mat<Eigen::MatrixXd>(kNumParameters, 1);
-  m.feasibility.covariance_inverse = b.mat<Eigen::MatrixXd>(kNumParameters, kNumParameters);
-  m.feasibility.min = b.mat<Eigen::MatrixXd>(kNumParameters, 1);
-  m.feasibility.max = b.mat<Eigen::MatrixXd>(kNumParameters, 1);
-  m.feasibility.threshold = b.pod<double>();
+  m.variances = get_matrix<Eigen::MatrixXd>(b, "PCA variances", k, 1);
+  m.coefficient_map = get_matrix<Eigen::MatrixXd>(b, "parameter-to-coefficient map", k, kNumParameters + 1);
+  m.feasibility.mean = get_matrix<Eigen::MatrixXd>(b, "feasibility mean", kNumParameters, 1);
+  m.feasibility.covariance_inverse =
+      get_matrix<Eigen::MatrixXd>(b, "feasibility covariance", kNumParameters, kNumParameters);
+  m.feasibility.min = get_matrix<Eigen::MatrixXd>(b, "feasibility minimum", kNumParameters, 1);
+  m.feasibility.max = get_matrix<Eigen::MatrixXd>(b, "feasibility maximum", kNumParameters, 1);
+  m.feasibility.threshold = b.get<double>("feasibility threshold");
   if (version >= 2) {
-    const auto groups = b.pod<std::uint64_t>();
+    const auto groups = b.get<std::uint64_t>("feasibility group count");
     if (groups > 16) throw InvalidInput(file + ": " + std::to_string(groups) + " feasibility groups (damaged file)");
-    for (std::uint64_t k = 0; k < groups; ++k) {
-      FeasibilityGroup g;
-      g.name = b.str();
-      g.mean = b.mat<Eigen::MatrixXd>(kNumParameters, 1);
-      g.covariance_inverse = b.mat<Eigen::MatrixXd>(kNumParameters, kNumParameters);
-      g.threshold = b.pod<double>();
-      m.feasibility.groups.push_back(std::move(g));
+    for (std::uint64_t g = 0; g < groups; ++g) {
+      FeasibilityGroup fg;
+      fg.name = get_string(b, "feasibility group name");
+      fg.mean = get_matrix<Eigen::MatrixXd>(b, "feasibility group mean", kNumParameters, 1);
+      fg.covariance_inverse =
+          get_matrix<Eigen::MatrixXd>(b, "feasibility group covariance", kNumParameters, kNumParameters);
+      fg.threshold = b.get<double>("feasibility group threshold");
+      m.feasibility.groups.push_back(std::move(fg));
     }
   }
-  if (version >= 3) m.feasibility.max_conditional_z = b.pod<double>();
-  if (b.pos != body.size()) throw InvalidInput(file + ": unexpected bytes after the model");
+  if (version >= 3) m.feasibility.max_conditional_z = b.get<double>("largest conditional z-score");
+  b.expect_end();
   // A checksum proves the bytes are those written, not that the writer was
   // sane: every stored number must be finite.
   auto require_finite = [&](const auto& a, const char* what) {

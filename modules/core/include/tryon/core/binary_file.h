@@ -40,6 +40,12 @@ class BinaryFileReader {
   /// The same checks on bytes already in memory (`name` in messages).
   BinaryFileReader(std::string bytes, std::string name, const char (&magic)[8], std::uint32_t version,
                    const std::string& kind);
+  /// For a format whose older versions are still read: any version in
+  /// [oldest, newest] is accepted, and version() says which the file has.
+  BinaryFileReader(std::string bytes, std::string name, const char (&magic)[8], std::uint32_t oldest,
+                   std::uint32_t newest, const std::string& kind);
+  /// The file's format version.
+  std::uint32_t version() const { return version_; }
   template <class T>
   T get(const char* what) {
     need(sizeof(T), what);
@@ -63,6 +69,7 @@ class BinaryFileReader {
   std::string data_;
   std::string name_, kind_;
   std::size_t pos_ = 0, end_ = 0;
+  std::uint32_t version_ = 0;
 };
 
 }  // namespace tryon
