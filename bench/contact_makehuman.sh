@@ -14,7 +14,7 @@ shopt -s inherit_errexit
 
 TRYON=$(readlink -f "$1")
 HERE=$(dirname "$(readlink -f "$0")")
-DATA=$(readlink -f "${2:-${TRYON_DATA:-$HERE/../../shared/data}}")
+DATA=$(readlink -f "${2:-${TRYON_DATA_DIR:-$HERE/../../shared/data}}")
 MH="$DATA/makehuman"
 ASSIMP=/usr/share/assimp/models/BVH
 for f in "$MH/base.obj" "$DATA/bvh/cmu_131_01.bvh" "$DATA/bvh/cmu_131_02.bvh" "$ASSIMP/01_01.bvh" "$ASSIMP/01_03.bvh"; do

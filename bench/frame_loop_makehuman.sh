@@ -19,7 +19,7 @@ BUILD=$(readlink -f "$1")
 TRYON="$BUILD/apps/tryon/tryon"
 BENCH="$BUILD/bench/continuous_bench"
 HERE=$(dirname "$(readlink -f "$0")")
-DATA=$(readlink -f "${2:-${TRYON_DATA:-$HERE/../../shared/data}}")
+DATA=$(readlink -f "${2:-${TRYON_DATA_DIR:-$HERE/../../shared/data}}")
 MH="$DATA/makehuman"
 MOTION="$DATA/bvh/cmu_131_01.bvh"
 for f in "$MH/base.obj" "$MOTION" "$TRYON" "$BENCH"; do

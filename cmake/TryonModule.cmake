@@ -12,6 +12,8 @@ function(tryon_module)
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${target} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
+  # Our headers are C++17: a project using the installed libraries gets it too.
+  target_compile_features(${target} PUBLIC cxx_std_17)
   tryon_warnings(${target})
   install(TARGETS ${target} EXPORT tryonTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -163,11 +163,12 @@ add_custom_command(TARGET tryon_tests POST_BUILD
 
 # Fixtures made once per ctest run (issue 26), for the cases tagged with
 # their name (label_tests.cmake gives those FIXTURES_REQUIRED): the quick
-# demo's output folder (test::quick_demo_output()).
+# demo's output folder (test::quick_demo_output()), marked complete by a
+# `.complete` file written after the demo succeeded.
 set(tryon_quick_demo_fixture "${CMAKE_CURRENT_BINARY_DIR}/fixtures/quick_demo")
 add_test(NAME "fixture: the quick demo, run once for the tests that read it"
-         COMMAND bash -c "rm -rf \"$1\" && \"$0\" --quiet demo --quick --out \"$1\"" "$<TARGET_FILE:tryon>"
-                 "${tryon_quick_demo_fixture}")
+         COMMAND bash -c "rm -rf \"$1\" && \"$0\" --quiet demo --quick --out \"$1\" && touch \"$1/.complete\""
+                 "$<TARGET_FILE:tryon>" "${tryon_quick_demo_fixture}")
 set_tests_properties("fixture: the quick demo, run once for the tests that read it" PROPERTIES
   FIXTURES_SETUP quick_demo LABELS pipeline)
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${tryon_test_labels}")

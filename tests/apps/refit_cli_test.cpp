@@ -53,14 +53,14 @@ TEST_CASE("tryon refit fits a garment and writes the report", "[refit][cli]") {
   CHECK_FALSE(std::filesystem::exists(dir / "fit2.obj"));
 }
 
-TEST_CASE("tryon refit refuses bodies in another unit than metres (1e-8 or 1e8), naming the height, before any work",
+TEST_CASE("tryon refit refuses bodies in another unit than metres (1e-8, 1e8, decimetres), naming the box, before any work",
           "[refit][cli]") {
   test::ScratchDir dir;
   const body::Mannequin t = body::generate_mannequin(body::default_body_parameters(), {2000, 0, {}});
   const body::Garment g = body::generate_garment(t, body::GarmentType::Shirt);
   io::write_mesh(dir / "t.obj", t.mesh);
   io::write_mesh(dir / "g.obj", g.mesh);
-  for (const char* scale : {"1e-8", "1e8"}) {
+  for (const char* scale : {"1e-8", "1e8", "10"}) {  // "10": a body written in decimetres, read as metres
     INFO(scale);
     const auto r = test::run_tryon({"refit", "--template-body", (dir / "t.obj").string(), "--body",
                                     (dir / "t.obj").string(), "--garment", (dir / "g.obj").string(), "-o",

@@ -74,6 +74,10 @@ TEST_CASE("json_value_lines: the line of every value by JSON pointer, escaped ke
   CHECK(tryon::json_line_of(lines, "/nothing") == 1);
   CHECK(tryon::json_line_of({}, "/a") == 0);
   CHECK(tryon::json_pointer_token("a/b~c") == "a~1b~0c");
+  // After a byte order mark (which the parser accepts) the lines are the same.
+  const std::string with_bom = "\xEF\xBB\xBF" + text;
+  REQUIRE_NOTHROW(tryon::parse_json_text(with_bom, "t.json"));
+  CHECK(tryon::json_value_lines(with_bom) == expected);
 }
 
 TEST_CASE("json_integer: integers in range only (found by fuzz_measure_definition)", "[core][json_file]") {

@@ -17,8 +17,15 @@ TEST_CASE("junit: counts come from the cases, absent parts are left out, every m
                          "3 inside & \"deep\"\x01\x1b", "", ""});
   suite.cases.push_back({"c", "job 'x'", std::nullopt, junit::Outcome::Error, "", "failed", "bad <mesh>\ttab", "raw: 2"});
   suite.cases.push_back({"c", "job y", std::nullopt, junit::Outcome::Passed, "", "", "", "final: clean"});
+  // Bytes of a damaged file quoted in a message: not UTF-8, or characters XML forbids.
+  suite.cases.push_back({"c", "caf\xc3\xa9 \xe2\x82\xac", std::nullopt, junit::Outcome::Error, "",
+                         "read 'x\xff\xc3(\xed\xa0\x80\xef\xbf\xbf\xf0\x9f\x98\x80'", "", ""});
   const std::string xml = junit::to_xml(suite);
-  CHECK_THAT(xml, Catch::Contains("tests=\"4\" failures=\"1\" errors=\"1\">"));
+  CHECK_THAT(xml, Catch::Contains("tests=\"5\" failures=\"1\" errors=\"2\">"));
+  // Well-formed characters are kept as they are; each bad byte becomes one U+FFFD.
+  CHECK_THAT(xml, Catch::Contains("name=\"caf\xc3\xa9 \xe2\x82\xac\""));
+  CHECK_THAT(xml, Catch::Contains("message=\"read &apos;x&#xFFFD;&#xFFFD;(&#xFFFD;&#xFFFD;&#xFFFD;&#xFFFD;&#xFFFD;&#xFFFD;"
+                                  "\xf0\x9f\x98\x80&apos;\"/>"));
   CHECK_THAT(xml, Catch::Contains("<testcase classname=\"c\" name=\"frame 0\" time=\"0.25\"/>"));
   CHECK_THAT(xml, Catch::Contains("<failure type=\"penetrating\" message=\"3 inside &amp; &quot;deep&quot;&#xFFFD;&#xFFFD;\"/>"));
   CHECK_THAT(xml, Catch::Contains("<error message=\"failed\">bad &lt;mesh&gt;\ttab</error>"));
@@ -37,5 +44,5 @@ TEST_CASE("junit: counts come from the cases, absent parts are left out, every m
       test::shell_quote((dir / "r.xml").string()));
   INFO(out);
   REQUIRE(rc == 0);
-  CHECK_THAT(out, Catch::Contains("4 1 1 ['frame 0', 'frame 1', \"job 'x'\", 'job y']"));
+  CHECK_THAT(out, Catch::Contains("5 1 2 ['frame 0', 'frame 1', \"job 'x'\", 'job y', 'caf\xc3\xa9 \xe2\x82\xac']"));
 }

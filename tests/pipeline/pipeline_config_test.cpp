@@ -99,7 +99,7 @@ TEST_CASE("Pipeline config: a mistake in a file is named by its line and JSON po
   CHECK_THAT(message("{\"output\": {\n\n \"width\": \"640\"}}"),
              Catch::StartsWith(file + ":3: /output/width must be an integer"));
   // A key that is no pointer token as written ("a/b") is named escaped, on its line.
-  CHECK_THAT(message("{\n\"body\": {},\n\"a/b\": 1}"), Catch::StartsWith(file + ":3: /a~1b is not a known key"));
+  CHECK_THAT(message("{\n\"body\": {},\n\"a/b\": 1}"), Catch::StartsWith(file + ":3: /a~1b is not a known key (\"a/b\")"));
   // The garments' array: the line of the element.
   CHECK_THAT(message("{\"garments\": [\n  {\"generate\": \"suit\"},\n  {\"generat\": \"suit\"}\n]}"),
              Catch::StartsWith(file + ":3: /garments/1/generat is not a known key"));

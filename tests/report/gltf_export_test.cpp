@@ -315,13 +315,20 @@ TEST_CASE("animation glb imported in Blender poses the body and garment as the s
   const MatrixX3dR& top = s.garments[0].V_frames[static_cast<std::size_t>(frame)];
   const auto blender_body = points(got["points"]["body"]), blender_top = points(got["points"]["top"]);
   // Both ways: every scene vertex has a Blender vertex on it, and back.
+  const auto as_matrix = [](const std::vector<Eigen::Vector3d>& p) {
+    MatrixX3dR m(static_cast<Eigen::Index>(p.size()), 3);
+    for (std::size_t i = 0; i < p.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = p[i].transpose();
+    return m;
+  };
+  const auto as_points = [](const MatrixX3dR& m) {
+    std::vector<Eigen::Vector3d> p;
+    for (Eigen::Index i = 0; i < m.rows(); ++i) p.push_back(m.row(i).transpose());
+    return p;
+  };
   CHECK(farthest_unmatched(body, blender_body) < 1e-5);
+  CHECK(farthest_unmatched(as_matrix(blender_body), as_points(body)) < 1e-5);
   CHECK(farthest_unmatched(top, blender_top) < 1e-5);
-  MatrixX3dR back(static_cast<Eigen::Index>(blender_body.size()), 3);
-  for (std::size_t i = 0; i < blender_body.size(); ++i) back.row(static_cast<Eigen::Index>(i)) = blender_body[i].transpose();
-  std::vector<Eigen::Vector3d> scene_body;
-  for (Eigen::Index i = 0; i < body.rows(); ++i) scene_body.push_back(body.row(i).transpose());
-  CHECK(farthest_unmatched(back, scene_body) < 1e-5);
+  CHECK(farthest_unmatched(as_matrix(blender_top), as_points(top)) < 1e-5);
   // Not the rest pose: the frame moves the arms by centimetres.
   double moved = 0;
   for (Eigen::Index i = 0; i < body.rows(); ++i) moved = std::max(moved, (body.row(i) - s.body_V.row(i)).norm());

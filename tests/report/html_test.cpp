@@ -4,7 +4,9 @@
 #include "tryon/core/errors.h"
 #include "tryon/report/html.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <regex>
 #include <sstream>
@@ -35,13 +37,19 @@ TEST_CASE("base64 matches RFC 4648 test vectors", "[report][html]") {
   REQUIRE(report::base64_encode("fooba") == "Zm9vYmE=");
   REQUIRE(report::base64_encode("foobar") == "Zm9vYmFy");
   REQUIRE(report::base64_encode(std::string("\xff\x00\xfe", 3)) == "/wD+");
-  // Longer than one piece given to OpenSSL (3 MiB): zeros encode as "A"s,
-  // and only the very end is padded.
-  const std::string zeros((3u << 20) + 2, '\0');
-  const std::string encoded = report::base64_encode(zeros);
-  REQUIRE(encoded.size() == (zeros.size() + 2) / 3 * 4);
-  REQUIRE(encoded.find_first_not_of('A') == encoded.size() - 1);
-  REQUIRE(encoded.back() == '=');
+  // Longer than one piece given to OpenSSL (3 MiB), patterned so that a
+  // piece read from the wrong place shows: against RFC 4648 written out here.
+  std::string bytes((3u << 20) + 2, '\0');
+  for (std::size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<char>((i * 7919u + i / 65536u) & 0xFFu);
+  static constexpr char alphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string expected;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    std::uint32_t v = 0;
+    for (std::size_t k = 0; k < 3; ++k) v = (v << 8) | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+    for (std::size_t k = 0; k < 4; ++k) expected += k <= n ? alphabet[(v >> (18 - 6 * k)) & 63u] : '=';
+  }
+  REQUIRE(report::base64_encode(bytes) == expected);
   const std::string png("\x89PNG\r\n\x1a\n....", 12);
   REQUIRE(report::png_data_uri(png).rfind("data:image/png;base64,iVBORw0KGg", 0) == 0);
   REQUIRE_THROWS_AS(report::png_data_uri("GIF89a"), InvalidInput);

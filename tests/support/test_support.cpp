@@ -66,8 +66,9 @@ const fs::path& quick_demo_output() {
     const fs::path fixture = TRYON_QUICK_DEMO_FIXTURE;
     const char* env = std::getenv("TRYON_CLI");
     const fs::path program = env && *env ? env : TRYON_CLI_PATH;
+    // Complete (the marker is written after the demo succeeded) and made by this program.
     std::error_code ec;
-    const auto made = fs::last_write_time(fixture / "report.json", ec);
+    const auto made = fs::last_write_time(fixture / ".complete", ec);
     if (!ec && made >= fs::last_write_time(program, ec) && !ec) return fixture;
     const fs::path o = own / "demo";
     const CommandResult r = run_tryon({"-q", "demo", "--quick", "--out", o.string()});

@@ -40,8 +40,9 @@ std::optional<std::filesystem::path> find_system_file(const std::filesystem::pat
 
 /// The output folder of `tryon demo --quick`. Under ctest it is made once per
 /// run, by the fixture test "fixture: the quick demo" (tests/CMakeLists.txt),
-/// for the cases tagged [quick_demo]; a run outside ctest, or a folder older
-/// than the tryon program, makes its own here, once per process. Read it,
+/// for the cases tagged [quick_demo]; a run outside ctest, a folder without
+/// its `.complete` marker (a failed or interrupted fixture) or one older than
+/// the tryon program makes its own here, once per process. Read it,
 /// never write into it: other cases read it at the same time.
 const std::filesystem::path& quick_demo_output();
 

@@ -188,7 +188,8 @@ std::map<std::string, int> json_value_lines(std::string_view text) {
   };
   std::vector<Level> stack;
   int line = 1;
-  std::size_t i = 0;
+  // A UTF-8 byte order mark, which the parser skips too.
+  std::size_t i = text.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0;
   auto skip_space = [&] {
     while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) {
       if (text[i] == '\n') ++line;

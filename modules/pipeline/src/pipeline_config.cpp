@@ -108,7 +108,10 @@ class ObjectReader {
 
   void finish() const {
     for (auto it = j_.begin(); it != j_.end(); ++it)
-      if (!seen_.count(it.key())) fail(at(json_pointer_token(it.key())), "is not a known key");
+      if (!seen_.count(it.key())) {
+        const std::string token = json_pointer_token(it.key());
+        fail(at(token), std::string("is not a known key") + (token != it.key() ? " (\"" + it.key() + "\")" : ""));
+      }
   }
 
  private:

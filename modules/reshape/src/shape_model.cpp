@@ -434,6 +434,8 @@ ShapeModel read_shape_model(const std::filesystem::path& path) {
 }
 
 ShapeModel parse_shape_model(const std::string& in, const std::string& file) {
+  if (in.size() < sizeof kMagic || std::memcmp(in.data(), kMagic, sizeof kMagic) != 0)
+    throw InvalidInput(file + ": not a tryon shape model (train one with tryon train-model)");
   BinaryFileReader b(in, file, kMagic, 1, kFormatVersion, "shape model");
   const std::uint32_t version = b.version();
   ShapeModel m;

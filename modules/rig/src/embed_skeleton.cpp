@@ -111,7 +111,11 @@ void check_result(const motion::Skeleton& s, const internal::DistanceField& fiel
 void check_body_size_in_metres(const TriangleMesh& body, const std::string& name, const EmbedOptions& options) {
   if (body.num_vertices() == 0) return;
   const Eigen::Vector3d sides = bounding_box(body).sizes();
-  if (sides.maxCoeff() >= options.min_height && sides.minCoeff() <= options.max_height) return;
+  // No person is thicker than max_height in every direction, or longer than
+  // twice it in any (a T-pose's arm span is about the height).
+  if (sides.maxCoeff() >= options.min_height && sides.minCoeff() <= options.max_height &&
+      sides.maxCoeff() <= 2 * options.max_height)
+    return;
   throw InvalidInput(name + ": the body's bounding box is " + fmt(sides.x(), 4) + " x " + fmt(sides.y(), 4) + " x " +
                      fmt(sides.z(), 4) + " units: not a person in metres (height " + fmt(options.min_height) + " to " +
                      fmt(options.max_height) +

@@ -5,14 +5,15 @@
 # its viewer; under CI=true each of those fails instead.
 # Usage: run_report_page_test.sh TRYON NODE_TOOLS_DIR OUT_DIR [DEMO_DIR]
 # DEMO_DIR: the quick demo's folder made by ctest's fixture, read only;
-# without it (or when it is older than TRYON) the demo runs into OUT_DIR.
+# without it, without its .complete marker or when that is older than TRYON,
+# the demo runs into OUT_DIR.
 set -euo pipefail
 tryon=$1 tools=$2 out=$3 demo=${4:-}
 here=$(cd "$(dirname "$0")" && pwd)
 source "$here/browser_test_env.sh"
 rm -rf "$out"
 mkdir -p "$out"
-if [ -z "$demo" ] || [ ! "$demo/report.json" -nt "$tryon" ]; then
+if [ -z "$demo" ] || [ ! -f "$demo/.complete" ] || [ "$tryon" -nt "$demo/.complete" ]; then
   demo="$out/demo"
   "$tryon" --quiet demo --quick --out "$demo"
 fi

@@ -1,5 +1,5 @@
 #pragma once
-// The layout our binary files share (bindings, skin weights): an 8-byte
+// The layout our binary files share (bindings, skin weights, shape models): an 8-byte
 // magic, a uint32 format version, the payload in native little-endian
 // order, and an FNV-1a 64 checksum of every byte before it. The writer
 // collects the bytes; the reader checks magic, version and checksum first,

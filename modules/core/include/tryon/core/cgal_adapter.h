@@ -1,7 +1,9 @@
 #pragma once
 // Thin adapter between TriangleMesh and CGAL. This header pulls in CGAL's
 // kernel and Surface_mesh: include it only from the few .cpp files that run
-// CGAL algorithms, never from a public header (builds stay fast).
+// CGAL algorithms, never from a public header (builds stay fast). A target
+// that includes it links CGAL::CGAL itself (core links CGAL privately), which
+// brings CGAL's include paths and the -frounding-math its exact predicates need.
 #include "tryon/core/mesh.h"
 
 #include <CGAL/AABB_traits.h>

@@ -47,8 +47,10 @@ struct TestSuite {
 std::string to_xml(const TestSuite& suite);
 
 /// Text for an XML attribute or element: & < > " ' as entities; characters
-/// XML 1.0 forbids (controls other than tab, newline and carriage return)
-/// as U+FFFD, so any message gives a file that parses.
+/// XML 1.0 forbids (controls other than tab, newline and carriage return,
+/// U+FFFE, U+FFFF) and bytes that are not well-formed UTF-8 (a damaged
+/// file's bytes quoted in a message) as U+FFFD, so any message gives a file
+/// that parses.
 std::string xml_escape(const std::string& text);
 
 }  // namespace tryon::junit

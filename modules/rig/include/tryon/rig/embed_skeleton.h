@@ -112,9 +112,10 @@ EmbedResult embed_skeleton(const TriangleMesh& body, const EmbedOptions& options
 /// The unit check of embed_skeleton's height range, made before any work and
 /// without knowing the up axis: refuses (InvalidInput naming `name`, the
 /// box and the --scale to use) a body whose every bounding-box side exceeds
-/// max_height or whose longest side is below min_height. A person in metres
-/// always passes; one in millimetres, centimetres, decimetres, or scaled by
-/// 1e-8 or 1e8, does not. Anything it passes embed_skeleton may still refuse.
+/// max_height, whose longest side exceeds twice max_height, or whose longest
+/// side is below min_height. A person in metres always passes; one in
+/// millimetres, centimetres, decimetres, or scaled by 1e-8 or 1e8, does not.
+/// Anything it passes embed_skeleton may still refuse.
 void check_body_size_in_metres(const TriangleMesh& body, const std::string& name, const EmbedOptions& options = {});
 
 }  // namespace tryon::rig
