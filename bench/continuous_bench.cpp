@@ -61,12 +61,16 @@ const std::optional<Frames>& frames() {
   return f;
 }
 
+// The frames, or null after marking the benchmark skipped with what to set.
+const Frames* frames_or_skip(benchmark::State& state) {
+  if (const auto& f = frames()) return &*f;
+  state.SkipWithError("set TRYON_CONTINUOUS_FRAMES to a folder of exported frames (docs/benchmarks.md)");
+  return nullptr;
+}
+
 void BM_continuous_interval(benchmark::State& state) {
-  const auto& f = frames();
-  if (!f) {
-    state.SkipWithError("set TRYON_CONTINUOUS_FRAMES to a folder of exported frames (docs/benchmarks.md)");
-    return;
-  }
+  const Frames* f = frames_or_skip(state);
+  if (!f) return;
   const verify::ContinuousVerifier verifier(f->body, f->garment);
   const int intervals = static_cast<int>(f->bodies.size()) - 1;
   double broad_ms = 0, narrow_ms = 0;
@@ -104,11 +108,8 @@ BENCHMARK(BM_continuous_interval)->Unit(benchmark::kMillisecond)->MinTime(5.0);
 // One frame per iteration, in order (the sequence starts again after the
 // last frame; the first frame of each pass has no interval before it).
 void BM_frames_verify_loop(benchmark::State& state) {
-  const auto& f = frames();
-  if (!f) {
-    state.SkipWithError("set TRYON_CONTINUOUS_FRAMES to a folder of exported frames (docs/benchmarks.md)");
-    return;
-  }
+  const Frames* f = frames_or_skip(state);
+  if (!f) return;
   const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
                                     static_cast<std::size_t>(state.range(0)));
   verify::SequenceVerifier frame_verifier(f->body, f->garment);
@@ -152,11 +153,8 @@ BENCHMARK(BM_frames_verify_loop)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)-
 // the first frame's proof with its statistics, which also checks the body
 // for self-intersections.
 void BM_frames_first_frame(benchmark::State& state) {
-  const auto& f = frames();
-  if (!f) {
-    state.SkipWithError("set TRYON_CONTINUOUS_FRAMES to a folder of exported frames (docs/benchmarks.md)");
-    return;
-  }
+  const Frames* f = frames_or_skip(state);
+  if (!f) return;
   const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
                                     static_cast<std::size_t>(state.range(0)));
   double body_check_ms = 0;
@@ -177,11 +175,8 @@ BENCHMARK(BM_frames_first_frame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)-
 
 // The plain CGAL check of a frame, for the ratio (cgal_reference_check.h).
 void BM_frames_cgal_reference(benchmark::State& state) {
-  const auto& f = frames();
-  if (!f) {
-    state.SkipWithError("set TRYON_CONTINUOUS_FRAMES to a folder of exported frames (docs/benchmarks.md)");
-    return;
-  }
+  const Frames* f = frames_or_skip(state);
+  if (!f) return;
   const int n = static_cast<int>(f->bodies.size());
   long frames_done = 0, clean_frames = 0;
   int k = 0;

@@ -194,33 +194,31 @@ std::string report_to_junit(const std::vector<FrameReport>& frames, const Report
   junit::TestSuite suite;
   suite.name = "tryon.verify." + c.garment;
   double total_s = 0;
-  for (std::size_t i = 0; i < frames.size(); ++i) {
-    const FrameReport& r = frames[i];
+  // One case per frame or interval; a clean one passes, an undecided one is
+  // an error, any other a failure of that type.
+  auto add = [&](std::string name, double ms, bool clean, bool undecided, std::string type, std::string message) {
     junit::TestCase t;
     t.classname = suite.name;
-    t.name = frame_name(c, i);
-    t.time_s = r.timings.total_ms / 1000.0;
+    t.name = std::move(name);
+    t.time_s = ms / 1000.0;
     total_s += *t.time_s;
-    if (r.status != FrameStatus::Clean) {
-      t.outcome = r.status == FrameStatus::Undecided ? junit::Outcome::Error : junit::Outcome::Failure;
-      t.type = to_string(r.status);
-      t.message = summary(r);
+    if (!clean) {
+      t.outcome = undecided ? junit::Outcome::Error : junit::Outcome::Failure;
+      t.type = std::move(type);
+      t.message = std::move(message);
     }
     suite.cases.push_back(std::move(t));
+  };
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const FrameReport& r = frames[i];
+    add(frame_name(c, i), r.timings.total_ms, r.status == FrameStatus::Clean, r.status == FrameStatus::Undecided,
+        to_string(r.status), r.status == FrameStatus::Clean ? "" : summary(r));
   }
   for (const IntervalRecord& i : intervals) {
     const IntervalReport& r = i.report;
-    junit::TestCase t;
-    t.classname = suite.name;
-    t.name = interval_name(i);
-    t.time_s = r.timings.total_ms / 1000.0;
-    total_s += *t.time_s;
-    if (r.status != IntervalStatus::Clean) {
-      t.outcome = r.status == IntervalStatus::Undecided ? junit::Outcome::Error : junit::Outcome::Failure;
-      t.type = std::string("interval ") + to_string(r.status);
-      t.message = interval_summary_line(r);
-    }
-    suite.cases.push_back(std::move(t));
+    add(interval_name(i), r.timings.total_ms, r.status == IntervalStatus::Clean,
+        r.status == IntervalStatus::Undecided, std::string("interval ") + to_string(r.status),
+        r.status == IntervalStatus::Clean ? "" : interval_summary_line(r));
   }
   suite.time_s = total_s;
   return junit::to_xml(suite);
