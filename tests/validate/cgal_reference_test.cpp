@@ -70,10 +70,10 @@ TriangleMesh snapped(TriangleMesh m, double h) {
   return m;
 }
 
-bool has_degenerate_face(const TriangleMesh& m) {
-  for (int f = 0; f < m.num_faces(); ++f)
-    if (validate::is_degenerate_face(m, f)) return true;
-  return false;
+int degenerate_face_count(const TriangleMesh& m) {
+  int n = 0;
+  for (int f = 0; f < m.num_faces(); ++f) n += validate::is_degenerate_face(m, f) ? 1 : 0;
+  return n;
 }
 
 // An axis-aligned box, 12 outward triangles.
@@ -142,13 +142,10 @@ TEST_CASE("self-intersections equal CGAL PMP's self_intersections, folds, touchi
   int with_pairs = 0;
   for (const auto& [name, mesh] : cases) {
     INFO(name);
-    if (has_degenerate_face(mesh)) {
-      // Ours skips faces with collinear corners (reported as degenerate);
-      // CGAL's precondition excludes them. Compare without them.
-      std::vector<int> degenerate;
-      for (int f = 0; f < mesh.num_faces(); ++f)
-        if (validate::is_degenerate_face(mesh, f)) degenerate.push_back(f);
-      FAIL_CHECK(name << " has " << degenerate.size() << " degenerate faces: choose another fixture");
+    // Ours skips faces with collinear corners (reported as degenerate);
+    // CGAL's precondition excludes them: a fixture must have none.
+    if (const int degenerate = degenerate_face_count(mesh); degenerate > 0) {
+      FAIL_CHECK(name << " has " << degenerate << " degenerate faces: choose another fixture");
       continue;
     }
     const Pairs ours = validate::self_intersecting_face_pairs(mesh);
